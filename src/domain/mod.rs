@@ -1,0 +1,7 @@
+//! The pure domain library: plain data in, plain data or a typed error out.
+//! Nothing here does I/O, touches a clock or global state, or knows about
+//! HTTP; every function is deterministic.
+
+pub mod bvh;
+pub mod motion;
+pub mod rng;

@@ -1,0 +1,30 @@
+//! The motion model over a parsed clip: typed channels, angle unwrapping and
+//! branch alignment, resampling, Euler <-> quaternion conversion in each
+//! joint's own channel order, and forward kinematics.
+//!
+//! All angles are degrees; time is measured in frames unless a name says
+//! seconds.
+
+/// Unwraps an angle series in place (degrees): adds multiples of 360 so that
+/// no step between neighbouring frames exceeds 180 degrees in magnitude.
+pub fn unwrap_degrees(series: &mut [f64]) {
+    let mut shift = 0.0;
+    for i in 1..series.len() {
+        let raw = series[i] + shift;
+        let step = raw - series[i - 1];
+        let turns = (step / 360.0).round();
+        shift -= turns * 360.0;
+        series[i] = raw - turns * 360.0;
+    }
+}
+
+/// Wraps an angle (degrees) into the BVH file convention (-180, 180].
+pub fn wrap_degrees(angle: f64) -> f64 {
+    let mut a = angle % 360.0;
+    if a <= -180.0 {
+        a += 360.0;
+    } else if a > 180.0 {
+        a -= 360.0;
+    }
+    a
+}
