@@ -298,3 +298,6 @@ impl Bvh {
         depth.into_iter().max().unwrap_or(0)
     }
 }
+
+#[cfg(test)]
+mod tests;

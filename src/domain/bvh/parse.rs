@@ -558,18 +558,8 @@ impl<'a> Parser<'a> {
                             self.pos = pos;
                             return Err(self.bad_number_at(pos));
                         }
-                        if !v.is_finite() {
-                            return Err(self.error_at(
-                                pos,
-                                BvhErrorKind::NonFinite {
-                                    found: quote(&self.text[pos..end]),
-                                },
-                            ));
-                        }
-                        if n > max_token {
-                            return Err(
-                                self.error_at(pos, BvhErrorKind::TokenTooLong { limit: max_token })
-                            );
+                        if n > max_token || !v.is_finite() {
+                            return Err(self.number_error(pos, end));
                         }
                         values.push(v);
                         count += 1;
@@ -621,6 +611,19 @@ impl<'a> Parser<'a> {
         Ok((frames, values))
     }
 
+    /// The error for a parsed number that is too long or not finite.
+    #[cold]
+    fn number_error(&self, pos: usize, end: usize) -> BvhError {
+        let limit = self.limits.max_token_len;
+        if end - pos > limit {
+            self.error_at(pos, BvhErrorKind::TokenTooLong { limit })
+        } else {
+            let found = quote(self.text.get(pos..end).unwrap_or(""));
+            self.error_at(pos, BvhErrorKind::NonFinite { found })
+        }
+    }
+
+    #[cold]
     fn bad_number_at(&self, pos: usize) -> BvhError {
         let end = self.bytes[pos..]
             .iter()

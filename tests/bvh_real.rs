@@ -1,0 +1,75 @@
+//! Real-data round trips: every clip under `$MOTIONSMITH_DATA` parses, and
+//! parse(write(parse(f))) == parse(f) exactly.
+
+use motionsmith::domain::bvh::{self, BvhLimits};
+use std::path::PathBuf;
+
+fn data_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("MOTIONSMITH_DATA")?;
+    Some(PathBuf::from(dir).join("bandai-namco-2"))
+}
+
+fn all_clips(root: &std::path::Path) -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    for sub in ["walk", "run", "wave-right-hand"] {
+        let entries = std::fs::read_dir(root.join(sub)).expect("data folder is readable");
+        for entry in entries {
+            let path = entry.expect("directory entry").path();
+            if path.extension().is_some_and(|e| e == "bvh") {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+#[test]
+fn every_real_clip_parses_and_round_trips_exactly() {
+    let Some(root) = data_dir() else {
+        eprintln!("skipped: MOTIONSMITH_DATA not set");
+        return;
+    };
+    let files = all_clips(&root);
+    assert_eq!(files.len(), 203, "expected 175 walks, 14 runs and 14 waves");
+    let limits = BvhLimits::default();
+    for path in &files {
+        let text = std::fs::read_to_string(path).expect("clip is readable");
+        let clip = bvh::parse(&text, &limits)
+            .unwrap_or_else(|e| panic!("{} does not parse: {e}", path.display()));
+        assert_eq!(clip.joints.len(), 22, "{}", path.display());
+        assert!(clip.joints.iter().all(|j| j.channels.len() == 6));
+        assert_eq!(clip.values.len(), clip.frames * clip.channel_count());
+        let written = bvh::write(&clip);
+        let again = bvh::parse(&written, &limits).expect("written clip parses");
+        assert_eq!(again, clip, "{} does not round-trip", path.display());
+        // Bit-for-bit, not only ==, so -0.0 and 0.0 stay apart too.
+        assert!(
+            again
+                .values
+                .iter()
+                .zip(&clip.values)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+    }
+}
+
+#[test]
+fn real_walks_keep_names_offsets_and_frame_time() {
+    let Some(root) = data_dir() else {
+        eprintln!("skipped: MOTIONSMITH_DATA not set");
+        return;
+    };
+    let path = root.join("walk/dataset-2_walk_active_001.bvh");
+    let text = std::fs::read_to_string(path).expect("clip is readable");
+    let clip = bvh::parse(&text, &BvhLimits::default()).expect("parses");
+    assert_eq!(clip.joints[0].name, "joint_Root");
+    assert_eq!(clip.joints[1].name, "Hips");
+    assert_eq!(clip.joints[1].parent, Some(0));
+    assert_eq!(clip.joints[1].offset, [4.5925, 91.4895, -427.239]);
+    assert_eq!(clip.joints[8].offset, [24.3286, 1.87007e-05, 0.0]);
+    assert_eq!(clip.frame_time, 0.0333333);
+    assert_eq!(clip.frames, 207);
+    assert_eq!(clip.value(0, 6), -1.878460);
+    assert!(clip.joints[5].end_site.is_some());
+}
