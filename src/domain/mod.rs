@@ -5,3 +5,6 @@
 pub mod bvh;
 pub mod motion;
 pub mod rng;
+pub mod pca;
+pub mod evaluate;
+pub mod interpolate;
