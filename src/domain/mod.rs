@@ -8,3 +8,4 @@ pub mod rng;
 pub mod pca;
 pub mod evaluate;
 pub mod interpolate;
+pub mod features;
