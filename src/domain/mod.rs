@@ -9,3 +9,5 @@ pub mod pca;
 pub mod evaluate;
 pub mod interpolate;
 pub mod features;
+pub mod synth;
+pub mod cycle;
