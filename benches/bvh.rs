@@ -37,7 +37,9 @@ fn synthetic_text(bytes: usize) -> String {
     text.push_str("\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n");
     for j in 1..joints {
         text.push_str(&format!("\tJOINT j{j}\n\t{{\n\t\tOFFSET 1.5 2.25 -3.125\n"));
-        text.push_str("\t\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n");
+        text.push_str(
+            "\t\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n",
+        );
         text.push_str("\t\tEnd Site\n\t\t{\n\t\t\tOFFSET 0 1 0\n\t\t}\n\t}\n");
     }
     text.push_str("}\nMOTION\n");

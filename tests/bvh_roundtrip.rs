@@ -33,6 +33,9 @@ fn finite() -> impl Strategy<Value = f64> {
         Just(0.0),
         Just(-0.0),
         (-20i32..20).prop_map(f64::from),
+        // Capture-style values with up to six decimals (the writer's fast path).
+        (-9_000_000_000_000i64..9_000_000_000_000).prop_map(|k| k as f64 / 1e6),
+        (-2_000_000i64..2_000_000).prop_map(|k| k as f64 / 1e4),
     ]
 }
 
@@ -45,14 +48,16 @@ fn joint_spec() -> impl Strategy<Value = JointSpec> {
         proptest::option::of(0usize..6),
         proptest::option::of([finite(), finite(), finite()]),
     )
-        .prop_map(|(up, name, offset, rotation_order, position_order, end_site)| JointSpec {
-            up,
-            name,
-            offset,
-            rotation_order,
-            position_order,
-            end_site,
-        })
+        .prop_map(
+            |(up, name, offset, rotation_order, position_order, end_site)| JointSpec {
+                up,
+                name,
+                offset,
+                rotation_order,
+                position_order,
+                end_site,
+            },
+        )
 }
 
 /// Builds a skeleton in depth-first order: each joint's parent lies on the
@@ -133,7 +138,12 @@ fn write_oddly(clip: &Bvh, style: u64) -> String {
     let mut open: Vec<usize> = Vec::new();
     let close = |out: &mut String, j: usize| {
         if let Some(e) = clip.joints[j].end_site {
-            out.push_str(&format!("End{sp}Site{nl}{{{nl}OFFSET{sp}{}{sp}{}{sp}{}{nl}}}{nl}", num(e[0]), num(e[1]), num(e[2])));
+            out.push_str(&format!(
+                "End{sp}Site{nl}{{{nl}OFFSET{sp}{}{sp}{}{sp}{}{nl}}}{nl}",
+                num(e[0]),
+                num(e[1]),
+                num(e[2])
+            ));
         }
         out.push_str(&format!("}}{nl}"));
     };
@@ -145,10 +155,19 @@ fn write_oddly(clip: &Bvh, style: u64) -> String {
             close(&mut out, top);
             open.pop();
         }
-        let word = if joint.parent.is_none() { "ROOT" } else { "JOINT" };
+        let word = if joint.parent.is_none() {
+            "ROOT"
+        } else {
+            "JOINT"
+        };
         out.push_str(&format!("{sp}{word} {}{sp}{nl}{sp}{{{nl}", joint.name));
         let o = joint.offset;
-        out.push_str(&format!("OFFSET{sp}{}{sp}{}{sp}{}{nl}", num(o[0]), num(o[1]), num(o[2])));
+        out.push_str(&format!(
+            "OFFSET{sp}{}{sp}{}{sp}{}{nl}",
+            num(o[0]),
+            num(o[1]),
+            num(o[2])
+        ));
         out.push_str(&format!("CHANNELS{sp}{}", joint.channels.len()));
         for c in &joint.channels {
             out.push_str(sp);
@@ -160,7 +179,11 @@ fn write_oddly(clip: &Bvh, style: u64) -> String {
     while let Some(top) = open.pop() {
         close(&mut out, top);
     }
-    out.push_str(&format!("MOTION{nl}Frames:{sp}{}{nl}Frame Time:{sp}{}{nl}", clip.frames, num(clip.frame_time)));
+    out.push_str(&format!(
+        "MOTION{nl}Frames:{sp}{}{nl}Frame Time:{sp}{}{nl}",
+        clip.frames,
+        num(clip.frame_time)
+    ));
     let cc = clip.channel_count();
     for (f, row) in clip.values.chunks(cc.max(1)).enumerate() {
         let line: Vec<String> = row.iter().map(|&v| num(v)).collect();
@@ -174,7 +197,11 @@ fn write_oddly(clip: &Bvh, style: u64) -> String {
 }
 
 fn same_bits(a: &Bvh, b: &Bvh) -> bool {
-    a == b && a.values.iter().zip(&b.values).all(|(x, y)| x.to_bits() == y.to_bits())
+    a == b
+        && a.values
+            .iter()
+            .zip(&b.values)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 proptest! {

@@ -44,7 +44,14 @@ fn small_clip_parses_into_the_expected_model() {
     assert_eq!(clip.joints[1].parent, Some(0));
     assert_eq!(clip.joints[1].offset, [0.0, 10.5, 0.0]);
     assert_eq!(clip.joints[1].end_site, Some([0.0, 5.0, 0.0]));
-    assert_eq!(clip.joints[1].channels, vec![Channel::Z_ROTATION, Channel::X_ROTATION, Channel::Y_ROTATION]);
+    assert_eq!(
+        clip.joints[1].channels,
+        vec![
+            Channel::Z_ROTATION,
+            Channel::X_ROTATION,
+            Channel::Y_ROTATION
+        ]
+    );
     assert_eq!(clip.frames, 2);
     assert_eq!(clip.frame_time, 0.0333333);
     assert_eq!(clip.channel_count(), 9);
@@ -88,7 +95,8 @@ fn blank_lines_among_frames_are_ignored() {
 
 #[test]
 fn zero_frames_and_zero_channel_joints_are_accepted() {
-    let text = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\nMOTION\nFrames: 0\nFrame Time: 1\n";
+    let text =
+        "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 0\n}\nMOTION\nFrames: 0\nFrame Time: 1\n";
     let clip = parse_ok(text);
     assert_eq!(clip.frames, 0);
     assert_eq!(clip.channel_count(), 0);
@@ -103,19 +111,60 @@ fn assert_error(text: &str, line: usize, column: usize, code: &str) {
 
 #[test]
 fn each_error_names_its_line_and_column() {
-    assert_error(&SMALL.replace("OFFSET 0 10.5 0", "OFFSTE 0 10.5 0"), 8, 3, "unknown-keyword");
+    assert_error(
+        &SMALL.replace("OFFSET 0 10.5 0", "OFFSTE 0 10.5 0"),
+        8,
+        3,
+        "unknown-keyword",
+    );
     assert_error(&SMALL.replace("10.5", "1x.5"), 8, 12, "bad-number");
     assert_error(&SMALL.replace("-9.5", "nan"), 20, 25, "non-finite");
     assert_error(&SMALL.replace("-9.5", "inf"), 20, 25, "non-finite");
-    assert_error(&SMALL.replace(" 8 9\n", " 8\n"), 19, 1, "channel-count-mismatch");
-    assert_error(&SMALL.replace("Frames: 2", "Frames: 3"), 21, 1, "frame-count-mismatch");
+    assert_error(
+        &SMALL.replace(" 8 9\n", " 8\n"),
+        19,
+        1,
+        "channel-count-mismatch",
+    );
+    assert_error(
+        &SMALL.replace("Frames: 2", "Frames: 3"),
+        21,
+        1,
+        "frame-count-mismatch",
+    );
     assert_error(&SMALL.replace("0.0333333", "0"), 18, 13, "bad-frame-time");
     assert_error(&SMALL.replace("0.0333333", "-1"), 18, 13, "bad-frame-time");
-    assert_error(&SMALL.replace("Zrotation Xrotation Yrotation\n\t\tEnd", "Zrotation Wrotation Yrotation\n\t\tEnd"), 9, 24, "unknown-channel");
-    assert_error(&SMALL.replace("CHANNELS 3", "CHANNELS 7"), 9, 12, "bad-channel-count");
-    assert_error(&SMALL.replace("Zrotation Xrotation Yrotation\n\t\tEnd", "Zrotation Zrotation Yrotation\n\t\tEnd"), 9, 24, "duplicate-channel");
+    assert_error(
+        &SMALL.replace(
+            "Zrotation Xrotation Yrotation\n\t\tEnd",
+            "Zrotation Wrotation Yrotation\n\t\tEnd",
+        ),
+        9,
+        24,
+        "unknown-channel",
+    );
+    assert_error(
+        &SMALL.replace("CHANNELS 3", "CHANNELS 7"),
+        9,
+        12,
+        "bad-channel-count",
+    );
+    assert_error(
+        &SMALL.replace(
+            "Zrotation Xrotation Yrotation\n\t\tEnd",
+            "Zrotation Zrotation Yrotation\n\t\tEnd",
+        ),
+        9,
+        24,
+        "duplicate-channel",
+    );
     assert_error(&SMALL.replace("MOTION", "ROOT B"), 16, 1, "multiple-roots");
-    assert_error(&SMALL[..SMALL.find("MOTION").unwrap_or(0) - 3], 14, 3, "unexpected-eof");
+    assert_error(
+        &SMALL[..SMALL.find("MOTION").unwrap_or(0) - 3],
+        14,
+        3,
+        "unexpected-eof",
+    );
     assert_error("", 1, 1, "empty");
     assert_error("HIERARCHY\nROOT\n{\n", 2, 5, "missing-name");
     assert_error("hello", 1, 1, "unexpected-token");
@@ -152,13 +201,19 @@ fn joint_and_frame_limits_are_enforced() {
         ..BvhLimits::default()
     };
     let e = parse(SMALL, &limits).err();
-    assert_eq!(e.map(|e| e.kind), Some(BvhErrorKind::TooManyJoints { limit: 1 }));
+    assert_eq!(
+        e.map(|e| e.kind),
+        Some(BvhErrorKind::TooManyJoints { limit: 1 })
+    );
     let limits = BvhLimits {
         max_frames: 1,
         ..BvhLimits::default()
     };
     let e = parse(SMALL, &limits).err();
-    assert_eq!(e.map(|e| (e.line, e.kind)), Some((20, BvhErrorKind::TooManyFrames { limit: 1 })));
+    assert_eq!(
+        e.map(|e| (e.line, e.kind)),
+        Some((20, BvhErrorKind::TooManyFrames { limit: 1 }))
+    );
 }
 
 #[test]
@@ -176,7 +231,10 @@ fn invalid_utf8_reports_where_it_starts() {
     let at = SMALL.find("Spine").unwrap_or(0);
     bytes[at] = 0xff;
     let e = parse_bytes(&bytes, &BvhLimits::default()).err();
-    assert_eq!(e.map(|e| (e.line, e.column, e.kind)), Some((6, 8, BvhErrorKind::NotUtf8)));
+    assert_eq!(
+        e.map(|e| (e.line, e.column, e.kind)),
+        Some((6, 8, BvhErrorKind::NotUtf8))
+    );
 }
 
 #[test]

@@ -73,20 +73,74 @@ pub fn write_into(bvh: &Bvh, out: &mut String) {
                 out.push(' ');
             }
             first = false;
-            out.push_str(format_value(&mut num, v));
+            push_value(out, &mut num, v);
         }
         out.push('\n');
     }
 }
 
-/// Integral values (common: zeros, offsets) skip ryu's general path.
+/// Writes one value so that it reads back as the same f64.
+///
+/// Capture files mostly hold values with at most six decimals; those are
+/// written as a fixed-point decimal, which is exact whenever
+/// `round(v * 1e6) / 1e6 == v` (IEEE division is correctly rounded, so that
+/// quotient is the very double a correct parser returns for the decimal).
+/// Everything else goes through ryu's shortest round-trip form.
 #[inline]
-fn format_value(num: &mut ryu::Buffer, v: f64) -> &str {
-    if v == 0.0 && v.is_sign_positive() {
-        "0"
-    } else {
-        num.format(v)
+fn push_value(out: &mut String, num: &mut ryu::Buffer, v: f64) {
+    if v == 0.0 {
+        // Keep the sign of negative zero.
+        out.push_str(if v.is_sign_positive() { "0" } else { "-0.0" });
+        return;
     }
+    const SCALE: f64 = 1e6;
+    let scaled = v * SCALE;
+    // Below 2^53 the scaled integer is exact.
+    if scaled.abs() < 9.0e15 {
+        let k = scaled.round();
+        if k / SCALE == v {
+            push_fixed6(out, k as i64);
+            return;
+        }
+    }
+    out.push_str(num.format_finite(v));
+}
+
+/// Writes `k / 1e6` as a decimal without trailing zeros.
+fn push_fixed6(out: &mut String, k: i64) {
+    let mut buf = [0u8; 24];
+    let mut at = buf.len();
+    let mut n = k.unsigned_abs();
+    let mut frac = n % 1_000_000;
+    n /= 1_000_000;
+    if frac != 0 {
+        let mut digits = 6;
+        while frac % 10 == 0 {
+            frac /= 10;
+            digits -= 1;
+        }
+        for _ in 0..digits {
+            at -= 1;
+            buf[at] = b'0' + (frac % 10) as u8;
+            frac /= 10;
+        }
+        at -= 1;
+        buf[at] = b'.';
+    }
+    loop {
+        at -= 1;
+        buf[at] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
+    }
+    if k < 0 {
+        at -= 1;
+        buf[at] = b'-';
+    }
+    // Only ASCII digits, '.', and '-' were written.
+    out.push_str(std::str::from_utf8(&buf[at..]).unwrap_or("0"));
 }
 
 fn indent(out: &mut String, depth: usize) {
@@ -98,7 +152,7 @@ fn indent(out: &mut String, depth: usize) {
 fn push_triple(out: &mut String, v: &[f64; 3], num: &mut ryu::Buffer) {
     for &x in v {
         out.push(' ');
-        out.push_str(format_value(num, x));
+        push_value(out, num, x);
     }
     out.push('\n');
 }
