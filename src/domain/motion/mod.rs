@@ -5,6 +5,15 @@
 //! All angles are degrees; time is measured in frames unless a name says
 //! seconds.
 
+pub mod channels;
+pub mod rotation;
+
+pub use channels::{
+    channel_label, clip_from_columns, find_channel, is_rotation_channel, motion_root,
+    position_channels, rewrap_columns, root_position_channels, root_rotation_channels,
+    rotation_channels, unwrapped_columns,
+};
+
 /// Unwraps an angle series in place (degrees): adds multiples of 360 so that
 /// no step between neighbouring frames exceeds 180 degrees in magnitude.
 pub fn unwrap_degrees(series: &mut [f64]) {
