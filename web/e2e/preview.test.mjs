@@ -1,0 +1,362 @@
+// End-to-end test of the preview page in headless Chromium (Debian's
+// /usr/bin/chromium driven by playwright-core; no browser download).
+//
+//   BASE_URL=http://127.0.0.1:8080 node preview.test.mjs
+//
+// Env: BASE_URL (required), SCREENSHOT (where to save a picture mid-walk),
+// CHROMIUM (default /usr/bin/chromium), MOTIONSMITH_API_TOKEN (if the server
+// has one). Checks whose endpoint the server does not offer yet are skipped,
+// and say so; the last line reads "N passed, N failed, N skipped".
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { chromium } from 'playwright-core';
+
+const BASE = process.env.BASE_URL;
+if (!BASE) {
+  console.error('BASE_URL is not set');
+  process.exit(2);
+}
+const SCREENSHOT = process.env.SCREENSHOT || '';
+const TOKEN = process.env.MOTIONSMITH_API_TOKEN || '';
+const TIMEOUT_MS = 30000;
+
+const results = [];
+class Skip extends Error {}
+
+async function check(name, fn) {
+  const t0 = Date.now();
+  try {
+    await fn();
+    results.push({ name, status: 'passed' });
+    console.log(`ok      ${name} (${Date.now() - t0} ms)`);
+  } catch (e) {
+    if (e instanceof Skip) {
+      results.push({ name, status: 'skipped' });
+      console.log(`skip    ${name}: ${e.message}`);
+    } else {
+      results.push({ name, status: 'failed' });
+      console.log(`FAILED  ${name}: ${e && e.stack ? e.stack : e}`);
+    }
+  }
+}
+
+function assert(cond, msg) {
+  if (!cond) throw new Error(msg);
+}
+
+// A small walker made here, so the upload check needs no endpoint: hips
+// advancing along +Z, legs and arms swinging with a period of 30 frames.
+function makeWalkerBvh(frames = 90) {
+  const leg = (side, x) => `\tJOINT ${side}UpLeg\n\t{\n\t\tOFFSET ${x} -8 0\n\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n` +
+    `\t\tJOINT ${side}Leg\n\t\t{\n\t\t\tOFFSET 0 -42 0\n\t\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n` +
+    `\t\t\tJOINT ${side}Foot\n\t\t\t{\n\t\t\t\tOFFSET 0 -42 0\n\t\t\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n` +
+    `\t\t\t\tEnd Site\n\t\t\t\t{\n\t\t\t\t\tOFFSET 0 -4 14\n\t\t\t\t}\n\t\t\t}\n\t\t}\n\t}\n`;
+  const arm = (side, x) => `\t\tJOINT ${side}Arm\n\t\t{\n\t\t\tOFFSET ${x} 22 0\n\t\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n` +
+    `\t\t\tJOINT ${side}ForeArm\n\t\t\t{\n\t\t\t\tOFFSET 0 -28 0\n\t\t\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n` +
+    `\t\t\t\tEnd Site\n\t\t\t\t{\n\t\t\t\t\tOFFSET 0 -26 0\n\t\t\t\t}\n\t\t\t}\n\t\t}\n`;
+  const head = `HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n` +
+    `\tJOINT Spine\n\t{\n\t\tOFFSET 0 10 0\n\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n` +
+    `\t\tJOINT Head\n\t\t{\n\t\t\tOFFSET 0 40 0\n\t\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n` +
+    `\t\t\tEnd Site\n\t\t\t{\n\t\t\t\tOFFSET 0 18 0\n\t\t\t}\n\t\t}\n` +
+    arm('Left', 17) + arm('Right', -17) + `\t}\n` + leg('Left', 9) + leg('Right', -9) + `}\n`;
+  const rows = [];
+  for (let f = 0; f < frames; f++) {
+    const ph = (2 * Math.PI * f) / 30;
+    const s = Math.sin(ph);
+    const swing = 28 * s;
+    const knee = (p) => 30 * Math.max(0, Math.sin(p));
+    const v = [0, 92 + 2 * Math.cos(2 * ph), 4 * f, 0, 0, 0];
+    v.push(0, 3, 0, 0, -3 * s, 0); // spine, head
+    v.push(0, -swing, 0, 0, -12, 0); // left arm, forearm
+    v.push(0, swing, 0, 0, -12, 0); // right arm, forearm
+    v.push(0, swing, 0, 0, knee(ph), 0, 0, 0, 0); // left leg
+    v.push(0, -swing, 0, 0, knee(ph + Math.PI), 0, 0, 0, 0); // right leg
+    rows.push(v.map((x) => x.toFixed(4)).join(' '));
+  }
+  return `${head}MOTION\nFrames: ${frames}\nFrame Time: 0.0333333\n${rows.join('\n')}\n`;
+}
+
+async function serverFetch(p, init = {}) {
+  const headers = { ...(init.headers || {}) };
+  if (TOKEN && p.startsWith('/v1/')) headers.Authorization = `Bearer ${TOKEN}`;
+  return fetch(new URL(p, BASE), { ...init, headers });
+}
+
+async function offered() {
+  try {
+    const res = await serverFetch('/openapi.json');
+    if (!res.ok) return null;
+    const doc = await res.json();
+    const set = new Set();
+    for (const [p, ops] of Object.entries(doc.paths || {})) for (const m of Object.keys(ops)) set.add(`${m} ${p}`);
+    return set;
+  } catch {
+    return null;
+  }
+}
+
+function need(endpoints, ...keys) {
+  const missing = keys.filter((k) => endpoints && !endpoints.has(k));
+  if (missing.length) throw new Skip(`the server does not offer ${missing.map((k) => k.replace(/^\w+/, (m) => m.toUpperCase())).join(', ')} yet`);
+}
+
+// Hash and ink count of the canvas, read in the page.
+async function canvasState(page) {
+  return page.evaluate(() => {
+    const c = document.getElementById('view');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let h = 2166136261;
+    let ink = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      if (d[i + 3] > 0 && d[i] + d[i + 1] + d[i + 2] < 600) ink += 1;
+      h = Math.imul(h ^ (d[i] | (d[i + 1] << 8) | (d[i + 2] << 16) | (d[i + 3] << 24)), 16777619) >>> 0;
+    }
+    return { hash: h, ink };
+  });
+}
+
+const clipCount = (page) => page.locator('#clips li').count();
+
+async function waitIdle(page) {
+  await page.waitForFunction(() => document.body.dataset.busy === '0', null, { timeout: TIMEOUT_MS });
+}
+
+async function errorText(page) {
+  return (await page.locator('#error').isVisible()) ? page.locator('#error').innerText() : '';
+}
+
+async function main() {
+  const endpoints = await offered();
+  console.log(`server: ${BASE}; documented operations: ${endpoints ? [...endpoints].filter((k) => k.includes('/v1/')).join(', ') : 'unknown'}`);
+  const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'motionsmith-chromium-'));
+  const context = await chromium.launchPersistentContext(userDataDir, {
+    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+    headless: true,
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+    viewport: { width: 1280, height: 860 },
+    acceptDownloads: true,
+  });
+  const page = context.pages()[0] || (await context.newPage());
+  page.setDefaultTimeout(TIMEOUT_MS);
+  const pageErrors = [];
+  const foreign = [];
+  page.on('pageerror', (e) => pageErrors.push(String(e)));
+  page.on('console', (m) => {
+    // Failed requests (404 of a missing endpoint, 422 on purpose) are checked where they happen.
+    if (m.type() === 'error' && !/Failed to load resource/.test(m.text())) pageErrors.push(m.text());
+  });
+  page.on('request', (r) => {
+    if (!r.url().startsWith(BASE) && !r.url().startsWith('data:') && !r.url().startsWith('blob:')) foreign.push(r.url());
+  });
+
+  try {
+    await check('the page loads with its scripts and asks nothing of other hosts', async () => {
+      const res = await page.goto(new URL('/', BASE).href);
+      assert(res && res.ok(), `GET / answered ${res && res.status()}`);
+      await page.waitForFunction(() => document.body.dataset.ready === 'true');
+      assert((await page.title()).includes('motionsmith'), 'title');
+      if (TOKEN) await page.fill('#token', TOKEN);
+      assert(pageErrors.length === 0, `page errors: ${pageErrors.join('; ')}`);
+      assert(foreign.length === 0, `requests to other hosts: ${foreign.join(', ')}`);
+    });
+
+    const walker = makeWalkerBvh(90);
+    await check('a clip uploads and the page reads it as the server does', async () => {
+      await page.setInputFiles('#file', { name: 'walker.bvh', mimeType: 'text/plain', buffer: Buffer.from(walker) });
+      await page.waitForFunction(() => document.querySelectorAll('#clips li').length === 1);
+      const info = await page.locator('#clip-info').innerText();
+      const res = await serverFetch('/v1/inspect', { method: 'POST', headers: { 'Content-Type': 'text/plain' }, body: walker });
+      if (res.status === 404) throw new Skip('POST /v1/inspect is not offered, page side checked only');
+      assert(res.ok, `inspect answered ${res.status}`);
+      const s = await res.json();
+      const expected = `walker: ${s.joints.length} joints, ${s.channel_count} channels, ${s.frames} frames`;
+      assert(info.startsWith(expected), `clip info "${info}", server says "${expected}"`);
+    });
+
+    await check('the skeleton draws and moves between animation frames', async () => {
+      const a = await canvasState(page);
+      await page.waitForTimeout(400);
+      const b = await canvasState(page);
+      assert(a.ink > 400, `only ${a.ink} dark pixels on the canvas`);
+      assert(a.hash !== b.hash, 'the canvas did not change while playing');
+      // Pausing freezes the picture; the frame slider moves it.
+      await page.click('#play');
+      await page.waitForTimeout(100);
+      const c = await canvasState(page);
+      await page.waitForTimeout(300);
+      const d = await canvasState(page);
+      assert(c.hash === d.hash, 'the canvas changed while paused');
+      await page.locator('#frame').fill('45');
+      await page.waitForTimeout(100);
+      const e = await canvasState(page);
+      assert(e.hash !== d.hash, 'moving the frame slider did not redraw');
+      assert((await page.locator('#frame-label').innerText()).startsWith('45 /'), 'frame label');
+      await page.click('#play');
+    });
+
+    await check('the shown clip downloads as the BVH it holds', async () => {
+      const [download] = await Promise.all([page.waitForEvent('download'), page.click('#download')]);
+      const file = await download.path();
+      assert(fs.readFileSync(file, 'utf8') === walker, 'downloaded text differs from the uploaded clip');
+      assert(download.suggestedFilename() === 'walker.bvh', download.suggestedFilename());
+    });
+
+    const PERIOD = 36;
+    await check('a synthetic walk can be picked', async () => {
+      need(endpoints, 'get /v1/synth');
+      await page.selectOption('#synth-skeleton', 'bandai');
+      await page.selectOption('#synth-motion', 'walk');
+      await page.fill('#synth-period', String(PERIOD));
+      await page.fill('#synth-frames', '180');
+      await page.fill('#synth-leadin', '20');
+      await page.fill('#synth-seed', '11');
+      const before = await clipCount(page);
+      await page.click('#synth-add');
+      await waitIdle(page);
+      const err = await errorText(page);
+      assert(!err, `error shown: ${err}`);
+      assert((await clipCount(page)) === before + 1, 'no clip was added');
+      const info = await page.locator('#clip-info').innerText();
+      assert(/22 joints, 132 channels, 180 frames/.test(info), info);
+    });
+
+    await check('extract cycle finds the synthetic period and shows the report', async () => {
+      need(endpoints, 'get /v1/synth', 'post /v1/extract-cycle');
+      await page.locator('#clips li .name', { hasText: /^synth-walk-bandai-s11 \(/ }).click();
+      await page.click('#extract');
+      await waitIdle(page);
+      const err = await errorText(page);
+      assert(!err, `error shown: ${err}`);
+      const report = await page.locator('#report').innerText();
+      const m = /period (\d+) frames/.exec(report);
+      assert(m && Number(m[1]) === PERIOD, `report: ${report.slice(0, 300)}`);
+      const info = await page.locator('#clip-info').innerText();
+      assert(info.includes(`${PERIOD} frames`), info);
+    });
+
+    await check('loop repeats the cycle and reports both methods', async () => {
+      need(endpoints, 'get /v1/synth', 'post /v1/loop');
+      await page.locator('#clips li .name', { hasText: /^synth-walk-bandai-s11 \(/ }).click();
+      await page.fill('#loop-cycles', '3');
+      await page.check('#loop-extract');
+      await page.click('#loop');
+      await waitIdle(page);
+      const err = await errorText(page);
+      assert(!err, `error shown: ${err}`);
+      const report = await page.locator('#report').innerText();
+      assert(/method: (lagrange|spline)/.test(report) && /lagrange\s+C = /.test(report) && /spline\s+C = /.test(report), report.slice(0, 400));
+      const info = await page.locator('#clip-info').innerText();
+      assert(info.includes(`${3 * PERIOD} frames`), info);
+    });
+
+    await check('connect joins two clips', async () => {
+      need(endpoints, 'get /v1/synth', 'post /v1/connect');
+      await page.locator('#clips li .name', { hasText: /^synth-walk-bandai-s11 \(/ }).click();
+      await page.fill('#synth-seed', '12');
+      await page.click('#synth-add');
+      await waitIdle(page);
+      await page.locator('#clips li .name', { hasText: /^synth-walk-bandai-s11 \(/ }).click();
+      await page.selectOption('#connect-second', { label: 'synth-walk-bandai-s12' });
+      await page.click('#connect');
+      await waitIdle(page);
+      const err = await errorText(page);
+      assert(!err, `error shown: ${err}`);
+      const report = await page.locator('#report').innerText();
+      assert(/m = \d+ correction frames, seam at frame \d+/.test(report), report.slice(0, 400));
+      const frames = Number(/(\d+) frames at/.exec(await page.locator('#clip-info').innerText())[1]);
+      assert(frames > 180 && frames <= 360, `connected clip has ${frames} frames`);
+    });
+
+    await check('an API error shows its problem title and detail', async () => {
+      need(endpoints, 'post /v1/extract-cycle');
+      // A clip that stands still has no cycle: the server answers 422.
+      const still = makeWalkerBvh(60).replace(/MOTION[\s\S]*$/, () => {
+        const row = new Array(6 + 3 * 12).fill('0').join(' ');
+        return `MOTION\nFrames: 60\nFrame Time: 0.0333333\n${new Array(60).fill(row).join('\n')}\n`;
+      });
+      await page.setInputFiles('#file', { name: 'still.bvh', mimeType: 'text/plain', buffer: Buffer.from(still) });
+      await page.locator('#clips li .name', { hasText: /^still / }).click();
+      await page.click('#extract');
+      await waitIdle(page);
+      const err = await errorText(page);
+      const res = await serverFetch('/v1/extract-cycle', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ bvh: still }) });
+      const doc = await res.json();
+      assert(res.status >= 400 && doc.title, `server answered ${res.status}`);
+      assert(err.startsWith(`${res.status} ${doc.title}`) && err.includes(doc.detail), `error box "${err}", problem ${JSON.stringify(doc)}`);
+    });
+
+    await check('a feature slider changes the emphasized walk, and back at zero it is the same again', async () => {
+      need(endpoints, 'get /v1/synth', 'post /v1/analyze', 'post /v1/emphasize');
+      // Untick everything so far, then add six labelled synthetic walks.
+      for (const box of await page.locator('#clips li input[type="checkbox"]').all()) await box.uncheck();
+      const groups = [['female', 32], ['male', 40]];
+      for (const [label, period] of groups) {
+        for (let k = 0; k < 3; k++) {
+          await page.fill('#synth-period', String(period));
+          await page.fill('#synth-frames', '160');
+          await page.fill('#synth-leadin', '0');
+          await page.fill('#synth-seed', String(100 + k + (label === 'male' ? 10 : 0)));
+          await page.fill('#synth-labels', `gender=${label}`);
+          await page.click('#synth-add');
+          await waitIdle(page);
+        }
+      }
+      let err = await errorText(page);
+      assert(!err, `error shown: ${err}`);
+      await page.fill('#emph-cycles', '2');
+      const answers = () => page.evaluate(() => window.motionsmithPreview.emphasizeAnswers);
+      const before = await answers();
+      await page.click('#train');
+      await page.waitForFunction((n) => window.motionsmithPreview.emphasizeAnswers > n || !document.getElementById('error').hidden, before);
+      err = await errorText(page);
+      assert(!err, `error shown: ${err}`);
+      const report = await page.locator('#report').innerText();
+      assert(/scores before/.test(report), report.slice(0, 300));
+      const slider = page.locator('#sliders input[data-key="feature:gender"]');
+      assert((await slider.count()) === 1, 'no gender slider');
+      const base = await page.evaluate(() => window.motionsmithPreview.lastEmphasizeBvh);
+      const move = async (v) => {
+        const n = await answers();
+        await slider.fill(String(v));
+        await page.waitForFunction((k) => window.motionsmithPreview.emphasizeAnswers > k || !document.getElementById('error').hidden, n);
+        await waitIdle(page);
+        const e = await errorText(page);
+        assert(!e, `error shown: ${e}`);
+        return page.evaluate(() => window.motionsmithPreview.lastEmphasizeBvh);
+      };
+      const moved = await move(2.5);
+      assert(moved !== base, 'the slider did not change the returned BVH');
+      const back = await move(0);
+      assert(back === base, 'back at zero the BVH differs from the first answer');
+      await move(2.5);
+      const a = await canvasState(page);
+      await page.waitForTimeout(300);
+      const b = await canvasState(page);
+      assert(a.hash !== b.hash && a.ink > 400, 'the emphasized walk does not play');
+    });
+
+    if (SCREENSHOT) {
+      await page.waitForTimeout(700); // mid-walk, not the first frame
+      await page.screenshot({ path: SCREENSHOT });
+      console.log(`screenshot: ${SCREENSHOT}`);
+    }
+    await check('no script errors happened on the page', async () => {
+      assert(pageErrors.length === 0, pageErrors.join('; '));
+      assert(foreign.length === 0, `requests to other hosts: ${foreign.join(', ')}`);
+    });
+  } finally {
+    await context.close();
+    fs.rmSync(userDataDir, { recursive: true, force: true });
+  }
+  const count = (s) => results.filter((r) => r.status === s).length;
+  console.log(`${count('passed')} passed, ${count('failed')} failed, ${count('skipped')} skipped`);
+  process.exit(count('failed') ? 1 : 0);
+}
+
+main().catch((e) => {
+  console.error(e);
+  console.log(`${results.filter((r) => r.status === 'passed').length} passed, ${results.filter((r) => r.status === 'failed').length + 1} failed`);
+  process.exit(1);
+});
