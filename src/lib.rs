@@ -1,1 +1,6 @@
+//! motionsmith: analysis and editing of human motion capture clips (BVH),
+//! as a pure domain library ([`domain`]) behind an HTTP service ([`api`]).
+
+pub mod api;
+pub mod config;
 pub mod domain;

@@ -1,1 +1,45 @@
-fn main(){}
+//! The `motionsmith` binary: parse the command line, set up logging, serve.
+
+use clap::Parser;
+use motionsmith::api::{self, AppState};
+use motionsmith::config::{Cli, Command, Config, LogFormat};
+use tracing_subscriber::EnvFilter;
+
+#[tokio::main]
+async fn main() -> std::process::ExitCode {
+    match Cli::parse().into_command() {
+        Command::Serve(config) => serve(config).await,
+    }
+}
+
+async fn serve(config: Config) -> std::process::ExitCode {
+    init_tracing(config.log_format);
+    let listener = match tokio::net::TcpListener::bind(config.addr).await {
+        Ok(l) => l,
+        Err(e) => {
+            tracing::error!(addr = %config.addr, error = %e, "cannot listen");
+            return std::process::ExitCode::FAILURE;
+        }
+    };
+    tracing::info!(addr = %config.addr, "motionsmith listening");
+    let state = AppState::new(config);
+    match api::server::serve(listener, state, api::server::shutdown_signal()).await {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            tracing::error!(error = %e, "server stopped");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// Logs to stderr; `RUST_LOG` overrides the default `info` level.
+fn init_tracing(format: LogFormat) {
+    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
+    let builder = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr);
+    match format {
+        LogFormat::Text => builder.init(),
+        LogFormat::Json => builder.json().init(),
+    }
+}

@@ -1,0 +1,247 @@
+//! The HTTP layer: handlers that parse a request, call the domain and shape
+//! the answer. [`router`] builds the whole service; tests call it through
+//! `tower::ServiceExt::oneshot` without a socket.
+//!
+//! Adding an endpoint: write `src/api/<resource>.rs` with `#[utoipa::path]`
+//! handlers and a `pub fn router() -> OpenApiRouter<AppState>`, then merge
+//! it in [`v1_routes`] (one line). Take one clip with
+//! [`input::ClipInput`], several with [`input::JsonBody`], do CPU work in
+//! [`input::blocking`], answer clips with [`output::render_clip`] /
+//! [`output::clip_response`], fail with [`error::ApiError`], and document
+//! errors with [`problems::ClipProblems`].
+
+pub mod docs;
+pub mod error;
+pub mod guard;
+pub mod health;
+pub mod input;
+pub mod inspect;
+pub mod output;
+pub mod problems;
+pub mod server;
+
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+use axum::Router;
+use axum::extract::DefaultBodyLimit;
+use axum::http::{HeaderName, HeaderValue, Request, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use tower::ServiceBuilder;
+use tower_http::compression::CompressionLayer;
+use tower_http::cors::{AllowOrigin, Any, CorsLayer};
+use tower_http::limit::RequestBodyLimitLayer;
+use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
+use tower_http::timeout::TimeoutLayer;
+use tower_http::trace::{DefaultOnResponse, TraceLayer};
+use utoipa::OpenApi;
+use utoipa_axum::router::OpenApiRouter;
+
+use crate::config::Config;
+use crate::domain::bvh::BvhLimits;
+use error::{ApiError, PROBLEM_JSON};
+
+/// Version of the HTTP API in the OpenAPI document; changes only with the
+/// API, not with every crate release.
+pub const API_VERSION: &str = "1.0.0";
+
+/// Header carrying the request id, set when the client sends none.
+pub const REQUEST_ID: &str = "x-request-id";
+
+/// What every handler can reach. Cheap to clone.
+#[derive(Clone)]
+pub struct AppState {
+    pub config: Arc<Config>,
+    /// Parser limits derived from `config`.
+    pub limits: Arc<BvhLimits>,
+    /// Set once shutdown has begun; `/readyz` then answers 503.
+    pub shutting_down: Arc<AtomicBool>,
+    // The model cache (`Arc<...>`, sized by `config.cache_models` and
+    // `config.cache_bytes`) goes here.
+}
+
+impl AppState {
+    pub fn new(config: Config) -> Self {
+        AppState {
+            limits: Arc::new(config.bvh_limits()),
+            config: Arc::new(config),
+            shutting_down: Arc::new(AtomicBool::new(false)),
+        }
+    }
+}
+
+#[derive(OpenApi)]
+#[openapi(
+    info(
+        title = "motionsmith",
+        version = "1.0.0",
+        description = "Analyse and edit human motion capture clips (BVH): inspect, cycle \
+                       extraction, looping, connecting, blending, PCA gait features.",
+        license(name = "MIT OR Apache-2.0")
+    ),
+    components(schemas(error::Problem, output::ClipFormat)),
+    tags(
+        (name = "clips", description = "Operations on BVH clips"),
+        (name = "health", description = "Probes for orchestrators"),
+    )
+)]
+struct ApiDoc;
+
+/// The `/v1/*` operations. Each resource module contributes its router here.
+fn v1_routes() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new().merge(inspect::router())
+}
+
+/// Every documented route, with the OpenAPI document they describe.
+fn documented_routes() -> (OpenApiRouter<AppState>, OpenApiRouter<AppState>) {
+    (v1_routes(), health::router())
+}
+
+/// The OpenAPI document of the service (what `/openapi.json` serves).
+pub fn openapi() -> utoipa::openapi::OpenApi {
+    let (v1, health) = documented_routes();
+    OpenApiRouter::with_openapi(ApiDoc::openapi())
+        .merge(v1)
+        .merge(health)
+        .into_openapi()
+}
+
+/// The whole service: routes, docs, limits, timeout, tracing, request ids.
+pub fn router(state: AppState) -> Router {
+    let config = state.config.clone();
+    let (mut v1, health) = documented_routes();
+    if let Some(token) = config.api_token.as_deref().filter(|t| !t.is_empty()) {
+        v1 = v1.layer(axum::middleware::from_fn_with_state(
+            guard::BearerToken(token.into()),
+            guard::require_token,
+        ));
+    }
+    if config.concurrency_limit > 0 {
+        v1 = v1.layer(axum::middleware::from_fn_with_state(
+            guard::ConcurrencyGuard::new(config.concurrency_limit),
+            guard::limit_concurrency,
+        ));
+    }
+    let (routes, api) = OpenApiRouter::with_openapi(ApiDoc::openapi())
+        .merge(v1)
+        .merge(health)
+        .split_for_parts();
+
+    let timeout = config.request_timeout();
+    let request_id = HeaderName::from_static(REQUEST_ID);
+    let app = routes
+        .merge(docs::router(api))
+        .fallback(|| async { ApiError::not_found("no such route") })
+        .with_state(state)
+        .layer(DefaultBodyLimit::max(config.body_limit))
+        .layer(RequestBodyLimitLayer::new(config.body_limit))
+        .layer(TimeoutLayer::with_status_code(
+            StatusCode::SERVICE_UNAVAILABLE,
+            timeout,
+        ))
+        .layer(axum::middleware::map_response(move |r: Response| {
+            problem_for_bare_errors(r, timeout)
+        }))
+        .layer(CompressionLayer::new());
+    let app = match cors_layer(&config.cors_origins) {
+        Some(cors) => app.layer(cors),
+        None => app,
+    };
+    app.layer(
+        ServiceBuilder::new()
+            .layer(SetRequestIdLayer::new(request_id.clone(), MakeRequestUuid))
+            .layer(
+                TraceLayer::new_for_http()
+                    .make_span_with(|req: &Request<_>| {
+                        let id = req
+                            .headers()
+                            .get(REQUEST_ID)
+                            .and_then(|v| v.to_str().ok())
+                            .unwrap_or("-");
+                        tracing::info_span!(
+                            "request",
+                            method = %req.method(),
+                            path = %req.uri().path(),
+                            request_id = %id,
+                        )
+                    })
+                    .on_response(DefaultOnResponse::new().level(tracing::Level::INFO)),
+            )
+            .layer(PropagateRequestIdLayer::new(request_id)),
+    )
+}
+
+/// CORS for the configured origins; `None` (no CORS headers at all) when
+/// none are configured.
+fn cors_layer(origins: &[String]) -> Option<CorsLayer> {
+    let origins: Vec<&str> = origins
+        .iter()
+        .map(|o| o.trim())
+        .filter(|o| !o.is_empty())
+        .collect();
+    if origins.is_empty() {
+        return None;
+    }
+    let allow = if origins.contains(&"*") {
+        AllowOrigin::any()
+    } else {
+        let values: Vec<HeaderValue> = origins
+            .iter()
+            .filter_map(|o| HeaderValue::from_str(o).ok())
+            .collect();
+        AllowOrigin::list(values)
+    };
+    Some(
+        CorsLayer::new()
+            .allow_origin(allow)
+            .allow_methods(Any)
+            .allow_headers(Any)
+            .expose_headers([HeaderName::from_static(REQUEST_ID)]),
+    )
+}
+
+/// Error answers produced outside the handlers (unknown method, timeout,
+/// body limit on `Content-Length`) come without a body or as plain text;
+/// they are given a problem document here so that every error has one shape.
+async fn problem_for_bare_errors(response: Response, timeout: Duration) -> Response {
+    let status = response.status();
+    if !(status.is_client_error() || status.is_server_error()) {
+        return response;
+    }
+    let is_problem = response
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .is_some_and(|v| v.as_bytes().starts_with(PROBLEM_JSON.as_bytes()));
+    if is_problem {
+        return response;
+    }
+    let error = match status {
+        StatusCode::SERVICE_UNAVAILABLE => ApiError::unavailable(
+            format!(
+                "the request took longer than the limit of {} s",
+                timeout.as_secs()
+            ),
+            guard::RETRY_AFTER_SECS,
+        )
+        .with_type("timeout"),
+        StatusCode::PAYLOAD_TOO_LARGE => {
+            ApiError::too_large("the request body is larger than the configured limit")
+                .with_type("body-too-large")
+        }
+        StatusCode::METHOD_NOT_ALLOWED => {
+            ApiError::new(status, "this route does not take that method")
+        }
+        s if s.is_server_error() => ApiError::new(s, "the server failed to handle the request"),
+        s => ApiError::new(s, s.canonical_reason().unwrap_or("request refused")),
+    };
+    let (mut parts, _) = response.into_parts();
+    let mut rendered = error.into_response();
+    parts.headers.remove(header::CONTENT_LENGTH);
+    for (name, value) in rendered.headers_mut().drain() {
+        if let Some(name) = name {
+            parts.headers.insert(name, value);
+        }
+    }
+    Response::from_parts(parts, rendered.into_body())
+}

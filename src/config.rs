@@ -1,0 +1,221 @@
+//! Service configuration: command-line flags, each also settable through a
+//! `MOTIONSMITH_*` environment variable (the flag wins when both are given).
+//!
+//! The binary's command line is [`Cli`]: `motionsmith` alone or
+//! `motionsmith serve [FLAGS]` runs the server. Offline subcommands (issue 7)
+//! are added as further [`Command`] variants.
+//!
+//! ```
+//! use motionsmith::config::Config;
+//! let config = Config::default();
+//! assert_eq!(config.addr.port(), 8080);
+//! assert_eq!(config.bvh_limits().max_frames, config.max_frames);
+//! ```
+
+use std::net::SocketAddr;
+use std::time::Duration;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use crate::domain::bvh::BvhLimits;
+
+/// Default listen address.
+pub const DEFAULT_ADDR: &str = "0.0.0.0:8080";
+/// Default request body limit: 64 MiB.
+pub const DEFAULT_BODY_LIMIT: usize = 64 * 1024 * 1024;
+
+/// The `motionsmith` command line.
+#[derive(Debug, Parser)]
+#[command(
+    name = "motionsmith",
+    version,
+    about = "HTTP service that analyses and edits motion capture clips (BVH)",
+    args_conflicts_with_subcommands = true
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    /// Server settings when no subcommand is given.
+    #[command(flatten)]
+    pub serve: Config,
+}
+
+/// What the binary should do.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run the HTTP server (the default when no subcommand is given).
+    Serve(Config),
+}
+
+impl Cli {
+    /// The command to run; no subcommand means `serve` with the top-level
+    /// flags.
+    pub fn into_command(self) -> Command {
+        self.command.unwrap_or(Command::Serve(self.serve))
+    }
+}
+
+/// How log lines are written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LogFormat {
+    /// Human-readable lines.
+    Text,
+    /// One JSON object per line, for log collectors.
+    Json,
+}
+
+/// Server settings.
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct Config {
+    /// Address to listen on.
+    #[arg(long, env = "MOTIONSMITH_ADDR", default_value = DEFAULT_ADDR)]
+    pub addr: SocketAddr,
+
+    /// Largest accepted request body, in bytes (413 above).
+    #[arg(long, env = "MOTIONSMITH_BODY_LIMIT", default_value_t = DEFAULT_BODY_LIMIT)]
+    pub body_limit: usize,
+
+    /// Most frames in one clip (413 above).
+    #[arg(long, env = "MOTIONSMITH_MAX_FRAMES", default_value_t = BvhLimits::default().max_frames)]
+    pub max_frames: usize,
+
+    /// Most joints in one skeleton, End Sites not counted (413 above).
+    #[arg(long, env = "MOTIONSMITH_MAX_JOINTS", default_value_t = BvhLimits::default().max_joints)]
+    pub max_joints: usize,
+
+    /// Deepest joint nesting; the root has depth 1 (413 above).
+    #[arg(long, env = "MOTIONSMITH_MAX_DEPTH", default_value_t = BvhLimits::default().max_depth)]
+    pub max_depth: usize,
+
+    /// Longest token (name, keyword, number) in a BVH file, in bytes.
+    #[arg(long, env = "MOTIONSMITH_MAX_TOKEN_BYTES", default_value_t = BvhLimits::default().max_token_len)]
+    pub max_token_bytes: usize,
+
+    /// Time a request may take before it is answered with 503, in seconds.
+    #[arg(long, env = "MOTIONSMITH_REQUEST_TIMEOUT_SECS", default_value_t = 60)]
+    pub request_timeout_secs: u64,
+
+    /// Most trained models kept in the in-memory cache.
+    #[arg(long, env = "MOTIONSMITH_CACHE_MODELS", default_value_t = 64)]
+    pub cache_models: usize,
+
+    /// Byte budget of the in-memory model cache.
+    #[arg(long, env = "MOTIONSMITH_CACHE_BYTES", default_value_t = 256 * 1024 * 1024)]
+    pub cache_bytes: usize,
+
+    /// Origins allowed by CORS, comma separated (`*` for any); none by default.
+    #[arg(long, env = "MOTIONSMITH_CORS_ORIGINS", value_delimiter = ',')]
+    pub cors_origins: Vec<String>,
+
+    /// When set, `/v1/*` needs `Authorization: Bearer <token>`.
+    #[arg(long, env = "MOTIONSMITH_API_TOKEN", hide_env_values = true)]
+    pub api_token: Option<String>,
+
+    /// Most `/v1/*` requests handled at once; the excess gets 503 with
+    /// Retry-After. 0 means no limit.
+    #[arg(long, env = "MOTIONSMITH_CONCURRENCY_LIMIT", default_value_t = 256)]
+    pub concurrency_limit: usize,
+
+    /// Time in-flight requests get to finish after SIGTERM or SIGINT, in
+    /// seconds.
+    #[arg(long, env = "MOTIONSMITH_SHUTDOWN_GRACE_SECS", default_value_t = 30)]
+    pub shutdown_grace_secs: u64,
+
+    /// Log line format.
+    #[arg(long, env = "MOTIONSMITH_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
+    pub log_format: LogFormat,
+}
+
+impl Default for Config {
+    /// The documented defaults, independent of the process environment.
+    fn default() -> Self {
+        let limits = BvhLimits::default();
+        Config {
+            addr: SocketAddr::from(([0, 0, 0, 0], 8080)),
+            body_limit: DEFAULT_BODY_LIMIT,
+            max_frames: limits.max_frames,
+            max_joints: limits.max_joints,
+            max_depth: limits.max_depth,
+            max_token_bytes: limits.max_token_len,
+            request_timeout_secs: 60,
+            cache_models: 64,
+            cache_bytes: 256 * 1024 * 1024,
+            cors_origins: Vec::new(),
+            api_token: None,
+            concurrency_limit: 256,
+            shutdown_grace_secs: 30,
+            log_format: LogFormat::Text,
+        }
+    }
+}
+
+impl Config {
+    /// The parser limits these settings describe.
+    pub fn bvh_limits(&self) -> BvhLimits {
+        BvhLimits {
+            max_joints: self.max_joints,
+            max_depth: self.max_depth,
+            max_frames: self.max_frames,
+            max_token_len: self.max_token_bytes,
+        }
+    }
+
+    /// The request timeout as a [`Duration`].
+    pub fn request_timeout(&self) -> Duration {
+        Duration::from_secs(self.request_timeout_secs)
+    }
+
+    /// The shutdown grace period as a [`Duration`].
+    pub fn shutdown_grace(&self) -> Duration {
+        Duration::from_secs(self.shutdown_grace_secs)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn has_motionsmith_env() -> bool {
+        std::env::vars().any(|(k, _)| k.starts_with("MOTIONSMITH_") && k != "MOTIONSMITH_DATA")
+    }
+
+    #[test]
+    fn default_config_matches_the_command_line_defaults() {
+        if has_motionsmith_env() {
+            println!("skipped: MOTIONSMITH_* settings are present in the environment");
+            return;
+        }
+        let cli = Cli::try_parse_from(["motionsmith"]).expect("no arguments parse");
+        let Command::Serve(config) = cli.into_command();
+        assert_eq!(config, Config::default());
+    }
+
+    #[test]
+    fn serve_subcommand_takes_the_same_flags() {
+        let cli = Cli::try_parse_from([
+            "motionsmith",
+            "serve",
+            "--addr",
+            "127.0.0.1:9000",
+            "--max-frames",
+            "10",
+            "--cors-origins",
+            "http://a.test,http://b.test",
+            "--log-format",
+            "json",
+        ])
+        .expect("serve flags parse");
+        let Command::Serve(config) = cli.into_command();
+        assert_eq!(config.addr, "127.0.0.1:9000".parse().unwrap());
+        assert_eq!(config.bvh_limits().max_frames, 10);
+        assert_eq!(config.cors_origins, ["http://a.test", "http://b.test"]);
+        assert_eq!(config.log_format, LogFormat::Json);
+    }
+
+    #[test]
+    fn flags_without_a_subcommand_configure_serve() {
+        let cli = Cli::try_parse_from(["motionsmith", "--body-limit", "1024"]).expect("parses");
+        let Command::Serve(config) = cli.into_command();
+        assert_eq!(config.body_limit, 1024);
+    }
+}

@@ -1,0 +1,9 @@
+//! Integration tests of the HTTP service, through the router without a
+//! socket (`tower::ServiceExt::oneshot`).
+
+mod health;
+mod helpers;
+mod inspect;
+mod limits;
+mod malformed;
+mod openapi;
