@@ -3,21 +3,24 @@
 //! binary, so the page works from a single executable with no network: the
 //! Content-Security-Policy lets it load nothing but the service's own
 //! assets and call nothing but the service's own API.
+//!
+//! Like the interactive docs at `/docs`, the page is a user interface rather
+//! than part of the HTTP API, so its routes stay out of the OpenAPI document.
 
+use axum::Router;
 use axum::extract::Path;
 use axum::http::{HeaderValue, header};
 use axum::response::{IntoResponse, Response};
-use utoipa_axum::router::OpenApiRouter;
-use utoipa_axum::routes;
+use axum::routing::get;
 
 use super::AppState;
 use super::error::ApiError;
-use super::problems::{NOT_FOUND, problem_responses};
 
-pub fn router() -> OpenApiRouter<AppState> {
-    OpenApiRouter::new()
-        .routes(routes!(index))
-        .routes(routes!(asset))
+/// The page's routes; merged beside the docs, outside `/v1` and its token.
+pub fn router() -> Router<AppState> {
+    Router::new()
+        .route("/", get(index))
+        .route("/assets/{file}", get(asset))
 }
 
 const INDEX_HTML: &str = include_str!("../../web/index.html");
@@ -66,41 +69,13 @@ fn static_file(media_type: &'static str, body: &'static str) -> Response {
         .into_response()
 }
 
-/// Asset errors: only 404 for a file the page does not have.
-pub struct AssetProblems;
-
-impl utoipa::IntoResponses for AssetProblems {
-    fn responses() -> std::collections::BTreeMap<
-        String,
-        utoipa::openapi::RefOr<utoipa::openapi::response::Response>,
-    > {
-        problem_responses(&[NOT_FOUND])
-    }
-}
-
 /// The preview page (HTML): upload or synthesise clips, edit them, train a
 /// model, move feature sliders and watch the skeleton walk.
-#[utoipa::path(
-    get,
-    path = "/",
-    tag = "page",
-    responses((status = 200, description = "The preview page", content_type = "text/html", body = String))
-)]
 async fn index() -> Response {
     static_file("text/html; charset=utf-8", INDEX_HTML)
 }
 
 /// A script or stylesheet of the preview page.
-#[utoipa::path(
-    get,
-    path = "/assets/{file}",
-    tag = "page",
-    params(("file" = String, Path, description = "File name: `app.js`, `bvh.js` or `style.css`")),
-    responses(
-        (status = 200, description = "The file (JavaScript or CSS)", content_type = "text/plain", body = String),
-        AssetProblems,
-    )
-)]
 async fn asset(Path(file): Path<String>) -> Result<Response, ApiError> {
     ASSETS
         .iter()
@@ -140,5 +115,43 @@ mod tests {
         for text in std::iter::once(INDEX_HTML).chain(ASSETS.iter().map(|a| a.2)) {
             assert!(!text.contains("http://") && !text.contains("https://"));
         }
+    }
+
+    async fn get(path: &str) -> Response {
+        use tower::ServiceExt;
+        let state = AppState::new(crate::config::Config::default());
+        let request = axum::http::Request::get(path)
+            .body(axum::body::Body::empty())
+            .expect("a valid request");
+        router()
+            .with_state(state)
+            .oneshot(request)
+            .await
+            .expect("infallible")
+    }
+
+    #[tokio::test]
+    async fn the_page_and_its_assets_are_served_with_their_types_and_policy() {
+        for (path, media_type) in [
+            ("/", "text/html; charset=utf-8"),
+            ("/assets/app.js", "text/javascript; charset=utf-8"),
+            ("/assets/bvh.js", "text/javascript; charset=utf-8"),
+            ("/assets/style.css", "text/css; charset=utf-8"),
+        ] {
+            let response = get(path).await;
+            assert_eq!(response.status(), 200, "{path}");
+            assert_eq!(response.headers()[header::CONTENT_TYPE], media_type);
+            assert_eq!(response.headers()[header::CONTENT_SECURITY_POLICY], CSP);
+        }
+    }
+
+    #[tokio::test]
+    async fn an_unknown_asset_is_a_problem_document_not_a_file() {
+        let response = get("/assets/..%2FCargo.toml").await;
+        assert_eq!(response.status(), 404);
+        assert_eq!(
+            response.headers()[header::CONTENT_TYPE],
+            super::super::error::PROBLEM_JSON
+        );
     }
 }
