@@ -17,6 +17,7 @@ pub mod health;
 pub mod input;
 pub mod inspect;
 pub mod output;
+pub mod page;
 pub mod problems;
 pub mod server;
 
@@ -132,6 +133,7 @@ pub fn router(state: AppState) -> Router {
     let request_id = HeaderName::from_static(REQUEST_ID);
     let app = routes
         .merge(docs::router(api))
+        .merge(page::router())
         .fallback(|| async { ApiError::not_found("no such route") })
         .with_state(state)
         .layer(DefaultBodyLimit::max(config.body_limit))
