@@ -20,7 +20,7 @@ mod write;
 
 pub use error::{BvhError, BvhErrorKind};
 pub use parse::{BvhLimits, parse, parse_bytes};
-pub use write::{write, write_into};
+pub use write::{write, write_bytes};
 
 use std::fmt;
 

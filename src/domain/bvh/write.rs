@@ -7,18 +7,20 @@ use super::Bvh;
 /// Writes a clip as BVH text (tab-indented hierarchy, LF line ends, one
 /// frame per line).
 pub fn write(bvh: &Bvh) -> String {
-    let mut out = String::new();
-    write_into(bvh, &mut out);
-    out
+    let mut out = Vec::new();
+    write_bytes(bvh, &mut out);
+    // Everything written is ASCII or a copy of a joint name, which is a
+    // `String`; the check is one fast pass and never fails.
+    String::from_utf8(out).unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned())
 }
 
-/// Appends the clip as BVH text to `out`.
-pub fn write_into(bvh: &Bvh, out: &mut String) {
+/// Appends the clip as BVH text to `out` (bytes, for writers that stream).
+pub fn write_bytes(bvh: &Bvh, out: &mut Vec<u8>) {
     // Shortest round-trip floats are at most 24 bytes; real data averages
     // about nine, so reserve for that and let rare growth happen.
     out.reserve(bvh.joints.len() * 160 + bvh.values.len() * 10 + 64);
     let mut num = ryu::Buffer::new();
-    out.push_str("HIERARCHY\n");
+    out.extend_from_slice(b"HIERARCHY\n");
     // Children of each joint, in file order.
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); bvh.joints.len()];
     for (i, joint) in bvh.joints.iter().enumerate() {
@@ -39,30 +41,30 @@ pub fn write_into(bvh: &Bvh, out: &mut String) {
             } else {
                 if let Some(end) = bvh.joints[joint].end_site {
                     indent(out, depth + 1);
-                    out.push_str("End Site\n");
+                    out.extend_from_slice(b"End Site\n");
                     indent(out, depth + 1);
-                    out.push_str("{\n");
+                    out.extend_from_slice(b"{\n");
                     indent(out, depth + 2);
-                    out.push_str("OFFSET");
+                    out.extend_from_slice(b"OFFSET");
                     push_triple(out, &end, &mut num);
                     indent(out, depth + 1);
-                    out.push_str("}\n");
+                    out.extend_from_slice(b"}\n");
                 }
                 indent(out, depth);
-                out.push_str("}\n");
+                out.extend_from_slice(b"}\n");
                 stack.pop();
             }
         }
     }
-    out.push_str("MOTION\nFrames: ");
-    out.push_str(&bvh.frames.to_string());
-    out.push_str("\nFrame Time: ");
-    out.push_str(num.format(bvh.frame_time));
-    out.push('\n');
+    out.extend_from_slice(b"MOTION\nFrames: ");
+    out.extend_from_slice(bvh.frames.to_string().as_bytes());
+    out.extend_from_slice(b"\nFrame Time: ");
+    out.extend_from_slice(num.format(bvh.frame_time).as_bytes());
+    out.push(b'\n');
     let cc = bvh.channel_count();
     if cc == 0 {
         for _ in 0..bvh.frames {
-            out.push('\n');
+            out.push(b'\n');
         }
         return;
     }
@@ -70,12 +72,12 @@ pub fn write_into(bvh: &Bvh, out: &mut String) {
         let mut first = true;
         for &v in row {
             if !first {
-                out.push(' ');
+                out.push(b' ');
             }
             first = false;
             push_value(out, &mut num, v);
         }
-        out.push('\n');
+        out.push(b'\n');
     }
 }
 
@@ -87,10 +89,11 @@ pub fn write_into(bvh: &Bvh, out: &mut String) {
 /// quotient is the very double a correct parser returns for the decimal).
 /// Everything else goes through ryu's shortest round-trip form.
 #[inline]
-fn push_value(out: &mut String, num: &mut ryu::Buffer, v: f64) {
+fn push_value(out: &mut Vec<u8>, num: &mut ryu::Buffer, v: f64) {
     if v == 0.0 {
         // Keep the sign of negative zero.
-        out.push_str(if v.is_sign_positive() { "0" } else { "-0.0" });
+        let zero: &[u8] = if v.is_sign_positive() { b"0" } else { b"-0.0" };
+        out.extend_from_slice(zero);
         return;
     }
     const SCALE: f64 = 1e6;
@@ -103,11 +106,11 @@ fn push_value(out: &mut String, num: &mut ryu::Buffer, v: f64) {
             return;
         }
     }
-    out.push_str(num.format_finite(v));
+    out.extend_from_slice(num.format_finite(v).as_bytes());
 }
 
 /// Writes `k / 1e6` as a decimal without trailing zeros.
-fn push_fixed6(out: &mut String, k: i64) {
+fn push_fixed6(out: &mut Vec<u8>, k: i64) {
     let mut buf = [0u8; 24];
     let mut at = buf.len();
     let mut n = k.unsigned_abs();
@@ -140,44 +143,45 @@ fn push_fixed6(out: &mut String, k: i64) {
         buf[at] = b'-';
     }
     // Only ASCII digits, '.', and '-' were written.
-    out.push_str(std::str::from_utf8(&buf[at..]).unwrap_or("0"));
+    out.extend_from_slice(&buf[at..]);
 }
 
-fn indent(out: &mut String, depth: usize) {
+fn indent(out: &mut Vec<u8>, depth: usize) {
     for _ in 0..depth {
-        out.push('\t');
+        out.push(b'\t');
     }
 }
 
-fn push_triple(out: &mut String, v: &[f64; 3], num: &mut ryu::Buffer) {
+fn push_triple(out: &mut Vec<u8>, v: &[f64; 3], num: &mut ryu::Buffer) {
     for &x in v {
-        out.push(' ');
+        out.push(b' ');
         push_value(out, num, x);
     }
-    out.push('\n');
+    out.push(b'\n');
 }
 
-fn open_joint(bvh: &Bvh, index: usize, depth: usize, out: &mut String, num: &mut ryu::Buffer) {
+fn open_joint(bvh: &Bvh, index: usize, depth: usize, out: &mut Vec<u8>, num: &mut ryu::Buffer) {
     let joint = &bvh.joints[index];
     indent(out, depth);
-    out.push_str(if joint.parent.is_none() {
-        "ROOT "
+    let keyword: &[u8] = if joint.parent.is_none() {
+        b"ROOT "
     } else {
-        "JOINT "
-    });
-    out.push_str(&joint.name);
-    out.push('\n');
+        b"JOINT "
+    };
+    out.extend_from_slice(keyword);
+    out.extend_from_slice(joint.name.as_bytes());
+    out.push(b'\n');
     indent(out, depth);
-    out.push_str("{\n");
+    out.extend_from_slice(b"{\n");
     indent(out, depth + 1);
-    out.push_str("OFFSET");
+    out.extend_from_slice(b"OFFSET");
     push_triple(out, &joint.offset, num);
     indent(out, depth + 1);
-    out.push_str("CHANNELS ");
-    out.push_str(&joint.channels.len().to_string());
+    out.extend_from_slice(b"CHANNELS ");
+    out.extend_from_slice(joint.channels.len().to_string().as_bytes());
     for c in &joint.channels {
-        out.push(' ');
-        out.push_str(c.name());
+        out.push(b' ');
+        out.extend_from_slice(c.name().as_bytes());
     }
-    out.push('\n');
+    out.push(b'\n');
 }
