@@ -20,6 +20,7 @@ pub mod output;
 pub mod page;
 pub mod problems;
 pub mod server;
+pub mod synth;
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -81,7 +82,12 @@ impl AppState {
                        extraction, looping, connecting, blending, PCA gait features.",
         license(name = "MIT OR Apache-2.0")
     ),
-    components(schemas(error::Problem, output::ClipFormat)),
+    components(schemas(
+        error::Problem,
+        output::ClipFormat,
+        synth::SynthSkeleton,
+        synth::SynthAction
+    )),
     tags(
         (name = "clips", description = "Operations on BVH clips"),
         (name = "health", description = "Probes for orchestrators"),
@@ -91,7 +97,9 @@ struct ApiDoc;
 
 /// The `/v1/*` operations. Each resource module contributes its router here.
 fn v1_routes() -> OpenApiRouter<AppState> {
-    OpenApiRouter::new().merge(inspect::router())
+    OpenApiRouter::new()
+        .merge(inspect::router())
+        .merge(synth::router())
 }
 
 /// Every documented route, with the OpenAPI document they describe.

@@ -7,3 +7,4 @@ mod inspect;
 mod limits;
 mod malformed;
 mod openapi;
+mod synth;

@@ -1,0 +1,237 @@
+//! The real server on a loopback socket: requests over TCP, the concurrency
+//! limit, and graceful shutdown with its grace period.
+
+use std::net::SocketAddr;
+use std::time::Duration;
+
+use motionsmith::api::{AppState, server};
+use motionsmith::config::Config;
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::{TcpListener, TcpStream};
+use tokio::sync::oneshot;
+use tokio::task::JoinHandle;
+
+struct Running {
+    addr: SocketAddr,
+    stop: Option<oneshot::Sender<()>>,
+    task: JoinHandle<std::io::Result<()>>,
+}
+
+async fn start(config: Config) -> Running {
+    let listener = TcpListener::bind("127.0.0.1:0")
+        .await
+        .expect("bind loopback");
+    let addr = listener.local_addr().unwrap();
+    let (stop, stopped) = oneshot::channel::<()>();
+    let task = tokio::spawn(server::serve(listener, AppState::new(config), async move {
+        let _ = stopped.await;
+    }));
+    Running {
+        addr,
+        stop: Some(stop),
+        task,
+    }
+}
+
+struct Reply {
+    status: u16,
+    head: String,
+    body: String,
+}
+
+impl Reply {
+    fn header(&self, name: &str) -> Option<&str> {
+        self.head.lines().find_map(|l| {
+            let (k, v) = l.split_once(':')?;
+            k.eq_ignore_ascii_case(name).then(|| v.trim())
+        })
+    }
+}
+
+async fn read_reply(mut stream: TcpStream) -> Reply {
+    let mut raw = Vec::new();
+    tokio::time::timeout(Duration::from_secs(20), stream.read_to_end(&mut raw))
+        .await
+        .expect("the server answers")
+        .expect("read");
+    let text = String::from_utf8_lossy(&raw).into_owned();
+    let (head, body) = text.split_once("\r\n\r\n").expect("a complete HTTP answer");
+    let status = head
+        .split(' ')
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .expect("status line");
+    Reply {
+        status,
+        head: head.to_string(),
+        body: body.to_string(),
+    }
+}
+
+fn request_head(method: &str, path: &str, extra: &str) -> String {
+    format!("{method} {path} HTTP/1.1\r\nHost: test\r\nConnection: close\r\n{extra}\r\n")
+}
+
+async fn exchange(addr: SocketAddr, bytes: &[u8]) -> Reply {
+    let mut stream = TcpStream::connect(addr).await.expect("connect");
+    stream.write_all(bytes).await.unwrap();
+    read_reply(stream).await
+}
+
+/// A request whose body is only partly sent: it is in flight until
+/// [`finish`] sends the rest.
+async fn begin(addr: SocketAddr, body: &str, sent: usize) -> TcpStream {
+    let mut stream = TcpStream::connect(addr).await.expect("connect");
+    let head = request_head(
+        "POST",
+        "/v1/inspect",
+        &format!(
+            "Content-Type: text/plain\r\nContent-Length: {}\r\n",
+            body.len()
+        ),
+    );
+    stream.write_all(head.as_bytes()).await.unwrap();
+    stream.write_all(&body.as_bytes()[..sent]).await.unwrap();
+    stream.flush().await.unwrap();
+    // Let the server read the head and enter the handler.
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    stream
+}
+
+async fn finish(mut stream: TcpStream, body: &str, sent: usize) -> Reply {
+    stream.write_all(&body.as_bytes()[sent..]).await.unwrap();
+    read_reply(stream).await
+}
+
+fn clip() -> String {
+    let params = motionsmith::domain::synth::WalkerParams {
+        frames: 30,
+        ..Default::default()
+    };
+    motionsmith::domain::bvh::write(&motionsmith::domain::synth::walker(&params).unwrap())
+}
+
+#[tokio::test]
+async fn the_server_answers_health_and_inspect_over_a_socket() {
+    let server = start(Config::default()).await;
+    let health = exchange(server.addr, request_head("GET", "/healthz", "").as_bytes()).await;
+    assert_eq!(health.status, 200);
+    assert!(health.body.contains("\"ok\""));
+    assert!(health.header("x-request-id").is_some());
+
+    let body = clip();
+    let head = request_head(
+        "POST",
+        "/v1/inspect",
+        &format!(
+            "Content-Type: text/plain\r\nContent-Length: {}\r\n",
+            body.len()
+        ),
+    );
+    let inspect = exchange(server.addr, format!("{head}{body}").as_bytes()).await;
+    assert_eq!(inspect.status, 200);
+    let summary: serde_json::Value = serde_json::from_str(&inspect.body).unwrap();
+    assert_eq!(summary["frames"], 30);
+}
+
+#[tokio::test]
+async fn a_declared_body_over_the_limit_is_refused_before_it_is_sent() {
+    let config = Config {
+        body_limit: 1000,
+        ..Config::default()
+    };
+    let server = start(config).await;
+    let head = request_head(
+        "POST",
+        "/v1/inspect",
+        "Content-Type: text/plain\r\nContent-Length: 5000000\r\n",
+    );
+    let reply = exchange(server.addr, head.as_bytes()).await;
+    assert_eq!(reply.status, 413);
+    assert_eq!(
+        reply.header("content-type"),
+        Some("application/problem+json")
+    );
+    let problem: serde_json::Value = serde_json::from_str(&reply.body).unwrap();
+    assert_eq!(problem["status"], 413);
+}
+
+#[tokio::test]
+async fn requests_beyond_the_concurrency_limit_get_503_with_retry_after() {
+    let config = Config {
+        concurrency_limit: 1,
+        ..Config::default()
+    };
+    let server = start(config).await;
+    let body = clip();
+    let held = begin(server.addr, &body, 100).await;
+
+    let head = request_head(
+        "POST",
+        "/v1/inspect",
+        &format!(
+            "Content-Type: text/plain\r\nContent-Length: {}\r\n",
+            body.len()
+        ),
+    );
+    let shed = exchange(server.addr, format!("{head}{body}").as_bytes()).await;
+    assert_eq!(shed.status, 503);
+    assert_eq!(shed.header("retry-after"), Some("1"));
+    assert_eq!(
+        shed.header("content-type"),
+        Some("application/problem+json")
+    );
+    // Probes are outside the limit.
+    let health = exchange(server.addr, request_head("GET", "/healthz", "").as_bytes()).await;
+    assert_eq!(health.status, 200);
+
+    assert_eq!(finish(held, &body, 100).await.status, 200);
+    // The permit is back.
+    let again = exchange(server.addr, format!("{head}{body}").as_bytes()).await;
+    assert_eq!(again.status, 200);
+}
+
+#[tokio::test]
+async fn shutdown_lets_an_in_flight_request_finish_and_then_stops() {
+    let mut server = start(Config::default()).await;
+    let body = clip();
+    let held = begin(server.addr, &body, 10).await;
+
+    server.stop.take().unwrap().send(()).unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    assert!(
+        !server.task.is_finished(),
+        "the server waits for the in-flight request"
+    );
+    let reply = finish(held, &body, 10).await;
+    assert_eq!(reply.status, 200);
+
+    let result = tokio::time::timeout(Duration::from_secs(10), server.task)
+        .await
+        .expect("the server stops once idle")
+        .unwrap();
+    assert!(result.is_ok(), "{result:?}");
+    assert!(
+        TcpStream::connect(server.addr).await.is_err(),
+        "the listener is closed"
+    );
+}
+
+#[tokio::test]
+async fn shutdown_gives_up_on_a_stuck_request_after_the_grace_period() {
+    let config = Config {
+        shutdown_grace_secs: 1,
+        ..Config::default()
+    };
+    let mut server = start(config).await;
+    let body = clip();
+    let _stuck = begin(server.addr, &body, 10).await;
+
+    server.stop.take().unwrap().send(()).unwrap();
+    let result = tokio::time::timeout(Duration::from_secs(10), server.task)
+        .await
+        .expect("the grace period ends the wait")
+        .unwrap();
+    let err = result.expect_err("a stuck request makes shutdown time out");
+    assert_eq!(err.kind(), std::io::ErrorKind::TimedOut);
+}
