@@ -92,8 +92,10 @@ async function discoverEndpoints() {
       for (const m of Object.keys(ops)) set.add(`${m.toLowerCase()} ${path}`);
     }
     state.endpoints = set;
+    document.body.dataset.endpoints = 'known';
   } catch {
     state.endpoints = null;
+    document.body.dataset.endpoints = 'unknown';
   }
   refreshButtons();
 }
@@ -317,6 +319,9 @@ async function onSynth() {
     frames: $('synth-frames').value,
     lead_in_frames: $('synth-leadin').value,
     seed: $('synth-seed').value,
+    speed: $('synth-speed').value,
+    amplitude_scale: $('synth-amplitude').value,
+    noise_deg: $('synth-noise').value,
   };
   const answer = await api('GET', '/v1/synth', { query: q });
   addClip(`synth-${q.motion}-${q.skeleton}-s${q.seed}`, clipFrom(answer), { labels, train: true });

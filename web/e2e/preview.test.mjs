@@ -155,11 +155,21 @@ async function main() {
     await check('the page loads with its scripts and asks nothing of other hosts', async () => {
       const res = await page.goto(new URL('/', BASE).href);
       assert(res && res.ok(), `GET / answered ${res && res.status()}`);
-      await page.waitForFunction(() => document.body.dataset.ready === 'true');
+      await page.waitForFunction(() => document.body.dataset.ready === 'true' && document.body.dataset.endpoints);
       assert((await page.title()).includes('motionsmith'), 'title');
       if (TOKEN) await page.fill('#token', TOKEN);
       assert(pageErrors.length === 0, `page errors: ${pageErrors.join('; ')}`);
       assert(foreign.length === 0, `requests to other hosts: ${foreign.join(', ')}`);
+    });
+
+    await check('buttons follow what the server offers', async () => {
+      // Missing endpoints disable their button with a reason; offered ones stay usable.
+      for (const [id, key] of [['synth-add', 'get /v1/synth'], ['train', 'post /v1/analyze']]) {
+        const button = page.locator(`#${id}`);
+        const offeredHere = !endpoints || endpoints.has(key);
+        assert((await button.isEnabled()) === offeredHere, `#${id} enabled=${!offeredHere} but ${key} offered=${offeredHere}`);
+        if (!offeredHere) assert(/not available on this server/.test(await button.getAttribute('title')), `#${id} gives no reason`);
+      }
     });
 
     const walker = makeWalkerBvh(90);
@@ -291,10 +301,12 @@ async function main() {
       need(endpoints, 'get /v1/synth', 'post /v1/analyze', 'post /v1/emphasize');
       // Untick everything so far, then add six labelled synthetic walks.
       for (const box of await page.locator('#clips li input[type="checkbox"]').all()) await box.uncheck();
-      const groups = [['female', 32], ['male', 40]];
-      for (const [label, period] of groups) {
+      // The groups differ by a planted style: smaller or larger swings.
+      const groups = [['female', 0.8], ['male', 1.25]];
+      for (const [label, amplitude] of groups) {
         for (let k = 0; k < 3; k++) {
-          await page.fill('#synth-period', String(period));
+          await page.fill('#synth-period', '36');
+          await page.fill('#synth-amplitude', String(amplitude));
           await page.fill('#synth-frames', '160');
           await page.fill('#synth-leadin', '0');
           await page.fill('#synth-seed', String(100 + k + (label === 'male' ? 10 : 0)));
