@@ -1,5 +1,8 @@
 //! Oracle tests of the motion model and the synthetic walker.
 
+// Clips are indexed by frame and channel together throughout.
+#![allow(clippy::needless_range_loop)]
+
 use motionsmith::domain::bvh::{self, Axis, BvhLimits, Channel};
 use motionsmith::domain::motion::{self, find_channel, motion_root, root_position_channels};
 use motionsmith::domain::synth::{
@@ -299,4 +302,446 @@ fn invalid_walker_parameters_are_errors_not_panics() {
         walker(&unknown),
         Err(SynthError::UnknownStyleChannel { .. })
     ));
+}
+
+// ---- channels, unwrapping and alignment ----
+
+use motionsmith::domain::bvh::{Bvh, Joint};
+use motionsmith::domain::motion::rotation::{euler_twin, joint_quaternions};
+use motionsmith::domain::motion::{ResampleMethod, fk, resample, resample_cycle};
+
+const ZXY6: [Channel; 6] = [
+    Channel::X_POSITION,
+    Channel::Y_POSITION,
+    Channel::Z_POSITION,
+    Channel::Z_ROTATION,
+    Channel::X_ROTATION,
+    Channel::Y_ROTATION,
+];
+
+fn joint(name: &str, parent: Option<usize>, offset: [f64; 3], channels: &[Channel]) -> Joint {
+    Joint {
+        name: name.to_string(),
+        parent,
+        offset,
+        channels: channels.to_vec(),
+        end_site: None,
+    }
+}
+
+/// A one-joint clip whose channels are the given columns.
+fn clip_from(columns: &[Vec<f64>]) -> Bvh {
+    let layout = Bvh {
+        joints: vec![joint("Hips", None, [0.0; 3], &ZXY6)],
+        frame_time: 1.0 / 30.0,
+        frames: 0,
+        values: Vec::new(),
+    };
+    layout.with_columns(columns)
+}
+
+#[test]
+fn a_channel_crossing_180_many_times_unwraps_without_jumps_and_rewraps_inside_the_file_range() {
+    let n = 400;
+    let truth: Vec<f64> = (0..n)
+        .map(|f| {
+            let t = f as f64;
+            170.0 + 7.0 * t + 60.0 * (t / 9.0).sin()
+        })
+        .collect();
+    let wrapped: Vec<f64> = truth.iter().map(|&v| motion::wrap_degrees(v)).collect();
+    let zeros = vec![0.0; n];
+    let mut cols = vec![
+        zeros.clone(),
+        zeros.clone(),
+        zeros.clone(),
+        zeros.clone(),
+        zeros,
+        wrapped.clone(),
+    ];
+    cols[0] = (0..n).map(|f| f as f64 * 1000.0).collect();
+    let clip = clip_from(&cols);
+    let crossings = wrapped
+        .windows(2)
+        .filter(|w| (w[1] - w[0]).abs() > 180.0)
+        .count();
+    assert!(crossings > 5, "only {crossings} crossings");
+    let mut un = motion::unwrapped_columns(&clip);
+    assert!(un[5].windows(2).all(|w| (w[1] - w[0]).abs() <= 180.0));
+    let k = (un[5][0] - truth[0]) / 360.0;
+    assert!((k - k.round()).abs() < 1e-12);
+    for f in 0..n {
+        assert!((un[5][f] - truth[f] - 360.0 * k.round()).abs() < 1e-9);
+    }
+    // Position columns are untouched even though they grow by 1000 a frame.
+    assert_eq!(un[0], cols[0]);
+    motion::rewrap_columns(&clip, &mut un);
+    for f in 0..n {
+        assert!(un[5][f] > -180.0 && un[5][f] <= 180.0);
+        assert!(angle_diff(un[5][f], wrapped[f]) < 1e-9);
+    }
+    assert_eq!(un[0], cols[0]);
+}
+
+#[test]
+fn clips_on_different_360_branches_and_euler_twins_are_aligned_to_the_first() {
+    let p = WalkerParams {
+        noise_deg: 0.3,
+        ..Default::default()
+    };
+    let clip = walk(p);
+    let reference = motion::continuous_euler(&clip);
+    let mut other = reference.clone();
+    let leg = [
+        find_channel(&clip, "UpperLeg_L", Channel::Z_ROTATION).unwrap(),
+        find_channel(&clip, "UpperLeg_L", Channel::X_ROTATION).unwrap(),
+        find_channel(&clip, "UpperLeg_L", Channel::Y_ROTATION).unwrap(),
+    ];
+    // Put the leg on its twin triple, and other channels on other branches.
+    for f in 0..clip.frames {
+        let t = euler_twin([other[leg[0]][f], other[leg[1]][f], other[leg[2]][f]]);
+        for i in 0..3 {
+            other[leg[i]][f] = t[i] + 360.0;
+        }
+    }
+    let chest = find_channel(&clip, "Chest", Channel::Y_ROTATION).unwrap();
+    let hips = find_channel(&clip, "Hips", Channel::Z_ROTATION).unwrap();
+    other[chest].iter_mut().for_each(|v| *v += 720.0);
+    other[hips].iter_mut().for_each(|v| *v -= 360.0);
+    let mut clips = vec![reference.clone(), other];
+    motion::align_clips(&clip, &mut clips);
+    for c in 0..reference.len() {
+        for f in 0..clip.frames {
+            assert!(
+                (clips[1][c][f] - reference[c][f]).abs() < 1e-9,
+                "{}",
+                motion::channel_label(&clip, c)
+            );
+        }
+    }
+    let mut s = vec![400.0, 410.0, 390.0];
+    motion::align_branch(&mut s, 30.0);
+    assert_eq!(s, vec![40.0, 50.0, 30.0]);
+}
+
+#[test]
+fn continuous_euler_removes_a_mid_clip_twin_flip() {
+    let clip = walk(WalkerParams {
+        noise_deg: 0.2,
+        ..Default::default()
+    });
+    let smooth = motion::continuous_euler(&clip);
+    let c: Vec<usize> = [
+        Channel::Z_ROTATION,
+        Channel::X_ROTATION,
+        Channel::Y_ROTATION,
+    ]
+    .iter()
+    .map(|&ch| find_channel(&clip, "Foot_R", ch).unwrap())
+    .collect();
+    let mut flipped = clip.clone();
+    for f in 60..clip.frames {
+        let t = euler_twin([
+            clip.value(f, c[0]),
+            clip.value(f, c[1]),
+            clip.value(f, c[2]),
+        ]);
+        for i in 0..3 {
+            flipped.frame_mut(f)[c[i]] = motion::wrap_degrees(t[i]);
+        }
+    }
+    let range = |s: &[f64]| {
+        s.iter().cloned().fold(f64::MIN, f64::max) - s.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    let plain = motion::unwrapped_columns(&flipped);
+    assert!(
+        range(&plain[c[1]]) > 100.0,
+        "the flip shows in the plain unwrap"
+    );
+    let fixed = motion::continuous_euler(&flipped);
+    for col in &c {
+        for f in 0..clip.frames {
+            assert!((fixed[*col][f] - smooth[*col][f]).abs() < 1e-9);
+        }
+        assert!(fixed[*col].windows(2).all(|w| (w[1] - w[0]).abs() < 30.0));
+    }
+}
+
+// ---- resampling ----
+
+fn cubic(t: f64, a: f64) -> f64 {
+    a + 0.8 * t - 0.03 * t * t + 0.0004 * t * t * t
+}
+
+#[test]
+fn cubic_resampling_reproduces_a_cubic_signal_exactly_and_keeps_the_span() {
+    let n = 50;
+    let cols: Vec<Vec<f64>> = (0..6)
+        .map(|c| {
+            (0..n)
+                .map(|f| cubic(f as f64, c as f64 * 3.0 - 40.0))
+                .collect()
+        })
+        .collect();
+    let clip = clip_from(&cols);
+    for frames in [2usize, 17, 50, 97, 301] {
+        let out = resample(&clip, frames, ResampleMethod::Cubic).unwrap();
+        assert_eq!(out.frames, frames);
+        let span = (n - 1) as f64 * clip.frame_time;
+        assert!(((frames - 1) as f64 * out.frame_time - span).abs() < 1e-12);
+        for k in 0..frames {
+            let t = (k * (n - 1)) as f64 / (frames - 1) as f64;
+            for c in 0..6 {
+                let want = cubic(t, c as f64 * 3.0 - 40.0);
+                assert!(
+                    (out.value(k, c) - want).abs() < 1e-9,
+                    "frames {frames} k {k} c {c}"
+                );
+            }
+        }
+        assert_eq!(out.frame(0), clip.frame(0));
+    }
+}
+
+#[test]
+fn resampling_to_the_same_length_is_the_identity() {
+    let clip = walk(WalkerParams {
+        noise_deg: 0.5,
+        heading_deg: 180.0,
+        ..Default::default()
+    });
+    for method in [ResampleMethod::Cubic, ResampleMethod::Slerp] {
+        for out in [
+            resample(&clip, clip.frames, method).unwrap(),
+            resample_cycle(&clip, clip.frames, method).unwrap(),
+        ] {
+            assert_eq!(out.frames, clip.frames);
+            assert!((out.frame_time - clip.frame_time).abs() < 1e-15);
+            for (a, b) in out.values.iter().zip(&clip.values) {
+                assert!(
+                    angle_diff(*a, *b) < 1e-9 || (a - b).abs() < 1e-9,
+                    "{a} vs {b}"
+                );
+            }
+        }
+    }
+}
+
+/// Largest channel difference (angles modulo 360) between two clips.
+fn max_channel_error(a: &Bvh, b: &Bvh) -> (f64, f64) {
+    let rot = motion::rotation_channels(a);
+    let (mut r, mut p): (f64, f64) = (0.0, 0.0);
+    for f in 0..a.frames.min(b.frames) {
+        for c in 0..a.channel_count() {
+            if rot.contains(&c) {
+                r = r.max(angle_diff(a.value(f, c), b.value(f, c)));
+            } else {
+                p = p.max((a.value(f, c) - b.value(f, c)).abs());
+            }
+        }
+    }
+    (r, p)
+}
+
+#[test]
+fn resampling_a_walker_matches_the_walker_generated_at_the_new_rate() {
+    let base = WalkerParams {
+        heading_deg: 180.0,
+        period_frames: 40.0,
+        frames: 121,
+        ..Default::default()
+    };
+    let clip = walk(base.clone());
+    // 121 frames at 30 fps -> 241 frames at 60 fps over the same span.
+    let fine = walk(WalkerParams {
+        period_frames: 80.0,
+        frames: 241,
+        fps: 60.0,
+        ..base.clone()
+    });
+    let cubic = resample(&clip, 241, ResampleMethod::Cubic).unwrap();
+    let (r, p) = max_channel_error(&cubic, &fine);
+    assert!(r < 0.05 && p < 0.01, "cubic: rotation {r}, position {p}");
+    assert!((cubic.frame_time - fine.frame_time).abs() < 1e-15);
+    let slerp = resample(&clip, 241, ResampleMethod::Slerp).unwrap();
+    let (r, p) = max_channel_error(&slerp, &fine);
+    assert!(r < 1.5 && p < 0.01, "slerp: rotation {r}, position {p}");
+
+    // One period (40 frames) resampled as a cycle to 64 frames.
+    let cycle = clip.slice_frames(0, 40);
+    let want = walk(WalkerParams {
+        period_frames: 64.0,
+        frames: 64,
+        fps: 48.0,
+        ..base
+    });
+    let cubic = resample_cycle(&cycle, 64, ResampleMethod::Cubic).unwrap();
+    let (r, p) = max_channel_error(&cubic, &want);
+    assert!(
+        r < 0.05 && p < 0.01,
+        "cycle cubic: rotation {r}, position {p}"
+    );
+    assert!((cubic.frame_time - want.frame_time).abs() < 1e-15);
+    let slerp = resample_cycle(&cycle, 64, ResampleMethod::Slerp).unwrap();
+    let (r, _) = max_channel_error(&slerp, &want);
+    assert!(r < 1.5, "cycle slerp: rotation {r}");
+}
+
+#[test]
+fn resampling_refuses_empty_clips_and_zero_frames() {
+    let clip = walk(WalkerParams::default());
+    assert!(resample(&clip, 0, ResampleMethod::Cubic).is_err());
+    assert!(resample_cycle(&clip.slice_frames(0, 0), 10, ResampleMethod::Slerp).is_err());
+    let one = resample(&clip.slice_frames(3, 4), 5, ResampleMethod::Cubic).unwrap();
+    assert!(
+        one.values
+            .chunks(one.channel_count())
+            .all(|row| row == clip.frame(3))
+    );
+}
+
+// ---- forward kinematics ----
+
+#[test]
+fn zero_rotations_put_every_joint_at_its_cumulative_offset() {
+    for kind in [SkeletonKind::Bandai, SkeletonKind::Cmu] {
+        let mut clip = walk(WalkerParams {
+            skeleton: kind,
+            frames: 10,
+            ..Default::default()
+        });
+        for c in motion::rotation_channels(&clip) {
+            clip.set_channel_series(c, &[0.0; 10]);
+        }
+        let offsets = clip.channel_offsets();
+        let world = fk::world_positions(&clip);
+        let ends = fk::end_site_positions(&clip);
+        for f in 0..clip.frames {
+            let mut expect: Vec<[f64; 3]> = Vec::new();
+            for (j, jt) in clip.joints.iter().enumerate() {
+                let mut local = jt.offset;
+                for (i, ch) in jt.channels.iter().enumerate() {
+                    if ch.is_position() {
+                        local[ch.axis.index()] = clip.value(f, offsets[j] + i);
+                    }
+                }
+                let base = jt.parent.map_or([0.0; 3], |p| expect[p]);
+                expect.push([base[0] + local[0], base[1] + local[1], base[2] + local[2]]);
+                for a in 0..3 {
+                    assert!((world[f][j][a] - expect[j][a]).abs() < 1e-9);
+                }
+                if let Some(e) = jt.end_site {
+                    let got = ends[f][j].unwrap();
+                    for a in 0..3 {
+                        assert!((got[a] - expect[j][a] - e[a]).abs() < 1e-9);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_walker_root_is_exactly_where_its_position_channels_say() {
+    let clip = walk(WalkerParams {
+        heading_deg: 180.0,
+        noise_deg: 0.4,
+        lead_in_frames: 10,
+        ..Default::default()
+    });
+    let world = fk::world_positions(&clip);
+    let root = motion_root(&clip);
+    let pos = root_position_channels(&clip);
+    for f in 0..clip.frames {
+        for a in 0..3 {
+            assert_eq!(world[f][root][a], clip.value(f, pos[a]));
+        }
+    }
+}
+
+#[test]
+fn a_known_rotation_moves_a_child_where_expected() {
+    let layout = Bvh {
+        joints: vec![
+            joint("Root", None, [0.0; 3], &ZXY6),
+            joint("Child", Some(0), [2.0, 0.0, 0.0], &ZXY6[3..]),
+        ],
+        frame_time: 0.1,
+        frames: 0,
+        values: Vec::new(),
+    };
+    // Rows: root position, root (Z, X, Y), child (Z, X, Y).
+    let cases: [([f64; 9], [f64; 3]); 3] = [
+        (
+            [1.0, 2.0, 3.0, 90.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [1.0, 4.0, 3.0],
+        ),
+        (
+            [0.0, 0.0, 0.0, 0.0, 0.0, 90.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, -2.0],
+        ),
+        (
+            [0.0, 0.0, 0.0, 90.0, 90.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 2.0, 0.0],
+        ),
+    ];
+    for (row, want) in cases {
+        let clip = Bvh {
+            frames: 1,
+            values: row.to_vec(),
+            ..layout.clone()
+        };
+        let got = fk::world_positions(&clip)[0][1];
+        for a in 0..3 {
+            assert!((got[a] - want[a]).abs() < 1e-12, "{row:?}: {got:?}");
+        }
+    }
+}
+
+#[test]
+fn walker_bones_keep_their_lengths_and_agree_with_quaternion_composition() {
+    let clip = walk(WalkerParams {
+        skeleton: SkeletonKind::Cmu,
+        noise_deg: 1.0,
+        frames: 60,
+        ..Default::default()
+    });
+    let world = fk::world_positions(&clip);
+    let quats: Vec<_> = (0..clip.joints.len())
+        .map(|j| joint_quaternions(&clip, j))
+        .collect();
+    for f in 0..clip.frames {
+        let mut w = Vec::new();
+        for (j, jt) in clip.joints.iter().enumerate() {
+            let parent_w = jt
+                .parent
+                .map_or(nalgebra::UnitQuaternion::identity(), |p| w[p]);
+            w.push(parent_w * quats[j][f]);
+            if let Some(p) = jt.parent {
+                let off = nalgebra::Vector3::from(jt.offset);
+                let expect = parent_w * off;
+                for a in 0..3 {
+                    assert!((world[f][j][a] - world[f][p][a] - expect[a]).abs() < 1e-9);
+                }
+                let d = (0..3)
+                    .map(|a| (world[f][j][a] - world[f][p][a]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                assert!((d - off.norm()).abs() < 1e-9);
+            }
+        }
+    }
+}
+
+#[test]
+fn committed_fixtures_equal_what_the_generator_writes() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+    for (name, params) in motionsmith::domain::synth::fixtures() {
+        let committed = std::fs::read_to_string(dir.join(name)).expect("fixture present");
+        let fresh = bvh::write(&walker(&params).unwrap());
+        assert!(
+            committed == fresh,
+            "{name} is stale: run `cargo run --example gen_fixtures`"
+        );
+    }
 }

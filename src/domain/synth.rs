@@ -435,3 +435,24 @@ pub fn walker(p: &WalkerParams) -> Result<Bvh, SynthError> {
     bvh.values = values;
     Ok(bvh)
 }
+
+/// The committed fixture clips (file name under `tests/fixtures/`, walker
+/// parameters), written by `cargo run --example gen_fixtures`.
+///
+/// `walk.bvh`: Bandai-like walk, 120 frames at 30 fps, heading 180 (the root
+/// yaw crosses +-180), a 10-frame standing lead-in, period 32 frames, speed
+/// 140 cm/s, noise 0.2 degrees, seed 7.
+pub fn fixtures() -> Vec<(&'static str, WalkerParams)> {
+    vec![(
+        "walk.bvh",
+        WalkerParams {
+            frames: 120,
+            lead_in_frames: 10,
+            period_frames: 32.0,
+            heading_deg: 180.0,
+            noise_deg: 0.2,
+            seed: 7,
+            ..WalkerParams::default()
+        },
+    )]
+}

@@ -5,14 +5,23 @@
 //! All angles are degrees; time is measured in frames unless a name says
 //! seconds.
 
+pub mod align;
 pub mod channels;
+mod error;
+pub mod fk;
+pub mod resample;
 pub mod rotation;
+
+pub use align::{align_branch, align_clips, continuous_euler, mean, rotation_triples};
 
 pub use channels::{
     channel_label, clip_from_columns, find_channel, is_rotation_channel, motion_root,
     position_channels, rewrap_columns, root_position_channels, root_rotation_channels,
     rotation_channels, unwrapped_columns,
 };
+pub use error::MotionError;
+pub use fk::{end_site_positions, frame_pose, world_positions};
+pub use resample::{ResampleMethod, resample, resample_cycle};
 
 /// Unwraps an angle series in place (degrees): adds multiples of 360 so that
 /// no step between neighbouring frames exceeds 180 degrees in magnitude.
