@@ -295,8 +295,11 @@ pub fn seam_score(bvh: &Bvh, frame: usize) -> Option<SeamScore> {
     seam_score_columns(bvh, &cols, frame)
 }
 
+/// [`seam_score`] on columns (`cols[c][f]`, any length) laid out as `bvh`'s
+/// channels; `bvh` gives only the skeleton.
 pub(crate) fn seam_score_columns(bvh: &Bvh, cols: &[Vec<f64>], frame: usize) -> Option<SeamScore> {
-    if frame < 2 || frame + 1 >= bvh.frames {
+    let frames = cols.first().map_or(0, Vec::len);
+    if frame < 2 || frame + 1 >= frames {
         return None;
     }
     let names = channel_names(bvh);
@@ -322,8 +325,9 @@ pub(crate) fn seam_score_columns(bvh: &Bvh, cols: &[Vec<f64>], frame: usize) -> 
         }
         let off = offsets[j];
         let n = joint.channels.len();
-        let a = joint_quaternion(&joint.channels, &bvh.frame(frame - 1)[off..off + n]);
-        let b = joint_quaternion(&joint.channels, &bvh.frame(frame)[off..off + n]);
+        let at = |f: usize| -> Vec<f64> { (off..off + n).map(|c| cols[c][f]).collect() };
+        let a = joint_quaternion(&joint.channels, &at(frame - 1));
+        let b = joint_quaternion(&joint.channels, &at(frame));
         angles.push(a.angle_to(&b).to_degrees());
     }
     let mean = if angles.is_empty() {

@@ -3,11 +3,14 @@
 //! HTTP; every function is deterministic.
 
 pub mod bvh;
-pub mod motion;
-pub mod rng;
-pub mod pca;
-pub mod evaluate;
-pub mod interpolate;
-pub mod features;
-pub mod synth;
 pub mod cycle;
+pub mod edit;
+pub mod emphasis;
+pub mod evaluate;
+pub mod features;
+pub mod interpolate;
+pub mod motion;
+pub mod pca;
+pub mod rng;
+pub mod synth;
+pub mod training;

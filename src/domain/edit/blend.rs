@@ -1,0 +1,209 @@
+//! Blend two or more clips of one skeleton: each is time-normalised to a
+//! common frame count (linear resampling of the unwrapped channels), then
+//! mixed frame by frame with normalised weights: joint rotations as
+//! quaternions (slerp, or a normalised weighted average, after aligning
+//! every quaternion to the first clip's hemisphere), everything else as a
+//! weighted mean. Euler triples are written back on the first clip's
+//! branch, so a clip blended with itself is that clip.
+
+use nalgebra::{Quaternion, UnitQuaternion};
+
+use crate::domain::bvh::Bvh;
+use crate::domain::motion::rotation::{euler_to_quat, joint_rotation_order, quat_to_euler};
+use crate::domain::motion::{clip_from_columns, unwrapped_columns};
+
+use super::connect::check_same_skeleton;
+use super::{DEFAULT_MAX_FRAMES, EditError};
+
+/// How rotations are mixed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BlendRotation {
+    /// Slerp, extended to several clips by folding them in one at a time
+    /// with weight w_k / (w_1 + ... + w_k).
+    #[default]
+    Slerp,
+    /// Weighted sum of hemisphere-aligned quaternions, normalised.
+    Average,
+}
+
+/// Settings of [`blend`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlendOptions {
+    /// Common frame count; default the weighted mean of the clips' lengths.
+    pub frames: Option<usize>,
+    pub rotation: BlendRotation,
+    /// Largest output, frames.
+    pub max_frames: usize,
+}
+
+impl Default for BlendOptions {
+    fn default() -> Self {
+        BlendOptions {
+            frames: None,
+            rotation: BlendRotation::Slerp,
+            max_frames: DEFAULT_MAX_FRAMES,
+        }
+    }
+}
+
+/// What [`blend`] did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlendReport {
+    /// Frames of the result.
+    pub frames: usize,
+    /// The weights after normalisation to sum 1.
+    pub weights: Vec<f64>,
+    /// Frames of each input.
+    pub source_frames: Vec<usize>,
+    pub rotation: BlendRotation,
+}
+
+/// Linear resampling of one series to `frames` samples spanning the same
+/// first and last frame.
+fn resample(series: &[f64], frames: usize) -> Vec<f64> {
+    let len = series.len();
+    if len == frames {
+        return series.to_vec();
+    }
+    if len == 1 || frames == 1 {
+        return vec![series[0]; frames];
+    }
+    let scale = (len - 1) as f64 / (frames - 1) as f64;
+    (0..frames)
+        .map(|f| {
+            let u = f as f64 * scale;
+            let k = (u.floor() as usize).min(len - 2);
+            let t = u - k as f64;
+            series[k] + (series[k + 1] - series[k]) * t
+        })
+        .collect()
+}
+
+fn mix(qs: &[UnitQuaternion<f64>], w: &[f64], how: BlendRotation) -> UnitQuaternion<f64> {
+    let q0 = qs[0];
+    let aligned = qs.iter().map(|q| {
+        if q.coords.dot(&q0.coords) < 0.0 {
+            UnitQuaternion::new_unchecked(-q.into_inner())
+        } else {
+            *q
+        }
+    });
+    match how {
+        BlendRotation::Slerp => {
+            let mut acc = 0.0;
+            let mut out = q0;
+            for (q, &wk) in aligned.zip(w) {
+                acc += wk;
+                if wk > 0.0 {
+                    out = out.try_slerp(&q, wk / acc, 1e-12).unwrap_or(q);
+                }
+            }
+            out
+        }
+        BlendRotation::Average => {
+            let sum = aligned
+                .zip(w)
+                .fold(Quaternion::new(0.0, 0.0, 0.0, 0.0), |s, (q, &wk)| {
+                    s + q.into_inner() * wk
+                });
+            UnitQuaternion::try_new(sum, 1e-12).unwrap_or(q0)
+        }
+    }
+}
+
+/// Blends clips with weights; returns the blend and the report.
+pub fn blend(clips: &[(&Bvh, f64)], o: &BlendOptions) -> Result<(Bvh, BlendReport), EditError> {
+    if clips.len() < 2 {
+        return Err(EditError::TooFewClips { got: clips.len() });
+    }
+    for (index, &(_, weight)) in clips.iter().enumerate() {
+        if !weight.is_finite() || weight < 0.0 {
+            return Err(EditError::BadWeight { index, weight });
+        }
+    }
+    let total: f64 = clips.iter().map(|c| c.1).sum();
+    if total <= 0.0 || !total.is_finite() {
+        return Err(EditError::BadWeight {
+            index: 0,
+            weight: clips[0].1,
+        });
+    }
+    let bvhs: Vec<&Bvh> = clips.iter().map(|c| c.0).collect();
+    check_same_skeleton(&bvhs)?;
+    if let Some(short) = bvhs.iter().find(|b| b.frames == 0) {
+        return Err(EditError::TooShort {
+            frames: short.frames,
+            needed: 1,
+        });
+    }
+    let w: Vec<f64> = clips.iter().map(|c| c.1 / total).collect();
+    let frames = match o.frames {
+        Some(f) => f,
+        None => bvhs
+            .iter()
+            .zip(&w)
+            .map(|(b, wk)| b.frames as f64 * wk)
+            .sum::<f64>()
+            .round() as usize,
+    };
+    if frames == 0 {
+        return Err(EditError::InvalidOption {
+            field: "frames",
+            reason: "must be at least 1".into(),
+        });
+    }
+    if frames > o.max_frames {
+        return Err(EditError::TooManyFrames {
+            frames,
+            limit: o.max_frames,
+        });
+    }
+    let sources: Vec<Vec<Vec<f64>>> = bvhs
+        .iter()
+        .map(|b| {
+            unwrapped_columns(b)
+                .iter()
+                .map(|c| resample(c, frames))
+                .collect()
+        })
+        .collect();
+    let layout = bvhs[0];
+    let channels = layout.channel_count();
+    // Weighted means first; rotation triples are overwritten below.
+    let mut out: Vec<Vec<f64>> = (0..channels)
+        .map(|c| {
+            (0..frames)
+                .map(|f| sources.iter().zip(&w).map(|(s, wk)| s[c][f] * wk).sum())
+                .collect()
+        })
+        .collect();
+    let offsets = layout.channel_offsets();
+    let mut qs = Vec::with_capacity(clips.len());
+    for (j, joint) in layout.joints.iter().enumerate() {
+        let Some((order, pos)) = joint_rotation_order(joint) else {
+            continue;
+        };
+        let idx = pos.map(|p| offsets[j] + p);
+        for f in 0..frames {
+            qs.clear();
+            qs.extend(
+                sources
+                    .iter()
+                    .map(|s| euler_to_quat(order, idx.map(|c| s[c][f]))),
+            );
+            let q = mix(&qs, &w, o.rotation);
+            let near = idx.map(|c| sources[0][c][f]);
+            let t = quat_to_euler(order, &q, Some(near));
+            for k in 0..3 {
+                out[idx[k]][f] = t[k];
+            }
+        }
+    }
+    let report = BlendReport {
+        frames,
+        weights: w,
+        source_frames: bvhs.iter().map(|b| b.frames).collect(),
+        rotation: o.rotation,
+    };
+    Ok((clip_from_columns(layout, out), report))
+}

@@ -1,0 +1,379 @@
+//! Connect clip 1 then clip 2 (paper 4.3.1). Clip 2 is first brought onto
+//! clip 1's angle branches (360-degree shifts, and the twin Euler triple
+//! where that is nearer), its root moved (and optionally turned) to carry on
+//! where clip 1 ends; then the number of correction frames m is chosen by
+//! the largest mean correlation between clip 1's last m frames and clip 2's
+//! first m frames, and the seam is repaired like a loop seam with n = m.
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use crate::domain::bvh::{Axis, Bvh};
+use crate::domain::evaluate::moving_channels;
+use crate::domain::motion::rotation::{
+    euler_to_quat, euler_twin, joint_rotation_order, nearest_equivalent, quat_to_euler,
+};
+use crate::domain::motion::{clip_from_columns, motion_root, unwrapped_columns};
+
+use super::seam::{SeamWindow, repair_columns, resolve, score_all};
+use super::{DEFAULT_MAX_FRAMES, EditError, SeamMethod, SeamScores};
+
+/// Settings of [`connect`]. Counts are frames.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConnectOptions {
+    pub method: SeamMethod,
+    /// Input points before (clip 1) and after (clip 2) the correction.
+    /// Default 2, 2.
+    pub i: usize,
+    pub j: usize,
+    /// Range searched for the correction frame count m. Default 3 to 10.
+    pub min_m: usize,
+    pub max_m: usize,
+    /// Turn clip 2 about the vertical so its heading continues clip 1's.
+    /// Default off.
+    pub match_heading: bool,
+    /// Spline ends clamped to the slope of the outer input points.
+    pub clamped_spline: bool,
+    /// Largest output, frames.
+    pub max_frames: usize,
+    /// The evaluated stretch holds up to this many frames of each clip.
+    pub max_eval_frames: usize,
+}
+
+impl Default for ConnectOptions {
+    fn default() -> Self {
+        ConnectOptions {
+            method: SeamMethod::Auto,
+            i: 2,
+            j: 2,
+            min_m: 3,
+            max_m: 10,
+            match_heading: false,
+            clamped_spline: false,
+            max_frames: DEFAULT_MAX_FRAMES,
+            max_eval_frames: 600,
+        }
+    }
+}
+
+/// What [`connect`] did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConnectReport {
+    /// The method applied (never `Auto`).
+    pub method: SeamMethod,
+    /// Correction frames on each side of the seam.
+    pub m: usize,
+    /// First frame of clip 2 in the output.
+    pub seam_frame: usize,
+    /// Every method's scores around the seam.
+    pub scores: SeamScores,
+    /// Mean correlation for each m tried, `(m, Col_ave(m))`.
+    pub correlation: Vec<(usize, f64)>,
+    /// What was added to clip 2's root position (x, y, z), length unit.
+    pub root_offset: [f64; 3],
+    /// Turn applied to clip 2 about the vertical, degrees.
+    pub heading_turn_deg: f64,
+}
+
+fn skeleton_difference(a: &Bvh, b: &Bvh) -> String {
+    if a.joints.len() != b.joints.len() {
+        return format!("{} joints against {}", a.joints.len(), b.joints.len());
+    }
+    for (x, y) in a.joints.iter().zip(&b.joints) {
+        if x.name != y.name {
+            return format!("joint `{}` against `{}`", x.name, y.name);
+        }
+        if x.parent != y.parent || x.channels != y.channels {
+            return format!("joint `{}` has other parents or channels", x.name);
+        }
+    }
+    "the skeletons differ".into()
+}
+
+/// Checks that every clip has the first one's skeleton and frame time.
+pub(crate) fn check_same_skeleton(clips: &[&Bvh]) -> Result<(), EditError> {
+    let first = clips[0];
+    for (index, clip) in clips.iter().enumerate().skip(1) {
+        if !first.same_skeleton(clip) {
+            return Err(EditError::DifferentSkeletons {
+                index,
+                detail: skeleton_difference(first, clip),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Brings `cols2` onto the branches of `cols1`'s last frame: per joint the
+/// Euler twin when nearer, then 360-degree shifts per channel.
+fn align_branches(layout: &Bvh, cols1: &[Vec<f64>], cols2: &mut [Vec<f64>]) {
+    let last = cols1[0].len() - 1;
+    let offsets = layout.channel_offsets();
+    for (j, joint) in layout.joints.iter().enumerate() {
+        let Some((_, pos)) = joint_rotation_order(joint) else {
+            continue;
+        };
+        let idx = pos.map(|p| offsets[j] + p);
+        let end = idx.map(|c| cols1[c][last]);
+        let start = idx.map(|c| cols2[c][0]);
+        let near = nearest_equivalent(start, end);
+        let plain = nearest_equivalent_plain(start, end);
+        if dist(near, end) < dist(plain, end) {
+            for f in 0..cols2[idx[0]].len() {
+                let t = euler_twin(idx.map(|c| cols2[c][f]));
+                for k in 0..3 {
+                    cols2[idx[k]][f] = t[k];
+                }
+            }
+        }
+    }
+    for (c, (_, ch)) in layout.channel_layout().iter().enumerate() {
+        if ch.is_rotation() {
+            let turns = ((cols1[c][last] - cols2[c][0]) / 360.0).round();
+            cols2[c].iter_mut().for_each(|v| *v += 360.0 * turns);
+        }
+    }
+}
+
+fn nearest_equivalent_plain(t: [f64; 3], near: [f64; 3]) -> [f64; 3] {
+    let mut out = t;
+    for k in 0..3 {
+        out[k] += 360.0 * ((near[k] - t[k]) / 360.0).round();
+    }
+    out
+}
+
+fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (0..3).map(|k| (a[k] - b[k]).powi(2)).sum()
+}
+
+/// Turns clip 2's motion root about the vertical by `turn` (radians) around
+/// its first position.
+fn turn_root(layout: &Bvh, cols2: &mut [Vec<f64>], root: usize, turn: f64) {
+    let offsets = layout.channel_offsets();
+    let joint = &layout.joints[root];
+    let ry = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), turn);
+    if let Some((order, pos)) = joint_rotation_order(joint) {
+        let idx = pos.map(|p| offsets[root] + p);
+        let mut prev: Option<[f64; 3]> = None;
+        for f in 0..cols2[idx[0]].len() {
+            let t = idx.map(|c| cols2[c][f]);
+            let q = ry * euler_to_quat(order, t);
+            let back = quat_to_euler(order, &q, Some(prev.unwrap_or(t)));
+            for k in 0..3 {
+                cols2[idx[k]][f] = back[k];
+            }
+            prev = Some(back);
+        }
+    }
+    let find = |axis: Axis| {
+        joint
+            .channels
+            .iter()
+            .position(|c| c.is_position() && c.axis == axis)
+            .map(|p| offsets[root] + p)
+    };
+    if let (Some(cx), Some(cz)) = (find(Axis::X), find(Axis::Z)) {
+        let (x0, z0) = (cols2[cx][0], cols2[cz][0]);
+        for f in 0..cols2[cx].len() {
+            let v = ry * Vector3::new(cols2[cx][f] - x0, 0.0, cols2[cz][f] - z0);
+            cols2[cx][f] = x0 + v.x;
+            cols2[cz][f] = z0 + v.z;
+        }
+    }
+}
+
+/// The motion root's rotation at one frame of `cols`.
+fn root_quat(
+    layout: &Bvh,
+    cols: &[Vec<f64>],
+    root: usize,
+    f: usize,
+) -> Option<UnitQuaternion<f64>> {
+    let (order, pos) = joint_rotation_order(&layout.joints[root])?;
+    let off = layout.channel_offsets()[root];
+    Some(euler_to_quat(order, pos.map(|p| cols[off + p][f])))
+}
+
+/// Circular mean over `frames` of the root's twist about the vertical,
+/// radians; `None` without a rotation order or when the mean is undefined.
+fn mean_heading(
+    layout: &Bvh,
+    cols: &[Vec<f64>],
+    root: usize,
+    frames: std::ops::Range<usize>,
+) -> Option<f64> {
+    let (mut sx, mut sy) = (0.0, 0.0);
+    for f in frames {
+        let q = root_quat(layout, cols, root, f)?;
+        let yaw = 2.0 * q.j.atan2(q.w);
+        sx += yaw.cos();
+        sy += yaw.sin();
+    }
+    (sx.hypot(sy) > 1e-9).then(|| sy.atan2(sx))
+}
+
+fn pearson(a: &[f64], b: &[f64]) -> Option<f64> {
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma) * (x - ma);
+        sbb += (y - mb) * (y - mb);
+    }
+    (saa > 0.0 && sbb > 0.0).then(|| sab / (saa * sbb).sqrt())
+}
+
+/// Connects `first` then `second` (same skeleton; the output keeps the first
+/// clip's frame time).
+pub fn connect(
+    first: &Bvh,
+    second: &Bvh,
+    o: &ConnectOptions,
+) -> Result<(Bvh, ConnectReport), EditError> {
+    check_same_skeleton(&[first, second])?;
+    if o.min_m == 0 || o.min_m > o.max_m {
+        return Err(EditError::InvalidOption {
+            field: "max_m",
+            reason: format!("need 1 <= min_m <= max_m, got {} and {}", o.min_m, o.max_m),
+        });
+    }
+    SeamWindow {
+        seam: 0,
+        m: o.min_m,
+        n: o.min_m,
+        i: o.i,
+        j: o.j,
+        clamped: o.clamped_spline,
+    }
+    .validate()?;
+    let (l1, l2) = (first.frames, second.frames);
+    for (len, extra) in [(l1, o.i), (l2, o.j)] {
+        let needed = (o.min_m + extra).max(2);
+        if len < needed {
+            return Err(EditError::TooShort {
+                frames: len,
+                needed,
+            });
+        }
+    }
+    let total = l1 + l2;
+    if total > o.max_frames {
+        return Err(EditError::TooManyFrames {
+            frames: total,
+            limit: o.max_frames,
+        });
+    }
+    let cols1 = unwrapped_columns(first);
+    let mut cols2 = unwrapped_columns(second);
+    align_branches(first, &cols1, &mut cols2);
+
+    let root = motion_root(first);
+    let mut heading_turn_deg = 0.0;
+    if o.match_heading {
+        // Mean heading over up to a second on each side, so the hips' own
+        // yaw swing within a stride does not count as a turn.
+        let span = ((1.0 / first.frame_time).round() as usize).max(1);
+        let h1 = mean_heading(first, &cols1, root, l1.saturating_sub(span)..l1);
+        let h2 = mean_heading(first, &cols2, root, 0..l2.min(span));
+        if let (Some(h1), Some(h2)) = (h1, h2) {
+            let turn = h1 - h2;
+            turn_root(first, &mut cols2, root, turn);
+            heading_turn_deg = crate::domain::motion::wrap_degrees(turn.to_degrees());
+        }
+    }
+    let offsets = first.channel_offsets();
+    let mut root_offset = [0.0; 3];
+    for (p, ch) in first.joints[root].channels.iter().enumerate() {
+        if !ch.is_position() || ch.axis == Axis::Y {
+            continue;
+        }
+        let c = offsets[root] + p;
+        let end_step = if l1 >= 2 {
+            cols1[c][l1 - 1] - cols1[c][l1 - 2]
+        } else {
+            0.0
+        };
+        let start_step = if l2 >= 2 {
+            cols2[c][1] - cols2[c][0]
+        } else {
+            0.0
+        };
+        let target = cols1[c][l1 - 1] + 0.5 * (end_step + start_step);
+        let d = target - cols2[c][0];
+        cols2[c].iter_mut().for_each(|v| *v += d);
+        root_offset[ch.axis.index()] = d;
+    }
+
+    // Correction frame count by the largest mean correlation.
+    let mut channels = moving_channels(first, &cols1, 0..l1, 0.1);
+    for c in moving_channels(first, &cols2, 0..l2, 0.1) {
+        if !channels.contains(&c) {
+            channels.push(c);
+        }
+    }
+    let top = o.max_m.min(l1 - o.i.min(l1)).min(l2 - o.j.min(l2));
+    let mut correlation = Vec::new();
+    for m in o.min_m..=top {
+        let vals: Vec<f64> = channels
+            .iter()
+            .filter_map(|&c| pearson(&cols1[c][l1 - m..], &cols2[c][..m]))
+            .collect();
+        let mean = if vals.is_empty() {
+            0.0
+        } else {
+            vals.iter().sum::<f64>() / vals.len() as f64
+        };
+        correlation.push((m, mean));
+    }
+    let m = correlation
+        .iter()
+        .fold((o.min_m, f64::NEG_INFINITY), |best, &(m, v)| {
+            if v > best.1 { (m, v) } else { best }
+        })
+        .0;
+
+    // Score every method on a stretch around the seam.
+    let before = l1.min(o.max_eval_frames.max(m + o.i));
+    let after = l2.min(o.max_eval_frames.max(m + o.j));
+    let local: Vec<Vec<f64>> = cols1
+        .iter()
+        .zip(&cols2)
+        .map(|(a, b)| {
+            a[l1 - before..]
+                .iter()
+                .chain(&b[..after])
+                .cloned()
+                .collect()
+        })
+        .collect();
+    let w = |seam| SeamWindow {
+        seam,
+        m,
+        n: m,
+        i: o.i,
+        j: o.j,
+        clamped: o.clamped_spline,
+    };
+    let scores = score_all(first, &local, &w(before))?;
+    let method = resolve(o.method, &scores);
+    let mut out: Vec<Vec<f64>> = cols1
+        .into_iter()
+        .zip(cols2)
+        .map(|(mut a, b)| {
+            a.extend(b);
+            a
+        })
+        .collect();
+    repair_columns(&mut out, &w(l1), method)?;
+    let report = ConnectReport {
+        method,
+        m,
+        seam_frame: l1,
+        scores,
+        correlation,
+        root_offset,
+        heading_turn_deg,
+    };
+    Ok((clip_from_columns(first, out), report))
+}

@@ -1,0 +1,215 @@
+//! Loop a one-cycle clip (paper 4.3.1): the last `m` and first `n` frames
+//! are corrected from the `i` frames before and the `j` frames after them,
+//! on one time line on which frame 0 follows the last frame. The corrected
+//! cycle repeats `cycles` times; the root's horizontal position advances by
+//! the cycle's net displacement each time, so a walk keeps walking.
+
+use crate::domain::bvh::{Axis, Bvh};
+use crate::domain::motion::{clip_from_columns, root_position_channels, unwrapped_columns};
+
+use super::seam::{SeamWindow, repair, resolve, score};
+use super::{DEFAULT_MAX_FRAMES, EditError, SeamMethod, SeamScores};
+
+/// Settings of [`loop_clip`]. Counts are frames.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopOptions {
+    pub method: SeamMethod,
+    /// Correction frames at the end (m) and at the start (n). Default 3, 3.
+    pub m: usize,
+    pub n: usize,
+    /// Input points before the end correction (i) and after the start
+    /// correction (j). Default 2, 2.
+    pub i: usize,
+    pub j: usize,
+    /// How many times the corrected cycle is written out. Default 1.
+    pub cycles: usize,
+    /// Spline ends clamped to the slope of the outer input points instead of
+    /// natural. Default off (the paper's natural spline).
+    pub clamped_spline: bool,
+    /// Largest output, frames.
+    pub max_frames: usize,
+    /// The evaluated stretch holds up to this many frames on each side of
+    /// the seam (one cycle each side when the cycle is shorter).
+    pub max_eval_frames: usize,
+}
+
+impl Default for LoopOptions {
+    fn default() -> Self {
+        LoopOptions {
+            method: SeamMethod::Auto,
+            m: 3,
+            n: 3,
+            i: 2,
+            j: 2,
+            cycles: 1,
+            clamped_spline: false,
+            max_frames: DEFAULT_MAX_FRAMES,
+            max_eval_frames: 600,
+        }
+    }
+}
+
+/// What [`loop_clip`] did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopReport {
+    /// The method applied (never `Auto`).
+    pub method: SeamMethod,
+    /// Every method's scores on two cycles across the seam.
+    pub scores: SeamScores,
+    /// Frames of one cycle.
+    pub cycle_frames: usize,
+    pub cycles: usize,
+    /// Net root displacement per cycle (x, y, z), file length unit; y is
+    /// kept 0 (the up axis repeats).
+    pub displacement: [f64; 3],
+    /// Output frames that begin a new cycle (each follows a seam).
+    pub seam_frames: Vec<usize>,
+}
+
+/// The corrected frames of one cycle for one method.
+struct Patched<'a> {
+    cols: &'a [Vec<f64>],
+    /// Per channel: the corrected first `n` frames, then the last `m`.
+    head: Vec<Vec<f64>>,
+    tail: Vec<Vec<f64>>,
+    /// Per channel, what is added to a value per completed cycle.
+    shift: &'a [f64],
+}
+
+impl Patched<'_> {
+    fn at(&self, c: usize, k: usize) -> f64 {
+        let len = self.cols[c].len();
+        let (q, f) = (k / len, k % len);
+        let n = self.head[c].len();
+        let tail_start = len - self.tail[c].len();
+        let v = if f < n {
+            self.head[c][f]
+        } else if f >= tail_start {
+            self.tail[c][f - tail_start]
+        } else {
+            self.cols[c][f]
+        };
+        v + q as f64 * self.shift[c]
+    }
+
+    /// Frames `start..start + count` of the endless loop, as columns.
+    fn stretch(&self, start: usize, count: usize) -> Vec<Vec<f64>> {
+        (0..self.cols.len())
+            .map(|c| (start..start + count).map(|k| self.at(c, k)).collect())
+            .collect()
+    }
+}
+
+fn patch<'a>(
+    cols: &'a [Vec<f64>],
+    shift: &'a [f64],
+    o: &LoopOptions,
+    method: SeamMethod,
+) -> Result<Patched<'a>, EditError> {
+    let len = cols.first().map_or(0, Vec::len);
+    let w = window(o, o.m + o.i);
+    let (mut head, mut tail) = (Vec::new(), Vec::new());
+    for (c, col) in cols.iter().enumerate() {
+        let mut t: Vec<f64> = col[len - o.m - o.i..].to_vec();
+        t.extend(col[..o.n + o.j].iter().map(|v| v + shift[c]));
+        repair(&mut t, &w, method)?;
+        tail.push(t[o.i..o.i + o.m].to_vec());
+        head.push(
+            t[o.m + o.i..o.m + o.i + o.n]
+                .iter()
+                .map(|v| v - shift[c])
+                .collect(),
+        );
+    }
+    Ok(Patched {
+        cols,
+        head,
+        tail,
+        shift,
+    })
+}
+
+fn window(o: &LoopOptions, seam: usize) -> SeamWindow {
+    SeamWindow {
+        seam,
+        m: o.m,
+        n: o.n,
+        i: o.i,
+        j: o.j,
+        clamped: o.clamped_spline,
+    }
+}
+
+/// Loops a one-cycle clip; returns the looped clip (`cycles` cycles) and the
+/// report. The clip needs at least `m + i + n + j` frames.
+pub fn loop_clip(cycle: &Bvh, o: &LoopOptions) -> Result<(Bvh, LoopReport), EditError> {
+    window(o, o.m + o.i).validate()?;
+    let len = cycle.frames;
+    let needed = (o.m + o.i + o.n + o.j).max(4);
+    if len < needed {
+        return Err(EditError::TooShort {
+            frames: len,
+            needed,
+        });
+    }
+    if o.cycles == 0 {
+        return Err(EditError::InvalidOption {
+            field: "cycles",
+            reason: "must be at least 1".into(),
+        });
+    }
+    let out_frames = len.saturating_mul(o.cycles);
+    if out_frames > o.max_frames {
+        return Err(EditError::TooManyFrames {
+            frames: out_frames,
+            limit: o.max_frames,
+        });
+    }
+    let cols = unwrapped_columns(cycle);
+    let layout = cycle.channel_layout();
+    let root = root_position_channels(cycle);
+    let mut displacement = [0.0; 3];
+    let shift: Vec<f64> = (0..cols.len())
+        .map(|c| {
+            let (first, last) = (cols[c][0], cols[c][len - 1]);
+            let ch = layout[c].1;
+            if ch.is_rotation() {
+                // Put frame 0 on the branch of the last frame.
+                360.0 * ((last - first) / 360.0).round()
+            } else if root.contains(&c) && ch.axis != Axis::Y {
+                // Mean step times the cycle length: the step from the last
+                // frame to the next cycle's first is a typical one.
+                let d = (last - first) * len as f64 / (len - 1) as f64;
+                displacement[ch.axis.index()] = d;
+                d
+            } else {
+                0.0
+            }
+        })
+        .collect();
+
+    let reach = len.min(o.max_eval_frames).max(o.m + o.i).max(o.n + o.j);
+    let eval_window = window(o, reach);
+    let run = |method| -> Result<_, EditError> {
+        let p = patch(&cols, &shift, o, method)?;
+        score(cycle, &p.stretch(len - reach, 2 * reach), &eval_window)
+    };
+    let scores = SeamScores {
+        none: run(SeamMethod::None)?,
+        lagrange: run(SeamMethod::Lagrange)?,
+        spline: run(SeamMethod::Spline)?,
+        inertialization: run(SeamMethod::Inertialization)?,
+    };
+    let method = resolve(o.method, &scores);
+    let chosen = patch(&cols, &shift, o, method)?;
+    let out = clip_from_columns(cycle, chosen.stretch(0, out_frames));
+    let report = LoopReport {
+        method,
+        scores,
+        cycle_frames: len,
+        cycles: o.cycles,
+        displacement,
+        seam_frames: (1..o.cycles).map(|k| k * len).collect(),
+    };
+    Ok((out, report))
+}

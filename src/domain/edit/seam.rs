@@ -1,0 +1,258 @@
+//! The seam repair shared by loop and connect: one continuous series per
+//! channel with the seam at a known frame, corrected by the chosen method,
+//! and the scores of every method on it.
+
+use crate::domain::bvh::Bvh;
+use crate::domain::evaluate::{evaluate_columns, seam_score_columns};
+use crate::domain::interpolate::{Interpolation, SplineEnds, interpolate};
+
+use super::EditError;
+use super::inertialize::inertialize;
+
+/// How a seam is repaired.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum SeamMethod {
+    /// Left as it is (a plain cut).
+    None,
+    /// The correction frames replaced by the Lagrange polynomial through
+    /// the input points (the paper's choice for loops).
+    Lagrange,
+    /// The correction frames replaced by a cubic spline through the input
+    /// points (the paper's choice for connects).
+    Spline,
+    /// A decaying offset on each side that matches value and velocity at
+    /// the seam (beyond the paper).
+    Inertialization,
+    /// Every method scored, one picked by [`choose_method`].
+    #[default]
+    Auto,
+}
+
+impl SeamMethod {
+    /// Lower-case name as the API spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            SeamMethod::None => "none",
+            SeamMethod::Lagrange => "lagrange",
+            SeamMethod::Spline => "spline",
+            SeamMethod::Inertialization => "inertialization",
+            SeamMethod::Auto => "auto",
+        }
+    }
+}
+
+/// The scores of one method on one seam.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MethodScore {
+    /// Mean periodicity C over the moving rotation channels of the
+    /// evaluated stretch (None when no channel has two amplitudes).
+    pub c: Option<f64>,
+    /// Mean smoothness D over the corrected frames plus a margin, degrees
+    /// per frame squared.
+    pub d: f64,
+    /// Largest velocity jump across the seam, degrees per frame.
+    pub max_velocity_jump: f64,
+    /// Mean joint rotation angle between the frames either side, degrees.
+    pub pose_distance: f64,
+}
+
+/// Every method's scores on one seam.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeamScores {
+    pub none: MethodScore,
+    pub lagrange: MethodScore,
+    pub spline: MethodScore,
+    pub inertialization: MethodScore,
+}
+
+impl SeamScores {
+    /// The scores of a concrete method (`Auto` has none of its own).
+    pub fn get(&self, method: SeamMethod) -> Option<&MethodScore> {
+        match method {
+            SeamMethod::None => Some(&self.none),
+            SeamMethod::Lagrange => Some(&self.lagrange),
+            SeamMethod::Spline => Some(&self.spline),
+            SeamMethod::Inertialization => Some(&self.inertialization),
+            SeamMethod::Auto => None,
+        }
+    }
+}
+
+/// The `auto` rule: among Lagrange, spline and inertialization, the method
+/// with the smallest sum of its C and D each divided by the best C and best
+/// D of the three (a method that is best on both scores 2; a method twice as
+/// rough as the smoothest pays 1 extra). C enters only when every method has
+/// one. Ties go to the earlier method in that list. RESULTS.md gives the
+/// measurements behind the rule.
+pub fn choose_method(scores: &SeamScores) -> SeamMethod {
+    let candidates = [
+        (SeamMethod::Lagrange, &scores.lagrange),
+        (SeamMethod::Spline, &scores.spline),
+        (SeamMethod::Inertialization, &scores.inertialization),
+    ];
+    let best_d = candidates
+        .iter()
+        .map(|c| c.1.d)
+        .fold(f64::INFINITY, f64::min);
+    let cs: Option<Vec<f64>> = candidates.iter().map(|c| c.1.c).collect();
+    let best_c = cs
+        .as_ref()
+        .map(|v| v.iter().cloned().fold(f64::INFINITY, f64::min));
+    let ratio = |x: f64, best: f64| {
+        if best > 0.0 {
+            x / best
+        } else if x > 0.0 {
+            2.0
+        } else {
+            1.0
+        }
+    };
+    let mut best = (SeamMethod::Lagrange, f64::INFINITY);
+    for (method, s) in candidates {
+        let mut cost = ratio(s.d, best_d);
+        if let (Some(c), Some(bc)) = (s.c, best_c) {
+            cost += ratio(c, bc);
+        }
+        if cost < best.1 {
+            best = (method, cost);
+        }
+    }
+    best.0
+}
+
+/// Where the seam is and how far the repair reaches, in frames of the
+/// series it is applied to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SeamWindow {
+    /// First frame after the seam.
+    pub seam: usize,
+    /// Correction frames before and after the seam.
+    pub m: usize,
+    pub n: usize,
+    /// Input points before and after the correction frames.
+    pub i: usize,
+    pub j: usize,
+    /// Spline end slopes from the outer input points instead of natural ends.
+    pub clamped: bool,
+}
+
+impl SeamWindow {
+    /// Checks the counts, for error messages at the boundary.
+    pub fn validate(&self) -> Result<(), EditError> {
+        let bad = |field, reason: &str| {
+            Err(EditError::InvalidOption {
+                field,
+                reason: reason.to_string(),
+            })
+        };
+        if self.m + self.n == 0 {
+            return bad("m", "m and n cannot both be 0");
+        }
+        if self.i == 0 || self.j == 0 {
+            return bad("i", "i and j must be at least 1");
+        }
+        if self.clamped && (self.i < 2 || self.j < 2) {
+            return bad("i", "a clamped spline needs i and j of at least 2");
+        }
+        Ok(())
+    }
+}
+
+/// Repairs one series in place; `y` must hold `m + i` (and at least 2)
+/// frames before the seam and `n + j` (and at least 2) from it on.
+pub(crate) fn repair(y: &mut [f64], w: &SeamWindow, method: SeamMethod) -> Result<(), EditError> {
+    let s = w.seam;
+    let (lo, hi) = (s - w.m - w.i, s + w.n + w.j);
+    if y[lo..hi].iter().all(|&v| v == y[lo]) {
+        return Ok(()); // a constant channel has no seam
+    }
+    let interp = match method {
+        SeamMethod::None | SeamMethod::Auto => return Ok(()),
+        SeamMethod::Inertialization => {
+            inertialize(y, s, w.m, w.n);
+            return Ok(());
+        }
+        SeamMethod::Lagrange => Interpolation::Lagrange,
+        SeamMethod::Spline if w.clamped => Interpolation::Spline(SplineEnds::Clamped {
+            start_slope: y[lo + 1] - y[lo],
+            end_slope: y[hi - 1] - y[hi - 2],
+        }),
+        SeamMethod::Spline => Interpolation::Spline(SplineEnds::Natural),
+    };
+    // Frame numbers relative to the seam keep the polynomial well scaled.
+    let rel = |f: usize| f as f64 - s as f64;
+    let inputs: Vec<usize> = (lo..s - w.m).chain(s + w.n..hi).collect();
+    let xs: Vec<f64> = inputs.iter().map(|&f| rel(f)).collect();
+    let ys: Vec<f64> = inputs.iter().map(|&f| y[f]).collect();
+    let targets: Vec<f64> = (s - w.m..s + w.n).map(rel).collect();
+    let fitted = interpolate(interp, &xs, &ys, &targets)?;
+    y[s - w.m..s + w.n].copy_from_slice(&fitted);
+    Ok(())
+}
+
+/// Repairs every column in place.
+pub(crate) fn repair_columns(
+    cols: &mut [Vec<f64>],
+    w: &SeamWindow,
+    method: SeamMethod,
+) -> Result<(), EditError> {
+    for col in cols.iter_mut() {
+        repair(col, w, method)?;
+    }
+    Ok(())
+}
+
+/// Margin around the corrected frames for D, frames.
+pub(crate) const D_MARGIN: usize = 2;
+
+/// Scores repaired columns: C over all of `cols`, D over the corrected
+/// frames plus [`D_MARGIN`], and the seam numbers.
+pub(crate) fn score(
+    layout: &Bvh,
+    cols: &[Vec<f64>],
+    w: &SeamWindow,
+) -> Result<MethodScore, EditError> {
+    let len = cols.first().map_or(0, Vec::len);
+    let eval = evaluate_columns(
+        layout,
+        cols,
+        0..len,
+        w.seam - w.m..w.seam + w.n,
+        D_MARGIN,
+        0.1,
+    )?;
+    let seam = seam_score_columns(layout, cols, w.seam);
+    Ok(MethodScore {
+        c: eval.c,
+        d: eval.d,
+        max_velocity_jump: seam.as_ref().map_or(0.0, |s| s.max_velocity_jump),
+        pose_distance: seam.as_ref().map_or(0.0, |s| s.pose_distance_mean),
+    })
+}
+
+/// Repairs copies of `cols` with every method and scores each.
+pub(crate) fn score_all(
+    layout: &Bvh,
+    cols: &[Vec<f64>],
+    w: &SeamWindow,
+) -> Result<SeamScores, EditError> {
+    let run = |method| -> Result<MethodScore, EditError> {
+        let mut c = cols.to_vec();
+        repair_columns(&mut c, w, method)?;
+        score(layout, &c, w)
+    };
+    Ok(SeamScores {
+        none: run(SeamMethod::None)?,
+        lagrange: run(SeamMethod::Lagrange)?,
+        spline: run(SeamMethod::Spline)?,
+        inertialization: run(SeamMethod::Inertialization)?,
+    })
+}
+
+/// The concrete method for a request: `Auto` resolved by [`choose_method`].
+pub(crate) fn resolve(method: SeamMethod, scores: &SeamScores) -> SeamMethod {
+    match method {
+        SeamMethod::Auto => choose_method(scores),
+        m => m,
+    }
+}
