@@ -36,7 +36,8 @@ pub struct FeatureParams {
     pub folds: usize,
     /// Shrinkage of the within-group covariance toward a multiple of the
     /// identity, in [0, 1]: 0 is plain LDA, 1 the difference of group means.
-    pub shrinkage: f64,
+    /// `None` (default): chosen by cross-validation over [`SHRINKAGE_GRID`].
+    pub shrinkage: Option<f64>,
     /// Seed of the fold assignment.
     pub seed: u64,
 }
@@ -45,7 +46,7 @@ impl Default for FeatureParams {
     fn default() -> Self {
         FeatureParams {
             folds: 5,
-            shrinkage: 0.2,
+            shrinkage: None,
             seed: 0xfea7,
         }
     }
@@ -78,6 +79,8 @@ pub struct GroupAxis {
     /// Cross-validated AUC of `toward` against the rest (None: a group too
     /// small to hold out).
     pub axis_auc: Option<f64>,
+    /// Shrinkage the axis was fitted with.
+    pub shrinkage: f64,
 }
 
 impl GroupAxis {
@@ -207,7 +210,13 @@ pub fn analyse_attribute(
         }
     };
     let component = (0..k)
-        .max_by(|&a, &b| strength(a).total_cmp(&strength(b)).then(b.cmp(&a)))
+        .max_by(|&a, &b| {
+            // AUC ties (often at 1.0) go to the larger eta^2, then the earlier component.
+            strength(a)
+                .total_cmp(&strength(b))
+                .then(per_component[a].0.total_cmp(&per_component[b].0))
+                .then(b.cmp(&a))
+        })
         .unwrap_or(0);
     let means = &per_component[component].1;
     let positive = means
@@ -356,7 +365,8 @@ fn fit_group_axis(
         .filter(|(g, _)| g.as_str() != target)
         .flat_map(|(_, v)| v.iter().copied())
         .collect();
-    let direction = lda_direction(scores, &toward, &rest, params.shrinkage);
+    let shrinkage = choose_shrinkage(scores, &toward, &rest, params);
+    let direction = lda_direction(scores, &toward, &rest, shrinkage);
     let proj: Vec<f64> = scores.iter().map(|s| dot(&direction, s)).collect();
     let n = proj.len() as f64;
     let center = proj.iter().sum::<f64>() / n;
@@ -376,16 +386,63 @@ fn fit_group_axis(
         scale,
         group_means,
         axis_auc: cross_validated_auc(scores, &toward, &rest, params),
+        shrinkage,
     }
 }
 
-/// Stratified k-fold AUC: every clip is projected on an axis fitted without
-/// its fold, calibrated by that fold's training projections, then pooled.
+/// Shrinkage values tried when `FeatureParams::shrinkage` is `None`.
+pub const SHRINKAGE_GRID: [f64; 5] = [0.01, 0.1, 0.3, 0.6, 1.0];
+/// Shrinkage used when a group is too small for an inner cross-validation.
+const FALLBACK_SHRINKAGE: f64 = 0.3;
+
+/// The shrinkage of the axis toward `toward`: fixed, or chosen by k-fold
+/// AUC over [`SHRINKAGE_GRID`] on these clips only (ties: the stronger).
+fn choose_shrinkage(
+    scores: &[Vec<f64>],
+    toward: &[usize],
+    rest: &[usize],
+    params: &FeatureParams,
+) -> f64 {
+    if let Some(g) = params.shrinkage {
+        return g;
+    }
+    let mut best = (f64::NEG_INFINITY, FALLBACK_SHRINKAGE);
+    for &g in &SHRINKAGE_GRID {
+        match cv_auc(scores, toward, rest, params, &|_: &[usize], _: &[usize]| g) {
+            Some(a) if a >= best.0 => best = (a, g),
+            Some(_) => {}
+            None => return FALLBACK_SHRINKAGE,
+        }
+    }
+    best.1
+}
+
+/// Cross-validated AUC with the shrinkage chosen inside each training part
+/// (nested), so the selection never sees the held-out clips.
 fn cross_validated_auc(
     scores: &[Vec<f64>],
     toward: &[usize],
     rest: &[usize],
     params: &FeatureParams,
+) -> Option<f64> {
+    cv_auc(
+        scores,
+        toward,
+        rest,
+        params,
+        &|ta: &[usize], tb: &[usize]| choose_shrinkage(scores, ta, tb, params),
+    )
+}
+
+/// Stratified k-fold AUC: every clip is projected on an axis fitted without
+/// its fold (shrinkage from `gamma_for` on the training part), calibrated
+/// by that fold's training projections, then pooled.
+fn cv_auc(
+    scores: &[Vec<f64>],
+    toward: &[usize],
+    rest: &[usize],
+    params: &FeatureParams,
+    gamma_for: &dyn Fn(&[usize], &[usize]) -> f64,
 ) -> Option<f64> {
     let folds = params.folds.min(toward.len()).min(rest.len());
     if folds < 2 {
@@ -405,22 +462,16 @@ fn cross_validated_auc(
     };
     let fa = assign(toward, &mut rng);
     let fb = assign(rest, &mut rng);
+    let part = |v: &[(usize, usize)], f: usize, held: bool| {
+        v.iter()
+            .filter(|e| (e.1 == f) == held)
+            .map(|e| e.0)
+            .collect::<Vec<_>>()
+    };
     let (mut held_a, mut held_b) = (Vec::new(), Vec::new());
     for f in 0..folds {
-        let train = |v: &[(usize, usize)]| {
-            v.iter()
-                .filter(|e| e.1 != f)
-                .map(|e| e.0)
-                .collect::<Vec<_>>()
-        };
-        let test = |v: &[(usize, usize)]| {
-            v.iter()
-                .filter(|e| e.1 == f)
-                .map(|e| e.0)
-                .collect::<Vec<_>>()
-        };
-        let (ta, tb) = (train(&fa), train(&fb));
-        let w = lda_direction(scores, &ta, &tb, params.shrinkage);
+        let (ta, tb) = (part(&fa, f, false), part(&fb, f, false));
+        let w = lda_direction(scores, &ta, &tb, gamma_for(&ta, &tb));
         let mean_proj = |idx: &[usize]| {
             idx.iter().map(|&i| dot(&w, &scores[i])).sum::<f64>() / idx.len() as f64
         };
@@ -429,8 +480,8 @@ fn cross_validated_auc(
             .abs()
             .max(f64::MIN_POSITIVE);
         let cal = |i: usize| (dot(&w, &scores[i]) - mid) / spread;
-        held_a.extend(test(&fa).into_iter().map(cal));
-        held_b.extend(test(&fb).into_iter().map(cal));
+        held_a.extend(part(&fa, f, true).into_iter().map(cal));
+        held_b.extend(part(&fb, f, true).into_iter().map(cal));
     }
     Some(auc(&held_a, &held_b))
 }
@@ -523,7 +574,7 @@ mod tests {
         // 30 noise dimensions for 40 clips: a training-fit AUC would be near 1.
         let (scores, labels) = planted(40, &[1.0; 30], &[0.0; 30], 4);
         let params = FeatureParams {
-            shrinkage: 0.01,
+            shrinkage: Some(0.01),
             ..FeatureParams::default()
         };
         let f = analyse_attribute(&scores, &labels, &params).unwrap();
