@@ -45,6 +45,21 @@ pub struct Cli {
 pub enum Command {
     /// Run the HTTP server (the default when no subcommand is given).
     Serve(Config),
+    /// Exit 0 when the server at `--addr` answers `GET /healthz` with 200
+    /// (for container health checks; images need no curl).
+    Healthcheck(HealthcheckArgs),
+}
+
+/// Arguments of `motionsmith healthcheck`.
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct HealthcheckArgs {
+    /// The server's listen address; an unspecified IP (0.0.0.0) means this
+    /// host.
+    #[arg(long, env = "MOTIONSMITH_ADDR", default_value = DEFAULT_ADDR)]
+    pub addr: SocketAddr,
+    /// Seconds to wait for the answer.
+    #[arg(long, default_value_t = 3)]
+    pub timeout_secs: u64,
 }
 
 impl Cli {
@@ -186,7 +201,9 @@ mod tests {
             return;
         }
         let cli = Cli::try_parse_from(["motionsmith"]).expect("no arguments parse");
-        let Command::Serve(config) = cli.into_command();
+        let Command::Serve(config) = cli.into_command() else {
+            panic!("no subcommand means serve");
+        };
         assert_eq!(config, Config::default());
     }
 
@@ -205,7 +222,9 @@ mod tests {
             "json",
         ])
         .expect("serve flags parse");
-        let Command::Serve(config) = cli.into_command();
+        let Command::Serve(config) = cli.into_command() else {
+            panic!("serve parses as serve");
+        };
         assert_eq!(config.addr, "127.0.0.1:9000".parse().unwrap());
         assert_eq!(config.bvh_limits().max_frames, 10);
         assert_eq!(config.cors_origins, ["http://a.test", "http://b.test"]);
@@ -215,7 +234,19 @@ mod tests {
     #[test]
     fn flags_without_a_subcommand_configure_serve() {
         let cli = Cli::try_parse_from(["motionsmith", "--body-limit", "1024"]).expect("parses");
-        let Command::Serve(config) = cli.into_command();
+        let Command::Serve(config) = cli.into_command() else {
+            panic!("no subcommand means serve");
+        };
         assert_eq!(config.body_limit, 1024);
+    }
+
+    #[test]
+    fn healthcheck_takes_an_address() {
+        let cli = Cli::try_parse_from(["motionsmith", "healthcheck", "--addr", "127.0.0.1:9"])
+            .expect("parses");
+        let Command::Healthcheck(args) = cli.into_command() else {
+            panic!("healthcheck parses as healthcheck");
+        };
+        assert_eq!(args.addr.port(), 9);
     }
 }

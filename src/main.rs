@@ -9,6 +9,14 @@ use tracing_subscriber::EnvFilter;
 async fn main() -> std::process::ExitCode {
     match Cli::parse().into_command() {
         Command::Serve(config) => serve(config).await,
+        Command::Healthcheck(args) => {
+            let timeout = std::time::Duration::from_secs(args.timeout_secs);
+            if api::server::probe(args.addr, timeout).await {
+                std::process::ExitCode::SUCCESS
+            } else {
+                std::process::ExitCode::FAILURE
+            }
+        }
     }
 }
 
@@ -37,6 +45,7 @@ fn init_tracing(format: LogFormat) {
     let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
     let builder = tracing_subscriber::fmt()
         .with_env_filter(filter)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .with_writer(std::io::stderr);
     match format {
         LogFormat::Text => builder.init(),

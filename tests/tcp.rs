@@ -235,3 +235,20 @@ async fn shutdown_gives_up_on_a_stuck_request_after_the_grace_period() {
     let err = result.expect_err("a stuck request makes shutdown time out");
     assert_eq!(err.kind(), std::io::ErrorKind::TimedOut);
 }
+
+#[tokio::test]
+async fn the_health_probe_succeeds_against_a_server_and_fails_without_one() {
+    let server = start(Config::default()).await;
+    let timeout = Duration::from_secs(5);
+    assert!(server::probe(server.addr, timeout).await);
+    let unspecified = SocketAddr::from(([0, 0, 0, 0], server.addr.port()));
+    assert!(server::probe(unspecified, timeout).await);
+
+    // A port nobody listens on: bind one, then free it.
+    let free = TcpListener::bind("127.0.0.1:0")
+        .await
+        .unwrap()
+        .local_addr()
+        .unwrap();
+    assert!(!server::probe(free, timeout).await);
+}

@@ -282,7 +282,7 @@ mod tests {
         let p = e.problem();
         assert_eq!(p.status, 400);
         assert_eq!((p.line, p.column), (Some(2), Some(1)));
-        assert_eq!(p.type_, "/problems/bvh/unknown-keyword");
+        assert_eq!(p.type_, "/problems/bvh/unexpected-token");
     }
 
     #[test]
