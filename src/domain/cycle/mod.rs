@@ -1,0 +1,376 @@
+//! One-cycle extraction by autocorrelation (paper section 4.2, SPEC section 2).
+//!
+//! 1. Channels: every rotation channel, unwrapped and free of Euler twin
+//!    flips; keep those whose range is at least `epsilon` of the largest.
+//!    Position channels are not used.
+//! 2. For a start frame S, each kept channel's Pearson autocorrelation of
+//!    the clip from S on, averaged over channels: A(tau).
+//! 3. The first peak of A in `[min_period_s, max_period_s]`, found by a
+//!    Savitzky-Golay smoothed derivative; a clearly higher peak near twice
+//!    its lag wins (half a stride is a step, a walk cycle is a stride).
+//! 4. The S with the highest first peak (by default discounted where the
+//!    cycle at S is not as large as the next, see
+//!    [`CycleOptions::balanced_start`]) is the start; the cycle is frames
+//!    `[S, S + T)`. With `refine_cut` (on by default) the cut then moves by
+//!    up to `max_cut_shift` frames in start and one in length where that
+//!    closes the loop better at almost the same score.
+//!
+//! Cost: prefix sums for window means and variances, lagged products by
+//! block FFT, and a coarse-to-fine search over S on long clips keep it near
+//! linear in the number of frames for a given period range.
+//!
+//! ```
+//! use motionsmith::domain::cycle::{self, CycleOptions};
+//! // Two channels with a period of 20 frames at 30 fps, after a still lead-in.
+//! let cols: Vec<Vec<f64>> = (0..2)
+//!     .map(|k| {
+//!         (0..200)
+//!             .map(|f| if f < 30 { 0.0 } else { 30.0 * ((f - 30) as f64 * std::f64::consts::TAU / 20.0 + k as f64).sin() })
+//!             .collect()
+//!     })
+//!     .collect();
+//! let report = cycle::find_cycle_in_columns(&cols, 1.0 / 30.0, &CycleOptions::default()).unwrap();
+//! assert_eq!(report.period_frames, 20);
+//! assert!(report.start_frame >= 30);
+//! ```
+
+mod autocorr;
+mod channels;
+mod savgol;
+mod seam;
+mod search;
+
+use crate::domain::bvh::Bvh;
+use autocorr::{LagSums, Signals};
+use savgol::{PeakRule, parabolic_offset};
+use search::{Plan, Strategy};
+
+/// Longest period searched, in frames (20 s at 120 fps): bounds memory and time.
+pub const MAX_PERIOD_FRAMES: usize = 2400;
+
+/// Settings of the extraction. Periods are in seconds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CycleOptions {
+    /// Keep channels whose range is at least this fraction of the largest
+    /// range, in (0, 1]. Default 0.1 (the paper's value).
+    pub epsilon: f64,
+    /// Shortest period considered, seconds. Default 0.25.
+    pub min_period_s: f64,
+    /// Longest period considered, seconds. Default 3.0.
+    pub max_period_s: f64,
+    /// Below this best first-peak height the clip is not periodic. Default 0.5.
+    pub threshold: f64,
+    /// A peak must rise this far above the lowest A before it. Default 0.1.
+    pub min_prominence: f64,
+    /// The peak near twice the first replaces it when higher by at least
+    /// this much. Default 0.05.
+    pub stride_margin: f64,
+    /// Rank start frames by the first-peak height times the spread ratio of
+    /// the cycle at S and the next one (square root of the smaller over the
+    /// larger variance, summed over channels) instead of the height alone.
+    /// Equal on a steady motion, lower while it still grows from a stand or
+    /// fades, which the height alone barely sees. Beyond the paper; default
+    /// on. The reported score is the Pearson height either way.
+    pub balanced_start: bool,
+    /// Move the cut to close the loop better (see the module docs). Default on.
+    pub refine_cut: bool,
+    /// Largest move of the start frame by `refine_cut`, frames. Default 2.
+    pub max_cut_shift: usize,
+    /// Score the moved cut may lose against the found one. Default 0.02.
+    pub cut_score_tolerance: f64,
+    /// Return A(tau) at the chosen start in the report. Default off.
+    pub include_curve: bool,
+}
+
+impl Default for CycleOptions {
+    fn default() -> Self {
+        CycleOptions {
+            epsilon: 0.1,
+            min_period_s: 0.25,
+            max_period_s: 3.0,
+            threshold: 0.5,
+            min_prominence: 0.1,
+            stride_margin: 0.05,
+            balanced_start: true,
+            refine_cut: true,
+            max_cut_shift: 2,
+            cut_score_tolerance: 0.02,
+            include_curve: false,
+        }
+    }
+}
+
+/// What the extraction found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CycleReport {
+    /// First frame of the cycle (0-based).
+    pub start_frame: usize,
+    /// Length of the cut cycle, frames.
+    pub period_frames: usize,
+    /// Period from a parabola through the peak of A, frames (sub-frame).
+    pub period_frames_refined: f64,
+    /// `period_frames_refined` in seconds.
+    pub period_s: f64,
+    /// A at the cut's start and length: the mean autocorrelation, in [-1, 1].
+    pub score: f64,
+    /// Labels (`Joint.Channel`) of the channels used.
+    pub channels_used: Vec<String>,
+    /// Their frame-row indices in the clip (column indices for
+    /// [`find_cycle_in_columns`]).
+    pub channel_indices: Vec<usize>,
+    /// Median over the used channels of the step from the cycle's last frame
+    /// back to its first, over the channel's median frame-to-frame step
+    /// (about 1 to 1.5 for a loop that closes; large for a jump).
+    pub seam_ratio: f64,
+    /// The start and length the search found, before `refine_cut`.
+    pub search_start_frame: usize,
+    pub search_period_frames: usize,
+    /// Seam ratio of the cut the search found.
+    pub search_seam_ratio: f64,
+    /// A(tau) for tau = 0, 1, ... frames at `start_frame`, when asked for.
+    pub curve: Option<Vec<f64>>,
+}
+
+/// Why no cycle was extracted.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CycleError {
+    #[error(
+        "the clip is too short to hold two cycles: {frames} frames, at least {needed} needed for the minimum period"
+    )]
+    TooShort { frames: usize, needed: usize },
+    #[error("no rotation channel moves: the clip is a still pose")]
+    NoMovingChannels,
+    #[error(
+        "no autocorrelation peak between {min_period_s} s and {max_period_s} s: the motion does not repeat in that range"
+    )]
+    NoPeak {
+        min_period_s: f64,
+        max_period_s: f64,
+    },
+    #[error(
+        "the motion is not periodic: best autocorrelation peak {score:.3} is below the threshold {threshold}"
+    )]
+    NotPeriodic { score: f64, threshold: f64 },
+    #[error("invalid option `{field}`: {reason}")]
+    InvalidOption { field: &'static str, reason: String },
+    #[error("column {column} has {len} frames, column 0 has {expected}")]
+    RaggedColumns {
+        column: usize,
+        len: usize,
+        expected: usize,
+    },
+    #[error("column {column} holds a value that is not finite at frame {frame}")]
+    NonFinite { column: usize, frame: usize },
+}
+
+/// Finds one cycle in a clip's rotation channels.
+pub fn find_cycle(bvh: &Bvh, opts: &CycleOptions) -> Result<CycleReport, CycleError> {
+    let rot = channels::continuous_rotations(bvh);
+    analyse(
+        &rot.cols,
+        &rot.labels,
+        &rot.index,
+        bvh.frame_time,
+        opts,
+        Strategy::Auto,
+    )
+}
+
+/// Finds one cycle and cuts it out: frames `[start_frame, start_frame +
+/// period_frames)` of `bvh`, values as in the file.
+pub fn extract_cycle(bvh: &Bvh, opts: &CycleOptions) -> Result<(Bvh, CycleReport), CycleError> {
+    let report = find_cycle(bvh, opts)?;
+    let clip = bvh.slice_frames(
+        report.start_frame,
+        report.start_frame + report.period_frames,
+    );
+    Ok((clip, report))
+}
+
+/// Finds one cycle in plain angle columns (`columns[c][f]`, degrees, already
+/// continuous along time) sampled every `frame_time_s` seconds. Labels in
+/// the report are `column <c>`.
+pub fn find_cycle_in_columns(
+    columns: &[Vec<f64>],
+    frame_time_s: f64,
+    opts: &CycleOptions,
+) -> Result<CycleReport, CycleError> {
+    let expected = columns.first().map_or(0, Vec::len);
+    for (c, col) in columns.iter().enumerate() {
+        if col.len() != expected {
+            return Err(CycleError::RaggedColumns {
+                column: c,
+                len: col.len(),
+                expected,
+            });
+        }
+        if let Some(frame) = col.iter().position(|v| !v.is_finite()) {
+            return Err(CycleError::NonFinite { column: c, frame });
+        }
+    }
+    let labels: Vec<String> = (0..columns.len()).map(|c| format!("column {c}")).collect();
+    let index: Vec<usize> = (0..columns.len()).collect();
+    analyse(columns, &labels, &index, frame_time_s, opts, Strategy::Auto)
+}
+
+fn invalid(field: &'static str, reason: &str) -> CycleError {
+    CycleError::InvalidOption {
+        field,
+        reason: reason.to_string(),
+    }
+}
+
+/// Checks the options and turns the period range into a peak rule in frames.
+fn peak_rule(opts: &CycleOptions, frame_time_s: f64) -> Result<PeakRule, CycleError> {
+    if !(opts.epsilon.is_finite() && opts.epsilon > 0.0 && opts.epsilon <= 1.0) {
+        return Err(invalid("epsilon", "must be in (0, 1]"));
+    }
+    if !(opts.min_period_s.is_finite() && opts.min_period_s > 0.0) {
+        return Err(invalid(
+            "min_period_s",
+            "must be a positive number of seconds",
+        ));
+    }
+    if !(opts.max_period_s.is_finite() && opts.max_period_s >= opts.min_period_s) {
+        return Err(invalid("max_period_s", "must be at least min_period_s"));
+    }
+    if !(opts.threshold.is_finite() && (-1.0..=1.0).contains(&opts.threshold)) {
+        return Err(invalid("threshold", "must be in [-1, 1]"));
+    }
+    for (field, v) in [
+        ("min_prominence", opts.min_prominence),
+        ("stride_margin", opts.stride_margin),
+        ("cut_score_tolerance", opts.cut_score_tolerance),
+    ] {
+        if !(v.is_finite() && (0.0..=2.0).contains(&v)) {
+            return Err(invalid(field, "must be in [0, 2]"));
+        }
+    }
+    if opts.max_cut_shift > 10 {
+        return Err(invalid("max_cut_shift", "must be at most 10 frames"));
+    }
+    if !(frame_time_s.is_finite() && frame_time_s > 0.0) {
+        return Err(invalid(
+            "frame_time",
+            "must be a positive number of seconds",
+        ));
+    }
+    // The small slack keeps 0.25 s at 1/120 s from rounding to 31 frames.
+    let min_period = ((opts.min_period_s / frame_time_s) - 1e-6).ceil().max(2.0);
+    let max_period = ((opts.max_period_s / frame_time_s) + 1e-6).floor();
+    if min_period > MAX_PERIOD_FRAMES as f64 {
+        return Err(invalid(
+            "min_period_s",
+            &format!("is more than {MAX_PERIOD_FRAMES} frames at this frame time"),
+        ));
+    }
+    let (min_period, max_period) = (
+        min_period as usize,
+        (max_period.min(MAX_PERIOD_FRAMES as f64)) as usize,
+    );
+    if max_period < min_period {
+        return Err(invalid(
+            "max_period_s",
+            "the period range holds no whole number of frames",
+        ));
+    }
+    Ok(PeakRule {
+        min_period,
+        max_period,
+        // About a sixth of the shortest period: smooths noise, keeps peaks.
+        half_window: (min_period as f64 / 6.0).round().clamp(2.0, 16.0) as usize,
+        prominence: opts.min_prominence,
+        stride_margin: opts.stride_margin,
+    })
+}
+
+/// The whole method on continuous columns.
+fn analyse(
+    columns: &[Vec<f64>],
+    labels: &[String],
+    index: &[usize],
+    frame_time_s: f64,
+    opts: &CycleOptions,
+    strategy: Strategy,
+) -> Result<CycleReport, CycleError> {
+    let rule = peak_rule(opts, frame_time_s)?;
+    let frames = columns.first().map_or(0, Vec::len);
+    let mut plan = Plan::new(rule);
+    plan.balanced = opts.balanced_start;
+    if frames < plan.min_remaining() {
+        return Err(CycleError::TooShort {
+            frames,
+            needed: plan.min_remaining(),
+        });
+    }
+    plan.lags = plan.lags.min(frames / 2);
+    let kept = channels::select_by_range(columns, opts.epsilon);
+    if kept.is_empty() {
+        return Err(CycleError::NoMovingChannels);
+    }
+    let kept_cols: Vec<Vec<f64>> = kept.iter().map(|&c| columns[c].clone()).collect();
+    let sig = Signals::new(&kept_cols);
+    let no_peak = || CycleError::NoPeak {
+        min_period_s: opts.min_period_s,
+        max_period_s: opts.max_period_s,
+    };
+    let (found, mut state) = search::search(&sig, &plan, strategy).ok_or_else(no_peak)?;
+    if found.peak.height < opts.threshold {
+        return Err(CycleError::NotPeriodic {
+            score: found.peak.height,
+            threshold: opts.threshold,
+        });
+    }
+    let upto = plan.usable_lags(frames, found.start);
+    let curve = state.mean_curve(&sig, upto);
+    let period_refined = found.peak.lag as f64 + parabolic_offset(&curve, found.peak.lag);
+    let searched = seam::Cut {
+        start: found.start,
+        len: found.peak.lag,
+        score: found.peak.height,
+    };
+    let cut = if opts.refine_cut {
+        seam::adjust_cut(
+            &sig,
+            searched,
+            opts.max_cut_shift,
+            rule.min_period,
+            rule.max_period,
+            opts.cut_score_tolerance,
+        )
+    } else {
+        searched
+    };
+    let curve = opts
+        .include_curve
+        .then(|| curve_at(&sig, &plan, &mut state, cut.start));
+    Ok(CycleReport {
+        start_frame: cut.start,
+        period_frames: cut.len,
+        period_frames_refined: period_refined,
+        period_s: period_refined * frame_time_s,
+        score: cut.score,
+        channels_used: kept.iter().map(|&c| labels[c].clone()).collect(),
+        channel_indices: kept.iter().map(|&c| index[c]).collect(),
+        seam_ratio: seam::seam_ratio(&sig.cols, cut.start, cut.len),
+        search_start_frame: searched.start,
+        search_period_frames: searched.len,
+        search_seam_ratio: seam::seam_ratio(&sig.cols, searched.start, searched.len),
+        curve,
+    })
+}
+
+/// A(tau) at `start`, moving the search's state there (a few frames).
+fn curve_at(sig: &Signals, plan: &Plan, state: &mut LagSums, start: usize) -> Vec<f64> {
+    while state.start > start {
+        state.step_down(sig);
+    }
+    while state.start < start {
+        state.step_up(sig);
+    }
+    state.mean_curve(sig, plan.usable_lags(sig.frames, start))
+}
+
+#[cfg(test)]
+mod tests;

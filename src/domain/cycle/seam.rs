@@ -1,0 +1,187 @@
+//! How well a cut cycle closes, and the small move of the cut that closes it
+//! better.
+//!
+//! Played in a loop, a cycle [S, S+T) steps from frame S+T-1 back to frame S.
+//! That step should look like any other step of the motion: the seam ratio
+//! divides it by the channel's median frame-to-frame step (1 is a seamless
+//! loop at an average-speed moment). The cut is adjusted by the pose distance
+//! between frame S+T (where the motion really goes next) and frame S.
+
+use super::autocorr::Signals;
+
+fn median(values: &mut [f64]) -> Option<f64> {
+    if values.is_empty() {
+        return None;
+    }
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    Some(if n % 2 == 1 {
+        values[n / 2]
+    } else {
+        0.5 * (values[n / 2 - 1] + values[n / 2])
+    })
+}
+
+/// Median frame-to-frame step of every channel over frames `[start, end)`;
+/// 0 for a channel that does not move there.
+pub(super) fn median_steps(cols: &[Vec<f64>], start: usize, end: usize) -> Vec<f64> {
+    cols.iter()
+        .map(|x| {
+            let mut steps: Vec<f64> = x[start..end]
+                .windows(2)
+                .map(|w| (w[1] - w[0]).abs())
+                .collect();
+            median(&mut steps).unwrap_or(0.0)
+        })
+        .collect()
+}
+
+/// The seam ratio of the cycle `[start, start + len)`: per channel the step
+/// from the last frame back to the first over the channel's median step in
+/// the cycle, then the median over channels. Channels that do not move in
+/// the cycle are left out; 0 when none moves.
+pub(super) fn seam_ratio(cols: &[Vec<f64>], start: usize, len: usize) -> f64 {
+    let end = start + len;
+    let steps = median_steps(cols, start, end);
+    let mut ratios: Vec<f64> = cols
+        .iter()
+        .zip(&steps)
+        .filter(|(_, s)| **s > 0.0)
+        .map(|(x, s)| (x[start] - x[end - 1]).abs() / s)
+        .collect();
+    median(&mut ratios).unwrap_or(0.0)
+}
+
+/// Root mean square over channels of `(x[start + len] - x[start]) / step`:
+/// how far the pose after the cycle is from its first pose, in steps.
+fn closure_distance(cols: &[Vec<f64>], steps: &[f64], start: usize, len: usize) -> f64 {
+    let mut sum = 0.0;
+    let mut count = 0usize;
+    for (x, &s) in cols.iter().zip(steps) {
+        if s > 0.0 {
+            let e = (x[start + len] - x[start]) / s;
+            sum += e * e;
+            count += 1;
+        }
+    }
+    if count == 0 {
+        0.0
+    } else {
+        (sum / count as f64).sqrt()
+    }
+}
+
+/// A cut and its autocorrelation score.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Cut {
+    pub start: usize,
+    pub len: usize,
+    pub score: f64,
+}
+
+/// Among cuts within `shift` frames of `found` in start and one frame in
+/// length (lengths kept in `[min_len, max_len]`), the one whose closure
+/// distance is smallest while its score stays within `tolerance` of the
+/// found one. The found cut wins ties.
+pub(super) fn adjust_cut(
+    sig: &Signals,
+    found: Cut,
+    shift: usize,
+    min_len: usize,
+    max_len: usize,
+    tolerance: f64,
+) -> Cut {
+    let frames = sig.frames;
+    let steps = median_steps(&sig.cols, found.start, found.start + found.len);
+    let distance = |c: &Cut| closure_distance(&sig.cols, &steps, c.start, c.len);
+    let mut best = found;
+    let mut best_distance = if found.start + found.len < frames {
+        distance(&found)
+    } else {
+        f64::INFINITY
+    };
+    let lo = found.start.saturating_sub(shift);
+    for start in lo..=found.start + shift {
+        for len in found.len.saturating_sub(1)..=found.len + 1 {
+            // Frame start+len must exist, and the score needs a full cycle of overlap.
+            if len < min_len.max(1)
+                || len > max_len
+                || start + 2 * len > frames
+                || (start, len) == (found.start, found.len)
+            {
+                continue;
+            }
+            let candidate = Cut {
+                start,
+                len,
+                score: sig.mean_at(start, len),
+            };
+            if candidate.score < found.score - tolerance {
+                continue;
+            }
+            let d = distance(&candidate);
+            // Rounding-level gains are not worth moving the cut for.
+            if d + 1e-9 < best_distance {
+                best = candidate;
+                best_distance = d;
+            }
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sine(period: f64, frames: usize, phase: f64) -> Vec<f64> {
+        (0..frames)
+            .map(|f| 20.0 * (std::f64::consts::TAU * f as f64 / period + phase).sin())
+            .collect()
+    }
+
+    #[test]
+    fn a_whole_period_closes_with_a_ratio_near_the_local_speed() {
+        // A cut at a zero crossing of a sine (its fastest point) closes with
+        // the step it would take anyway, the largest one: with 40 samples a
+        // cycle, steps go as |cos| at 4.5 + 9 j degrees and the median of
+        // the 39 is the one at 49.5 degrees.
+        let cols = vec![sine(40.0, 200, 0.0)];
+        let r = seam_ratio(&cols, 40, 40);
+        let want = 4.5f64.to_radians().cos() / 49.5f64.to_radians().cos();
+        assert!((r - want).abs() < 1e-9, "{r} vs {want}");
+        // One frame short of the period leaves a gap of about two steps.
+        let short = seam_ratio(&cols, 40, 38);
+        assert!(short > r + 1.0, "{short}");
+    }
+
+    #[test]
+    fn adjusting_a_cut_one_frame_too_long_restores_the_period() {
+        let cols = vec![
+            sine(30.0, 300, 0.0),
+            sine(30.0, 300, 1.0),
+            sine(15.0, 300, 0.3),
+        ];
+        let sig = Signals::new(&cols);
+        let found = Cut {
+            start: 50,
+            len: 31,
+            score: sig.mean_at(50, 31),
+        };
+        let adjusted = adjust_cut(&sig, found, 2, 5, 100, 0.05);
+        assert_eq!(adjusted.len, 30);
+        assert!(adjusted.score > found.score, "{adjusted:?}");
+    }
+
+    #[test]
+    fn a_cut_that_already_closes_is_kept() {
+        let cols = vec![sine(30.0, 300, 0.0), sine(30.0, 300, 1.0)];
+        let sig = Signals::new(&cols);
+        let found = Cut {
+            start: 50,
+            len: 30,
+            score: sig.mean_at(50, 30),
+        };
+        assert_eq!(adjust_cut(&sig, found, 2, 5, 100, 0.05), found);
+    }
+}

@@ -1,0 +1,354 @@
+//! The search over start frames S for the largest first-peak height.
+//!
+//! Short clips are searched exhaustively (every S). Long ones coarse to
+//! fine: a grid of S one FFT block apart, then every few frames around the
+//! best three grid points, then every frame around the best of those. The
+//! score moves by O(1 / (M - S)) per frame of S, so the coarse levels see
+//! the same landscape as the fine one.
+
+use super::autocorr::{BlockFft, LagSums, Signals};
+use super::savgol::{Peak, PeakRule, first_peak};
+
+/// Above this many lag products per start frame times frames, the search is
+/// coarse to fine instead of exhaustive.
+const EXHAUSTIVE_WORK: usize = 40_000_000;
+/// Grid candidates refined by the finer levels.
+const CANDIDATES: usize = 3;
+/// Evaluations per grid cell at the middle level.
+const MID_STEPS: usize = 32;
+
+/// How to visit the start frames.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Strategy {
+    Auto,
+    // Forced by tests to compare the two paths.
+    #[cfg_attr(not(test), allow(dead_code))]
+    Exhaustive,
+    #[cfg_attr(not(test), allow(dead_code))]
+    CoarseToFine,
+}
+
+/// The best start frame, its peak, and the value starts are ranked by.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Found {
+    pub start: usize,
+    pub peak: Peak,
+    pub rank: f64,
+}
+
+/// Everything the search needs besides the signals.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Plan {
+    pub rule: PeakRule,
+    /// Largest lag computed: the longest period plus room for the
+    /// derivative window and the parabolic fit.
+    pub lags: usize,
+    /// Rank starts by the variance-balanced coefficient at the peak instead
+    /// of the peak height itself.
+    pub balanced: bool,
+}
+
+impl Plan {
+    pub fn new(rule: PeakRule) -> Plan {
+        Plan {
+            rule,
+            lags: rule.max_period + rule.half_window + 2,
+            balanced: true,
+        }
+    }
+
+    /// Fewest frames from S to the end for a peak at the minimum period to
+    /// be seen with at least one full cycle of overlap.
+    pub fn min_remaining(&self) -> usize {
+        2 * (self.rule.min_period + self.rule.half_window + 1)
+    }
+
+    /// The largest lag usable from `start`: the windows keep at least
+    /// `lag` frames (one cycle compared with the next).
+    pub fn usable_lags(&self, frames: usize, start: usize) -> usize {
+        self.lags.min((frames - start) / 2)
+    }
+
+    /// Last start frame that can still show a peak.
+    pub fn last_start(&self, frames: usize) -> Option<usize> {
+        frames.checked_sub(self.min_remaining())
+    }
+}
+
+/// The first peak of A at the state's start, if any.
+pub(super) fn evaluate(sig: &Signals, sums: &LagSums, plan: &Plan) -> Option<Found> {
+    let upto = plan.usable_lags(sig.frames, sums.start);
+    let curve = sums.mean_curve(sig, upto);
+    let rule = PeakRule {
+        max_period: plan
+            .rule
+            .max_period
+            .min(upto.saturating_sub(plan.rule.half_window + 1)),
+        ..plan.rule
+    };
+    let peak = first_peak(&curve, &rule)?;
+    let rank = if plan.balanced {
+        peak.height * sig.spread_ratio(sums.start, peak.lag)
+    } else {
+        peak.height
+    };
+    Some(Found {
+        start: sums.start,
+        peak,
+        rank,
+    })
+}
+
+/// Whether `a` beats the best so far (ties go to the earlier start, so the
+/// answer does not depend on the order of the visit).
+fn better(a: &Found, best: Option<&Found>) -> bool {
+    match best {
+        None => true,
+        Some(b) => a.rank > b.rank || (a.rank == b.rank && a.start < b.start),
+    }
+}
+
+/// The start frame with the highest first peak, with the lagged sums at that
+/// start; `None` when no start shows a peak.
+pub(super) fn search(sig: &Signals, plan: &Plan, strategy: Strategy) -> Option<(Found, LagSums)> {
+    let last = plan.last_start(sig.frames)?;
+    let exhaustive = match strategy {
+        Strategy::Exhaustive => true,
+        Strategy::CoarseToFine => false,
+        Strategy::Auto => sig.frames * sig.channels() * (plan.lags + 1) <= EXHAUSTIVE_WORK,
+    };
+    let mut fft = BlockFft::new(plan.lags);
+    let mut sums = LagSums::at_end(sig, plan.lags);
+    sums.extend_to(sig, last, &mut fft);
+    if exhaustive {
+        return sweep(sig, plan, &mut sums, 0, 1);
+    }
+    coarse_to_fine(sig, plan, sums, &mut fft, last)
+}
+
+/// Walks the state down to `stop`, evaluating every `step` frames counted
+/// from the state's current start; returns the best and its state.
+fn sweep(
+    sig: &Signals,
+    plan: &Plan,
+    sums: &mut LagSums,
+    stop: usize,
+    step: usize,
+) -> Option<(Found, LagSums)> {
+    let origin = sums.start;
+    let mut best: Option<(Found, LagSums)> = None;
+    loop {
+        if (origin - sums.start).is_multiple_of(step)
+            && let Some(found) = evaluate(sig, sums, plan)
+            && better(&found, best.as_ref().map(|b| &b.0))
+        {
+            best = Some((found, sums.clone()));
+        }
+        if sums.start <= stop {
+            return best;
+        }
+        sums.step_down(sig);
+    }
+}
+
+fn coarse_to_fine(
+    sig: &Signals,
+    plan: &Plan,
+    mut sums: LagSums,
+    fft: &mut BlockFft,
+    last: usize,
+) -> Option<(Found, LagSums)> {
+    let block = BlockFft::block_len(plan.lags);
+    // Grid: `last`, then multiples of `block` below it, down to 0.
+    let mut grid: Vec<(Found, LagSums)> = Vec::new();
+    loop {
+        if let Some(found) = evaluate(sig, &sums, plan) {
+            grid.push((found, sums.clone()));
+            grid.sort_by(|a, b| {
+                b.0.rank
+                    .total_cmp(&a.0.rank)
+                    .then(a.0.start.cmp(&b.0.start))
+            });
+            grid.truncate(CANDIDATES);
+        }
+        if sums.start == 0 {
+            break;
+        }
+        let next = if sums.start.is_multiple_of(block) {
+            sums.start - block
+        } else {
+            sums.start - sums.start % block
+        };
+        sums.extend_to(sig, next, fft);
+    }
+    let mid_step = (block / MID_STEPS).max(1);
+    let mut best: Option<(Found, LagSums)> = None;
+    for (_, state) in grid {
+        // Middle level: the cell either side of the grid point.
+        let mut mid = state;
+        let top = (mid.start + block - 1).min(last);
+        while mid.start < top {
+            mid.step_up(sig);
+        }
+        let bottom = mid.start.saturating_sub(2 * block - 1);
+        let Some((_, mut fine)) = sweep(sig, plan, &mut mid, bottom, mid_step) else {
+            continue;
+        };
+        // Fine level: every frame within one middle step of the best.
+        let top = (fine.start + mid_step - 1).min(last);
+        while fine.start < top {
+            fine.step_up(sig);
+        }
+        let bottom = fine.start.saturating_sub(2 * mid_step - 1);
+        if let Some(candidate) = sweep(sig, plan, &mut fine, bottom, 1)
+            && better(&candidate.0, best.as_ref().map(|b| &b.0))
+        {
+            best = Some(candidate);
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::rng::SplitMix64;
+
+    /// A stand of `lead` frames, then a periodic motion with `period` frames.
+    fn lead_in_columns(lead: usize, period: f64, frames: usize, seed: u64) -> Vec<Vec<f64>> {
+        let mut rng = SplitMix64::new(seed);
+        (0..6)
+            .map(|k| {
+                let phase = k as f64 * 0.9;
+                (0..frames)
+                    .map(|f| {
+                        let t = f.saturating_sub(lead) as f64;
+                        let gait = if f < lead {
+                            0.0
+                        } else {
+                            let w = std::f64::consts::TAU * t / period;
+                            30.0 * (w + phase).sin() + 8.0 * (2.0 * w + 2.0 * phase).sin()
+                        };
+                        gait + 10.0 * k as f64 + 0.5 * rng.normal()
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    fn plan(min_period: usize, max_period: usize) -> Plan {
+        Plan::new(PeakRule {
+            min_period,
+            max_period,
+            half_window: 2,
+            prominence: 0.1,
+            stride_margin: 0.05,
+        })
+    }
+
+    /// Pearson coefficient of `x[s..end-tau]` and `x[s+tau..end]`, two-pass.
+    fn pearson(x: &[f64], s: usize, tau: usize) -> f64 {
+        let a = &x[s..x.len() - tau];
+        let b = &x[s + tau..];
+        let n = a.len() as f64;
+        let ma = a.iter().sum::<f64>() / n;
+        let mb = b.iter().sum::<f64>() / n;
+        let cov: f64 = a.iter().zip(b).map(|(p, q)| (p - ma) * (q - mb)).sum();
+        let va: f64 = a.iter().map(|p| (p - ma).powi(2)).sum();
+        let vb: f64 = b.iter().map(|q| (q - mb).powi(2)).sum();
+        cov / (va * vb).sqrt()
+    }
+
+    /// The method written literally: every S, every lag, two-pass Pearson.
+    fn direct_search(cols: &[Vec<f64>], plan: &Plan) -> Option<Found> {
+        let frames = cols[0].len();
+        let mut best: Option<Found> = None;
+        for s in 0..=plan.last_start(frames)? {
+            let upto = plan.usable_lags(frames, s);
+            let curve: Vec<f64> = (0..=upto)
+                .map(|tau| cols.iter().map(|x| pearson(x, s, tau)).sum::<f64>() / cols.len() as f64)
+                .collect();
+            let rule = PeakRule {
+                max_period: plan
+                    .rule
+                    .max_period
+                    .min(upto.saturating_sub(plan.rule.half_window + 1)),
+                ..plan.rule
+            };
+            if let Some(peak) = first_peak(&curve, &rule) {
+                let rank = if plan.balanced {
+                    let t = peak.lag;
+                    let var = |c: &[f64]| {
+                        let m = c.iter().sum::<f64>() / t as f64;
+                        c.iter().map(|v| (v - m).powi(2)).sum::<f64>()
+                    };
+                    let v1: f64 = cols.iter().map(|x| var(&x[s..s + t])).sum();
+                    let v2: f64 = cols.iter().map(|x| var(&x[s + t..s + 2 * t])).sum();
+                    peak.height * (v1.min(v2) / v1.max(v2)).sqrt()
+                } else {
+                    peak.height
+                };
+                let found = Found {
+                    start: s,
+                    peak,
+                    rank,
+                };
+                if better(&found, best.as_ref()) {
+                    best = Some(found);
+                }
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn the_fast_search_finds_the_same_start_and_period_as_the_definition() {
+        let cases = [
+            (40, 23.0, 200, 1, true),
+            (0, 31.5, 180, 2, true),
+            (70, 17.0, 240, 3, false),
+            (30, 21.0, 160, 4, false),
+        ];
+        for (lead, period, frames, seed, balanced) in cases {
+            let cols = lead_in_columns(lead, period, frames, seed);
+            let plan = Plan {
+                balanced,
+                ..plan(8, 60)
+            };
+            let want = direct_search(&cols, &plan).expect("a peak");
+            let (got, _) =
+                search(&Signals::new(&cols), &plan, Strategy::Exhaustive).expect("a peak");
+            assert_eq!(got.start, want.start, "lead {lead}");
+            assert_eq!(got.peak.lag, want.peak.lag, "lead {lead}");
+            assert!((got.peak.height - want.peak.height).abs() < 1e-9);
+            assert!((got.rank - want.rank).abs() < 1e-9);
+            assert!(
+                got.start >= lead,
+                "start {} inside the stand of {lead}",
+                got.start
+            );
+            assert!(
+                (got.peak.lag as f64 - period).abs() <= 1.0,
+                "period {}",
+                got.peak.lag
+            );
+        }
+    }
+
+    #[test]
+    fn coarse_to_fine_agrees_with_the_exhaustive_search_on_a_long_clip() {
+        let cols = lead_in_columns(300, 37.0, 3000, 5);
+        let plan = plan(8, 90);
+        let sig = Signals::new(&cols);
+        let (all, _) = search(&sig, &plan, Strategy::Exhaustive).expect("a peak");
+        let (fast, _) = search(&sig, &plan, Strategy::CoarseToFine).expect("a peak");
+        assert_eq!(fast.peak.lag, all.peak.lag);
+        assert!(fast.start >= 300, "start {}", fast.start);
+        assert!(
+            all.peak.height - fast.peak.height < 0.01,
+            "{} vs {}",
+            fast.peak.height,
+            all.peak.height
+        );
+    }
+}

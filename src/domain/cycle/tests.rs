@@ -1,0 +1,412 @@
+//! The whole method against the synthetic walker (known period and lead-in)
+//! and against clips that must be refused.
+
+use super::*;
+use crate::domain::motion::rotation::euler_twin;
+use crate::domain::rng::SplitMix64;
+use crate::domain::synth::{self, SynthMotion, WalkerParams};
+
+fn walk(fps: f64, period: f64, lead: usize, cycles: f64, noise: f64, seed: u64) -> Bvh {
+    let params = WalkerParams {
+        fps,
+        period_frames: period,
+        lead_in_frames: lead,
+        frames: lead + (cycles * period).ceil() as usize,
+        noise_deg: noise,
+        seed,
+        ..WalkerParams::default()
+    };
+    synth::walker(&params).expect("valid walker parameters")
+}
+
+fn options_up_to(max_period_s: f64) -> CycleOptions {
+    CycleOptions {
+        max_period_s,
+        ..CycleOptions::default()
+    }
+}
+
+/// Runs the grid of the acceptance test: fps 24, 30, 120; periods 24 to
+/// 150 frames; lead-ins 0, 45, 100; returns the reports with their cases.
+fn walker_grid(noise: f64, seed0: u64) -> Vec<(f64, f64, usize, CycleReport, usize)> {
+    let mut out = Vec::new();
+    let mut seed = seed0;
+    for fps in [24.0, 30.0, 120.0] {
+        for period in [24.0, 37.0, 61.5, 90.0, 150.0] {
+            for lead in [0, 45, 100] {
+                seed += 1;
+                let clip = walk(fps, period, lead, 4.5, noise, seed);
+                // 24 frames at 120 fps is 0.2 s, 150 at 24 fps is 6.25 s.
+                let opts = CycleOptions {
+                    min_period_s: 0.15,
+                    ..options_up_to(6.5)
+                };
+                let report = find_cycle(&clip, &opts)
+                    .unwrap_or_else(|e| panic!("fps {fps} period {period} lead {lead}: {e}"));
+                out.push((fps, period, lead, report, clip.frames));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn synthetic_walks_give_the_true_period_and_a_start_after_the_lead_in() {
+    for (fps, period, lead, report, frames) in walker_grid(0.1, 10) {
+        let case = format!("fps {fps} period {period} lead {lead}: {report:?}");
+        assert!(
+            (report.period_frames as f64 - period).abs() <= 1.0,
+            "{case}"
+        );
+        assert!(
+            (report.period_frames_refined - period).abs() <= 1.0,
+            "{case}"
+        );
+        assert!(report.start_frame >= lead, "{case}");
+        assert!(
+            report.start_frame + report.period_frames <= frames,
+            "{case}"
+        );
+        assert!(report.score > 0.95, "{case}");
+        assert!((report.period_s - report.period_frames_refined / fps).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn with_a_degree_of_noise_the_start_is_past_nine_tenths_of_the_lead_in() {
+    // The walker's lead-in blends in with a smoothstep: past 0.9 of it the
+    // motion is within 3% of its full amplitude, less than 1 degree of noise
+    // on the smaller channels, so the boundary is only that sharp.
+    for (fps, period, lead, report, _) in walker_grid(1.0, 100) {
+        let case = format!("fps {fps} period {period} lead {lead}: {report:?}");
+        assert!(
+            (report.period_frames as f64 - period).abs() <= 1.0,
+            "{case}"
+        );
+        assert!(report.start_frame * 10 >= lead * 9, "{case}");
+    }
+}
+
+#[test]
+fn a_non_integer_period_is_refined_to_a_fraction_of_a_frame() {
+    let clip = walk(30.0, 37.4, 20, 5.0, 0.0, 1);
+    let report = find_cycle(&clip, &CycleOptions::default()).expect("periodic");
+    assert!(
+        (report.period_frames_refined - 37.4).abs() < 0.25,
+        "{report:?}"
+    );
+}
+
+#[test]
+fn a_synthetic_run_and_a_wave_of_the_right_hand_are_found() {
+    let run = synth::walker(&WalkerParams {
+        motion: SynthMotion::Run,
+        period_frames: 21.0,
+        frames: 140,
+        lead_in_frames: 30,
+        noise_deg: 0.5,
+        ..WalkerParams::default()
+    })
+    .expect("valid");
+    let report = find_cycle(&run, &CycleOptions::default()).expect("periodic");
+    assert!(
+        (report.period_frames as f64 - 21.0).abs() <= 1.0,
+        "{report:?}"
+    );
+
+    let wave = synth::walker(&WalkerParams {
+        motion: SynthMotion::WaveRightHand,
+        period_frames: 40.0,
+        frames: 220,
+        lead_in_frames: 40,
+        noise_deg: 0.3,
+        ..WalkerParams::default()
+    })
+    .expect("valid");
+    let report = find_cycle(&wave, &CycleOptions::default()).expect("periodic");
+    assert!(
+        (report.period_frames as f64 - 40.0).abs() <= 1.0,
+        "{report:?}"
+    );
+    let right_arm = report
+        .channels_used
+        .iter()
+        .filter(|l| {
+            ["Shoulder_R.", "UpperArm_R.", "LowerArm_R.", "Hand_R."]
+                .iter()
+                .any(|j| l.starts_with(j))
+        })
+        .count();
+    assert!(
+        right_arm * 2 > report.channels_used.len(),
+        "{:?}",
+        report.channels_used
+    );
+}
+
+#[test]
+fn a_cmu_skeleton_at_120_fps_is_found_too() {
+    let clip = synth::walker(&WalkerParams {
+        lead_in_frames: 60,
+        frames: 60 + 4 * 128,
+        noise_deg: 0.5,
+        ..WalkerParams::cmu()
+    })
+    .expect("valid");
+    let report = find_cycle(&clip, &CycleOptions::default()).expect("periodic");
+    assert!(
+        (report.period_frames as f64 - 128.0).abs() <= 1.0,
+        "{report:?}"
+    );
+    assert!(report.start_frame >= 60);
+}
+
+#[test]
+fn the_extracted_clip_is_the_reported_frames_of_the_input() {
+    let clip = walk(30.0, 32.0, 40, 4.0, 0.5, 3);
+    let (cycle, report) = extract_cycle(&clip, &CycleOptions::default()).expect("periodic");
+    assert_eq!(cycle.frames, report.period_frames);
+    assert_eq!(cycle.joints, clip.joints);
+    assert_eq!(cycle.frame(0), clip.frame(report.start_frame));
+    assert_eq!(
+        cycle.frame(cycle.frames - 1),
+        clip.frame(report.start_frame + report.period_frames - 1)
+    );
+}
+
+#[test]
+fn synthetic_cycles_close_and_the_cut_adjustment_keeps_the_score() {
+    for (i, period) in [28.0, 33.3, 41.7].into_iter().enumerate() {
+        let clip = walk(30.0, period, 30, 5.0, 0.5, 40 + i as u64);
+        let report = find_cycle(&clip, &CycleOptions::default()).expect("periodic");
+        assert!(report.seam_ratio <= 3.0, "{report:?}");
+        let plain = find_cycle(
+            &clip,
+            &CycleOptions {
+                refine_cut: false,
+                ..CycleOptions::default()
+            },
+        )
+        .expect("periodic");
+        assert_eq!(plain.start_frame, report.search_start_frame);
+        assert_eq!(plain.period_frames, report.search_period_frames);
+        assert!(report.score >= plain.score - CycleOptions::default().cut_score_tolerance);
+        assert!(report.start_frame.abs_diff(plain.start_frame) <= 2);
+        assert!(report.period_frames.abs_diff(plain.period_frames) <= 1);
+    }
+}
+
+#[test]
+fn the_curve_is_returned_on_request_and_peaks_at_the_period() {
+    let clip = walk(30.0, 32.0, 0, 4.0, 0.5, 5);
+    let opts = CycleOptions {
+        include_curve: true,
+        refine_cut: false,
+        ..CycleOptions::default()
+    };
+    let report = find_cycle(&clip, &opts).expect("periodic");
+    let curve = report.curve.as_ref().expect("asked for");
+    assert!((curve[0] - 1.0).abs() < 1e-9);
+    assert!((curve[report.period_frames] - report.score).abs() < 1e-9);
+    assert!(
+        curve[report.period_frames / 2] < 0.0,
+        "half a stride is anti-correlated"
+    );
+    assert_eq!(
+        find_cycle(&clip, &CycleOptions::default())
+            .expect("periodic")
+            .curve,
+        None
+    );
+}
+
+#[test]
+fn an_euler_twin_flip_does_not_shrink_the_channel_selection() {
+    let clip = walk(30.0, 32.0, 0, 5.0, 0.5, 6);
+    let mut flipped = clip.clone();
+    let head = flipped.joint_index("Head").expect("Head");
+    let first = flipped.channel_offsets()[head] + 3;
+    for f in 40..70 {
+        let row = flipped.frame_mut(f);
+        let t = euler_twin([row[first], row[first + 1], row[first + 2]]);
+        for i in 0..3 {
+            row[first + i] = crate::domain::motion::wrap_degrees(t[i]);
+        }
+    }
+    let a = find_cycle(&clip, &CycleOptions::default()).expect("periodic");
+    let b = find_cycle(&flipped, &CycleOptions::default()).expect("periodic");
+    assert_eq!(a.channels_used, b.channels_used);
+    assert_eq!(a.period_frames, b.period_frames);
+}
+
+#[test]
+fn steps_that_look_alike_do_not_halve_the_stride() {
+    // Mostly step-periodic channels (a symmetric pair summed), with a small
+    // stride component: the first peak is a step, the cycle is a stride.
+    let period = 36.0;
+    let cols: Vec<Vec<f64>> = (0..4)
+        .map(|k| {
+            (0..200)
+                .map(|f| {
+                    let w = std::f64::consts::TAU * f as f64 / period;
+                    20.0 * (2.0 * w + k as f64).sin() + 6.0 * (w + 0.5 * k as f64).sin()
+                })
+                .collect()
+        })
+        .collect();
+    let report =
+        find_cycle_in_columns(&cols, 1.0 / 30.0, &CycleOptions::default()).expect("periodic");
+    assert_eq!(report.period_frames, 36);
+    assert_eq!(
+        report.channels_used,
+        vec!["column 0", "column 1", "column 2", "column 3"]
+    );
+}
+
+#[test]
+fn independent_noise_on_every_channel_is_not_periodic() {
+    let mut rng = SplitMix64::new(77);
+    let cols: Vec<Vec<f64>> = (0..30)
+        .map(|_| (0..300).map(|_| 10.0 * rng.normal()).collect())
+        .collect();
+    let err =
+        find_cycle_in_columns(&cols, 1.0 / 30.0, &CycleOptions::default()).expect_err("noise");
+    assert!(
+        matches!(
+            err,
+            CycleError::NotPeriodic { .. } | CycleError::NoPeak { .. }
+        ),
+        "{err:?}"
+    );
+}
+
+#[test]
+fn a_single_slow_sweep_of_every_joint_is_not_periodic() {
+    let mut clip = walk(30.0, 32.0, 0, 8.0, 0.0, 1);
+    let frames = clip.frames;
+    for c in crate::domain::motion::rotation_channels(&clip) {
+        let series: Vec<f64> = (0..frames)
+            .map(|f| {
+                10.0 + 60.0
+                    * (std::f64::consts::PI * f as f64 / frames as f64).sin()
+                    * (1.0 + c as f64 / 100.0)
+            })
+            .collect();
+        clip.set_channel_series(c, &series);
+    }
+    let err = find_cycle(&clip, &CycleOptions::default()).expect_err("a sweep");
+    assert!(
+        matches!(
+            err,
+            CycleError::NotPeriodic { .. } | CycleError::NoPeak { .. }
+        ),
+        "{err:?}"
+    );
+}
+
+#[test]
+fn a_clip_too_short_for_two_cycles_says_so() {
+    let clip = walk(30.0, 32.0, 0, 0.5, 0.0, 1);
+    match find_cycle(&clip, &CycleOptions::default()) {
+        Err(CycleError::TooShort { frames, needed }) => {
+            assert_eq!(frames, 16);
+            assert!(needed > frames);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(matches!(
+        find_cycle_in_columns(&[], 1.0 / 30.0, &CycleOptions::default()),
+        Err(CycleError::TooShort { frames: 0, .. })
+    ));
+}
+
+#[test]
+fn a_still_pose_has_no_moving_channels() {
+    let cols = vec![vec![12.0; 120]; 6];
+    assert_eq!(
+        find_cycle_in_columns(&cols, 1.0 / 30.0, &CycleOptions::default()),
+        Err(CycleError::NoMovingChannels)
+    );
+}
+
+#[test]
+fn bad_options_and_bad_columns_are_refused_with_the_field_named() {
+    let cols = vec![vec![0.0; 100]; 2];
+    let bad = |opts: CycleOptions| match find_cycle_in_columns(&cols, 1.0 / 30.0, &opts) {
+        Err(CycleError::InvalidOption { field, .. }) => field,
+        other => panic!("{other:?}"),
+    };
+    let d = CycleOptions::default;
+    assert_eq!(
+        bad(CycleOptions {
+            epsilon: 0.0,
+            ..d()
+        }),
+        "epsilon"
+    );
+    assert_eq!(
+        bad(CycleOptions {
+            epsilon: f64::NAN,
+            ..d()
+        }),
+        "epsilon"
+    );
+    assert_eq!(
+        bad(CycleOptions {
+            min_period_s: -1.0,
+            ..d()
+        }),
+        "min_period_s"
+    );
+    assert_eq!(
+        bad(CycleOptions {
+            max_period_s: 0.1,
+            ..d()
+        }),
+        "max_period_s"
+    );
+    assert_eq!(
+        bad(CycleOptions {
+            threshold: 2.0,
+            ..d()
+        }),
+        "threshold"
+    );
+    assert_eq!(
+        bad(CycleOptions {
+            min_period_s: 1000.0,
+            max_period_s: 1000.0,
+            ..d()
+        }),
+        "min_period_s"
+    );
+    let ragged = vec![vec![0.0; 100], vec![0.0; 99]];
+    assert!(matches!(
+        find_cycle_in_columns(&ragged, 1.0 / 30.0, &d()),
+        Err(CycleError::RaggedColumns {
+            column: 1,
+            len: 99,
+            expected: 100
+        })
+    ));
+    let mut nan = vec![vec![0.0; 100]; 2];
+    nan[1][7] = f64::NAN;
+    assert!(matches!(
+        find_cycle_in_columns(&nan, 1.0 / 30.0, &d()),
+        Err(CycleError::NonFinite {
+            column: 1,
+            frame: 7
+        })
+    ));
+}
+
+#[test]
+fn a_huge_period_range_on_a_long_clip_stays_bounded() {
+    // max_period_s far beyond the clip: lags are capped by half the clip.
+    let clip = walk(30.0, 30.0, 0, 12.0, 0.3, 8);
+    let report = find_cycle(&clip, &options_up_to(1.0e6)).expect("periodic");
+    assert!(
+        (report.period_frames as f64 - 30.0).abs() <= 1.0,
+        "{report:?}"
+    );
+}
