@@ -2,5 +2,6 @@
 //! as a pure domain library ([`domain`]) behind an HTTP service ([`api`]).
 
 pub mod api;
+pub mod cache;
 pub mod config;
 pub mod domain;

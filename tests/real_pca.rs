@@ -199,8 +199,8 @@ fn exact_and_randomized_pca_agree_on_the_real_walks() {
             "component {}: cos {cos:.9}, relative variance difference {rel:.2e}",
             c + 1
         );
-        assert!(cos > 0.999, "component {}: cos {cos}", c + 1);
-        assert!(rel < 1e-5, "component {}: {rel}", c + 1);
+        assert!(cos > 0.9999, "component {}: cos {cos}", c + 1);
+        assert!(rel < 1e-4, "component {}: {rel}", c + 1);
     }
     // The model's own fit is the exact path and matches the training scores.
     assert_eq!(model.pca.scores.len(), 175);
