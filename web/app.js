@@ -424,7 +424,6 @@ function buildSliders(data) {
     box.append(sliderRow(`component:${comp.index}`, `component ${comp.index}${comp.feature ? ` (${comp.feature})` : ''}`, -3, 3, 0.25, 0));
   }
   box.append(sliderRow('speed', 'speed ×', 0.5, 2, 0.05, 1));
-  $('emph-options').hidden = false;
 }
 
 let emphasizeTimer = null;
@@ -469,6 +468,7 @@ async function emphasizeNow() {
   addClip('emphasized', text, { role: 'emphasized' });
   window.motionsmithPreview.emphasizeAnswers += 1;
   window.motionsmithPreview.lastEmphasizeBvh = text;
+  window.motionsmithPreview.lastEmphasizeRequest = { ...body, bvh: undefined, model: undefined };
   showReport('emphasize', data);
 }
 

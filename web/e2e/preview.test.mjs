@@ -332,7 +332,12 @@ async function main() {
       const move = async (v) => {
         const n = await answers();
         await slider.fill(String(v));
-        await page.waitForFunction((k) => window.motionsmithPreview.emphasizeAnswers > k || !document.getElementById('error').hidden, n);
+        // Wait for the answer to this slider position (not an earlier request still on its way).
+        await page.waitForFunction(([k, amount]) => {
+          const p = window.motionsmithPreview;
+          const sent = p.lastEmphasizeRequest && p.lastEmphasizeRequest.features.find((f) => f.attribute === 'gender');
+          return (p.emphasizeAnswers > k && (sent ? sent.amount : 0) === amount) || !document.getElementById('error').hidden;
+        }, [n, v]);
         await waitIdle(page);
         const e = await errorText(page);
         assert(!e, `error shown: ${e}`);
@@ -350,6 +355,7 @@ async function main() {
     });
 
     if (SCREENSHOT) {
+      await page.evaluate(() => window.scrollTo(0, 0));
       await page.waitForTimeout(700); // mid-walk, not the first frame
       await page.screenshot({ path: SCREENSHOT });
       console.log(`screenshot: ${SCREENSHOT}`);
