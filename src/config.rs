@@ -136,6 +136,12 @@ pub struct Config {
     #[arg(long, env = "MOTIONSMITH_SHUTDOWN_GRACE_SECS", default_value_t = 30)]
     pub shutdown_grace_secs: u64,
 
+    /// Folder of BVH files with a `labels.csv` (the layout of
+    /// `bandai-namco-2/`): a gait model is trained from it at start-up and
+    /// pinned in the cache (`GET /v1/models` lists it).
+    #[arg(long, env = "MOTIONSMITH_PRELOAD")]
+    pub preload: Option<std::path::PathBuf>,
+
     /// Log line format.
     #[arg(long, env = "MOTIONSMITH_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
@@ -160,6 +166,7 @@ impl Default for Config {
             concurrency_limit: 256,
             shutdown_grace_secs: 30,
             log_format: LogFormat::Text,
+            preload: None,
         }
     }
 }
