@@ -180,7 +180,9 @@ function reportText(kind, data) {
     lines.push(`scores after:  ${show(r.scores_after)}`);
   }
   const raw = kind === 'analyze' ? { ...data, scores: undefined } : r;
-  lines.push('', JSON.stringify(raw, null, 2));
+  // Number arrays on one line each, so score vectors stay readable.
+  const json = JSON.stringify(raw, null, 2).replace(/\[\s*([-+0-9.eE,\s]*?)\s*\]/g, (_, xs) => `[${xs.split(/,\s*/).join(', ')}]`);
+  lines.push('', json);
   return lines.join('\n');
 }
 

@@ -135,7 +135,7 @@ async function main() {
     headless: true,
     args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
       '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-    viewport: { width: 1280, height: 860 },
+    viewport: { width: 1280, height: 940 },
     acceptDownloads: true,
   });
   const page = context.pages()[0] || (await context.newPage());
@@ -355,7 +355,11 @@ async function main() {
     });
 
     if (SCREENSHOT) {
-      await page.evaluate(() => window.scrollTo(0, 0));
+      // Fold the synthetic-clip form so the picture shows clips, sliders and the walk.
+      await page.evaluate(() => {
+        document.getElementById('synth-box').open = false;
+        window.scrollTo(0, 0);
+      });
       await page.waitForTimeout(700); // mid-walk, not the first frame
       await page.screenshot({ path: SCREENSHOT });
       console.log(`screenshot: ${SCREENSHOT}`);
