@@ -15,7 +15,7 @@ use crate::domain::motion::rotation::{
 use crate::domain::motion::{clip_from_columns, motion_root, unwrapped_columns};
 
 use super::seam::{SeamWindow, repair_columns, resolve, score_all};
-use super::{DEFAULT_MAX_FRAMES, EditError, SeamMethod, SeamScores};
+use super::{DEFAULT_MAX_FRAMES, EditError, INERTIALIZATION_FRAMES, SeamMethod, SeamScores};
 
 /// Settings of [`connect`]. Counts are frames.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,6 +33,9 @@ pub struct ConnectOptions {
     pub match_heading: bool,
     /// Spline ends clamped to the slope of the outer input points.
     pub clamped_spline: bool,
+    /// Frames on each side of the seam over which the inertialization offset
+    /// decays; 0 means m. Default [`INERTIALIZATION_FRAMES`].
+    pub inertialization_frames: usize,
     /// Largest output, frames.
     pub max_frames: usize,
     /// The evaluated stretch holds up to this many frames of each clip.
@@ -49,6 +52,7 @@ impl Default for ConnectOptions {
             max_m: 10,
             match_heading: false,
             clamped_spline: false,
+            inertialization_frames: INERTIALIZATION_FRAMES,
             max_frames: DEFAULT_MAX_FRAMES,
             max_eval_frames: 600,
         }
@@ -245,6 +249,7 @@ pub fn connect(
         i: o.i,
         j: o.j,
         clamped: o.clamped_spline,
+        inert: o.inertialization_frames,
     }
     .validate()?;
     let (l1, l2) = (first.frames, second.frames);
@@ -334,8 +339,24 @@ pub fn connect(
         .0;
 
     // Score every method on a stretch around the seam.
-    let before = l1.min(o.max_eval_frames.max(m + o.i));
-    let after = l2.min(o.max_eval_frames.max(m + o.j));
+    let w = |seam| SeamWindow {
+        seam,
+        m,
+        n: m,
+        i: o.i,
+        j: o.j,
+        clamped: o.clamped_spline,
+        inert: o.inertialization_frames.min(l1).min(l2),
+    };
+    let (rb, ra) = w(0).max_reach();
+    if l1 < rb || l2 < ra {
+        return Err(EditError::TooShort {
+            frames: l1.min(l2),
+            needed: rb.max(ra),
+        });
+    }
+    let before = l1.min(o.max_eval_frames.max(rb));
+    let after = l2.min(o.max_eval_frames.max(ra));
     let local: Vec<Vec<f64>> = cols1
         .iter()
         .zip(&cols2)
@@ -347,14 +368,6 @@ pub fn connect(
                 .collect()
         })
         .collect();
-    let w = |seam| SeamWindow {
-        seam,
-        m,
-        n: m,
-        i: o.i,
-        j: o.j,
-        clamped: o.clamped_spline,
-    };
     let scores = score_all(first, &local, &w(before))?;
     let method = resolve(o.method, &scores);
     let mut out: Vec<Vec<f64>> = cols1

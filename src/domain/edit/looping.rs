@@ -8,7 +8,7 @@ use crate::domain::bvh::{Axis, Bvh};
 use crate::domain::motion::{clip_from_columns, root_position_channels, unwrapped_columns};
 
 use super::seam::{SeamWindow, repair, resolve, score};
-use super::{DEFAULT_MAX_FRAMES, EditError, SeamMethod, SeamScores};
+use super::{DEFAULT_MAX_FRAMES, EditError, INERTIALIZATION_FRAMES, SeamMethod, SeamScores};
 
 /// Settings of [`loop_clip`]. Counts are frames.
 #[derive(Debug, Clone, PartialEq)]
@@ -26,6 +26,9 @@ pub struct LoopOptions {
     /// Spline ends clamped to the slope of the outer input points instead of
     /// natural. Default off (the paper's natural spline).
     pub clamped_spline: bool,
+    /// Frames on each side of the seam over which the inertialization offset
+    /// decays; 0 means m before and n after. Default [`INERTIALIZATION_FRAMES`].
+    pub inertialization_frames: usize,
     /// Largest output, frames.
     pub max_frames: usize,
     /// The evaluated stretch holds up to this many frames on each side of
@@ -43,6 +46,7 @@ impl Default for LoopOptions {
             j: 2,
             cycles: 1,
             clamped_spline: false,
+            inertialization_frames: INERTIALIZATION_FRAMES,
             max_frames: DEFAULT_MAX_FRAMES,
             max_eval_frames: 600,
         }
@@ -107,19 +111,16 @@ fn patch<'a>(
     method: SeamMethod,
 ) -> Result<Patched<'a>, EditError> {
     let len = cols.first().map_or(0, Vec::len);
-    let w = window(o, o.m + o.i);
+    let (rb, ra) = window(o, 0).max_reach();
+    let (eb, ea) = window(o, 0).max_extent();
+    let w = window(o, rb);
     let (mut head, mut tail) = (Vec::new(), Vec::new());
     for (c, col) in cols.iter().enumerate() {
-        let mut t: Vec<f64> = col[len - o.m - o.i..].to_vec();
-        t.extend(col[..o.n + o.j].iter().map(|v| v + shift[c]));
+        let mut t: Vec<f64> = col[len - rb..].to_vec();
+        t.extend(col[..ra].iter().map(|v| v + shift[c]));
         repair(&mut t, &w, method)?;
-        tail.push(t[o.i..o.i + o.m].to_vec());
-        head.push(
-            t[o.m + o.i..o.m + o.i + o.n]
-                .iter()
-                .map(|v| v - shift[c])
-                .collect(),
-        );
+        tail.push(t[rb - eb..rb].to_vec());
+        head.push(t[rb..rb + ea].iter().map(|v| v - shift[c]).collect());
     }
     Ok(Patched {
         cols,
@@ -137,13 +138,23 @@ fn window(o: &LoopOptions, seam: usize) -> SeamWindow {
         i: o.i,
         j: o.j,
         clamped: o.clamped_spline,
+        inert: o.inertialization_frames,
+    }
+}
+
+/// The options with the inertialization window cut to half the cycle, so
+/// the two decays never overlap.
+fn fitted(o: &LoopOptions, len: usize) -> LoopOptions {
+    LoopOptions {
+        inertialization_frames: o.inertialization_frames.min(len / 2),
+        ..o.clone()
     }
 }
 
 /// Loops a one-cycle clip; returns the looped clip (`cycles` cycles) and the
 /// report. The clip needs at least `m + i + n + j` frames.
 pub fn loop_clip(cycle: &Bvh, o: &LoopOptions) -> Result<(Bvh, LoopReport), EditError> {
-    window(o, o.m + o.i).validate()?;
+    window(o, 0).validate()?;
     let len = cycle.frames;
     let needed = (o.m + o.i + o.n + o.j).max(4);
     if len < needed {
@@ -165,6 +176,8 @@ pub fn loop_clip(cycle: &Bvh, o: &LoopOptions) -> Result<(Bvh, LoopReport), Edit
             limit: o.max_frames,
         });
     }
+    let o = &fitted(o, len);
+    let (rb, ra) = window(o, 0).max_reach();
     let cols = unwrapped_columns(cycle);
     let layout = cycle.channel_layout();
     let root = root_position_channels(cycle);
@@ -188,7 +201,7 @@ pub fn loop_clip(cycle: &Bvh, o: &LoopOptions) -> Result<(Bvh, LoopReport), Edit
         })
         .collect();
 
-    let reach = len.min(o.max_eval_frames).max(o.m + o.i).max(o.n + o.j);
+    let reach = len.min(o.max_eval_frames).max(rb).max(ra);
     let eval_window = window(o, reach);
     let run = |method| -> Result<_, EditError> {
         let p = patch(&cols, &shift, o, method)?;

@@ -54,6 +54,11 @@ pub enum EditError {
     Evaluate(#[from] EvaluateError),
 }
 
+/// Default frames on each side of a seam over which inertialization decays
+/// its offset (RESULTS.md shows the sweep behind it); loops use at most half
+/// the cycle, connects at most the shorter clip.
+pub const INERTIALIZATION_FRAMES: usize = 8;
+
 /// Largest output by default, in frames (about 9 hours at 30 fps); callers
 /// with their own limits pass them in the options.
 pub const DEFAULT_MAX_FRAMES: usize = 1_000_000;

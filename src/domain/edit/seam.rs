@@ -134,9 +134,49 @@ pub(crate) struct SeamWindow {
     pub j: usize,
     /// Spline end slopes from the outer input points instead of natural ends.
     pub clamped: bool,
+    /// Frames on each side over which the inertialization offset decays;
+    /// 0 means `m` before and `n` after.
+    pub inert: usize,
 }
 
 impl SeamWindow {
+    /// Frames before and after the seam that `method` may change.
+    pub fn extent(&self, method: SeamMethod) -> (usize, usize) {
+        match method {
+            SeamMethod::Inertialization if self.inert > 0 => (self.inert, self.inert),
+            _ => (self.m, self.n),
+        }
+    }
+
+    /// Frames before and after the seam that `method` reads.
+    pub fn reach(&self, method: SeamMethod) -> (usize, usize) {
+        match method {
+            SeamMethod::Inertialization => {
+                let (b, a) = self.extent(method);
+                (b.max(2), a.max(2))
+            }
+            _ => (self.m + self.i, self.n + self.j),
+        }
+    }
+
+    /// The largest [`Self::reach`] over the methods.
+    pub fn max_reach(&self) -> (usize, usize) {
+        let (a, b) = (
+            self.reach(SeamMethod::Lagrange),
+            self.reach(SeamMethod::Inertialization),
+        );
+        (a.0.max(b.0), a.1.max(b.1))
+    }
+
+    /// The largest [`Self::extent`] over the methods: the frames D scores.
+    pub fn max_extent(&self) -> (usize, usize) {
+        let (a, b) = (
+            self.extent(SeamMethod::Lagrange),
+            self.extent(SeamMethod::Inertialization),
+        );
+        (a.0.max(b.0), a.1.max(b.1))
+    }
+
     /// Checks the counts, for error messages at the boundary.
     pub fn validate(&self) -> Result<(), EditError> {
         let bad = |field, reason: &str| {
@@ -158,18 +198,23 @@ impl SeamWindow {
     }
 }
 
-/// Repairs one series in place; `y` must hold `m + i` (and at least 2)
-/// frames before the seam and `n + j` (and at least 2) from it on.
+/// Repairs one series in place; `y` must hold [`SeamWindow::reach`] frames
+/// before the seam and from it on.
 pub(crate) fn repair(y: &mut [f64], w: &SeamWindow, method: SeamMethod) -> Result<(), EditError> {
+    if matches!(method, SeamMethod::None | SeamMethod::Auto) {
+        return Ok(());
+    }
     let s = w.seam;
-    let (lo, hi) = (s - w.m - w.i, s + w.n + w.j);
-    if y[lo..hi].iter().all(|&v| v == y[lo]) {
+    let (before, after) = w.reach(method);
+    if y[s - before..s + after].iter().all(|&v| v == y[s]) {
         return Ok(()); // a constant channel has no seam
     }
+    let (lo, hi) = (s - w.m - w.i, s + w.n + w.j);
     let interp = match method {
         SeamMethod::None | SeamMethod::Auto => return Ok(()),
         SeamMethod::Inertialization => {
-            inertialize(y, s, w.m, w.n);
+            let (b, a) = w.extent(method);
+            inertialize(y, s, b, a);
             return Ok(());
         }
         SeamMethod::Lagrange => Interpolation::Lagrange,
@@ -205,8 +250,9 @@ pub(crate) fn repair_columns(
 /// Margin around the corrected frames for D, frames.
 pub(crate) const D_MARGIN: usize = 2;
 
-/// Scores repaired columns: C over all of `cols`, D over the corrected
-/// frames plus [`D_MARGIN`], and the seam numbers.
+/// Scores repaired columns: C over all of `cols`, D over the frames any
+/// method may change ([`SeamWindow::max_extent`]) plus [`D_MARGIN`], and
+/// the seam numbers.
 pub(crate) fn score(
     layout: &Bvh,
     cols: &[Vec<f64>],
@@ -217,7 +263,7 @@ pub(crate) fn score(
         layout,
         cols,
         0..len,
-        w.seam - w.m..w.seam + w.n,
+        w.seam - w.max_extent().0..w.seam + w.max_extent().1,
         D_MARGIN,
         0.1,
     )?;
