@@ -307,7 +307,7 @@ fn invalid_walker_parameters_are_errors_not_panics() {
 // ---- channels, unwrapping and alignment ----
 
 use motionsmith::domain::bvh::{Bvh, Joint};
-use motionsmith::domain::motion::rotation::{euler_twin, joint_quaternions};
+use motionsmith::domain::motion::rotation::{EulerOrder, euler_twin, joint_quaternions};
 use motionsmith::domain::motion::{ResampleMethod, fk, resample, resample_cycle};
 
 const ZXY6: [Channel; 6] = [
@@ -743,5 +743,150 @@ fn committed_fixtures_equal_what_the_generator_writes() {
             committed == fresh,
             "{name} is stale: run `cargo run --example gen_fixtures`"
         );
+    }
+}
+
+// ---- real data ----
+
+fn real_clips() -> Option<Vec<(String, Bvh)>> {
+    let Some(root) = std::env::var_os("MOTIONSMITH_DATA") else {
+        println!("skipped: MOTIONSMITH_DATA not set");
+        return None;
+    };
+    let base = std::path::Path::new(&root).join("bandai-namco-2");
+    let mut out = Vec::new();
+    for sub in ["walk", "run", "wave-right-hand"] {
+        let mut paths: Vec<_> = std::fs::read_dir(base.join(sub))
+            .expect("data folder readable")
+            .map(|e| e.expect("dir entry").path())
+            .filter(|p| p.extension().is_some_and(|e| e == "bvh"))
+            .collect();
+        paths.sort();
+        for p in paths {
+            let text = std::fs::read_to_string(&p).expect("clip readable");
+            let clip = bvh::parse(&text, &BvhLimits::default()).expect("clip parses");
+            out.push((p.display().to_string(), clip));
+        }
+    }
+    Some(out)
+}
+
+#[test]
+fn real_clips_have_continuous_euler_channels_of_the_same_rotations_and_plausible_kinematics() {
+    let Some(clips) = real_clips() else { return };
+    let (mut worst_rot, mut worst_step, mut worst_offset) = (0.0f64, 0.0f64, 0.0f64);
+    let (mut min_toe, mut min_head, mut max_head) = (f64::MAX, f64::MAX, f64::MIN);
+    for (name, clip) in &clips {
+        let hips = clip.joint_index("Hips").unwrap();
+        assert_eq!(motion_root(clip), hips, "{name}");
+        let cont = motion::continuous_euler(clip);
+        let as_clip = clip.with_columns(&cont);
+        for (j, order, c) in motion::rotation_triples(clip) {
+            let file = joint_quaternions(clip, j);
+            let ours = joint_quaternions(&as_clip, j);
+            for f in 0..clip.frames {
+                worst_rot = worst_rot.max(file[f].angle_to(&ours[f]).to_degrees());
+                if f > 0 {
+                    let step: f64 = c
+                        .iter()
+                        .map(|&ci| (cont[ci][f] - cont[ci][f - 1]).powi(2))
+                        .sum();
+                    worst_step = worst_step.max(step.sqrt());
+                }
+            }
+            assert_eq!(order, EulerOrder::Zxy);
+        }
+        let offsets = clip.channel_offsets();
+        for (j, jt) in clip.joints.iter().enumerate().filter(|&(j, _)| j != hips) {
+            for f in 0..clip.frames {
+                for a in 0..3 {
+                    worst_offset =
+                        worst_offset.max((clip.value(f, offsets[j] + a) - jt.offset[a]).abs());
+                }
+            }
+        }
+        let world = fk::world_positions(clip);
+        let pos = root_position_channels(clip);
+        let toe = clip.joint_index("Toes_L").unwrap();
+        let head = clip.joint_index("Head").unwrap();
+        for (f, pose) in world.iter().enumerate() {
+            for a in 0..3 {
+                assert_eq!(pose[hips][a], clip.value(f, pos[a]));
+            }
+            min_toe = min_toe.min(pose[toe][1]);
+            min_head = min_head.min(pose[head][1]);
+            max_head = max_head.max(pose[head][1]);
+        }
+    }
+    println!(
+        "{} clips: worst rotation change {worst_rot:e} deg, largest continuous step {worst_step:.1} deg, \
+         position channels off their offset by at most {worst_offset:e}; toe y >= {min_toe:.1}, head y {min_head:.1}..{max_head:.1}",
+        clips.len()
+    );
+    assert!(worst_rot < 1e-9);
+    // Near-gimbal spines turn up to ~90 degrees per frame in Euler terms.
+    assert!(worst_step < 130.0);
+    assert!(worst_offset < 1e-4, "position channels equal the offsets");
+    assert!(
+        min_toe > -2.0 && min_toe < 15.0,
+        "feet reach the floor and not below"
+    );
+    assert!(
+        min_head > 100.0 && max_head < 200.0,
+        "heads at standing height"
+    );
+}
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn unwrapping_a_wrapped_walk_of_small_steps_recovers_it_up_to_one_turn_count(
+            start in -1000.0f64..1000.0,
+            steps in proptest::collection::vec(-179.0f64..179.0, 1..200),
+        ) {
+            let mut truth = vec![start];
+            for s in &steps {
+                let last = *truth.last().unwrap();
+                truth.push(last + s);
+            }
+            let mut series: Vec<f64> = truth.iter().map(|&v| motion::wrap_degrees(v)).collect();
+            prop_assert!(series.iter().all(|&v| v > -180.0 && v <= 180.0));
+            motion::unwrap_degrees(&mut series);
+            let k = ((series[0] - truth[0]) / 360.0).round();
+            for (u, t) in series.iter().zip(&truth) {
+                prop_assert!((u - t - 360.0 * k).abs() < 1e-9);
+            }
+        }
+
+        #[test]
+        fn align_branch_undoes_any_whole_turn_shift(
+            values in proptest::collection::vec(-170.0f64..170.0, 1..50),
+            turns in -5i32..6,
+        ) {
+            let reference = motion::mean(&values);
+            let mut shifted: Vec<f64> = values.iter().map(|v| v + 360.0 * turns as f64).collect();
+            motion::align_branch(&mut shifted, reference);
+            for (a, b) in shifted.iter().zip(&values) {
+                prop_assert!((a - b).abs() < 1e-9);
+            }
+        }
+
+        #[test]
+        fn cubic_resampling_is_exact_for_random_cubics(
+            c in proptest::array::uniform4(-2.0f64..2.0),
+            n in 4usize..60,
+            frames in 2usize..120,
+        ) {
+            let poly = |t: f64| c[0] + c[1] * t + c[2] * t * t / 10.0 + c[3] * t * t * t / 1000.0;
+            let col: Vec<f64> = (0..n).map(|f| poly(f as f64)).collect();
+            let out = motion::resample::Spline::open(&col);
+            for k in 0..frames {
+                let t = (k * (n - 1)) as f64 / (frames - 1) as f64;
+                prop_assert!((out.eval(t) - poly(t)).abs() < 1e-9 * (1.0 + poly(t).abs()));
+            }
+        }
     }
 }

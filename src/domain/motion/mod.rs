@@ -4,6 +4,20 @@
 //!
 //! All angles are degrees; time is measured in frames unless a name says
 //! seconds.
+//!
+//! ```
+//! use motionsmith::domain::motion::{self, ResampleMethod};
+//! use motionsmith::domain::synth::{walker, WalkerParams};
+//! let clip = walker(&WalkerParams { heading_deg: 180.0, ..Default::default() }).unwrap();
+//! // The root yaw crosses +-180 in the file; as a signal it is continuous.
+//! let cols = motion::continuous_euler(&clip);
+//! let yaw = motion::find_channel(&clip, "Hips", motionsmith::domain::bvh::Channel::Y_ROTATION).unwrap();
+//! assert!(cols[yaw].windows(2).all(|w| (w[1] - w[0]).abs() < 20.0));
+//! let half = motion::resample(&clip, 60, ResampleMethod::Slerp).unwrap();
+//! assert_eq!(half.frames, 60);
+//! let world = motion::world_positions(&half);
+//! assert_eq!(world[0].len(), 22);
+//! ```
 
 pub mod align;
 pub mod channels;

@@ -136,7 +136,10 @@ fn finish(
             }
         }
     }
-    clip_from_columns(bvh, cols)
+    let mut out = clip_from_columns(bvh, cols);
+    // Without channels the columns cannot carry the frame count.
+    out.frames = times.len();
+    out
 }
 
 /// Shortest-arc slerp (q and -q are the same rotation).
