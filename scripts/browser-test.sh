@@ -14,6 +14,12 @@
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# A relative MOTIONSMITH_DATA (CI: ../shared/data) is relative to where we
+# were called from; the tests run in web/e2e.
+if [ -n "${MOTIONSMITH_DATA:-}" ] && [ -d "$MOTIONSMITH_DATA" ]; then
+  MOTIONSMITH_DATA="$(cd "$MOTIONSMITH_DATA" && pwd)"
+  export MOTIONSMITH_DATA
+fi
 cd "$root"
 
 log() { echo "browser-test: $*"; }
