@@ -178,6 +178,12 @@ function reportText(kind, data) {
     const show = (v) => (Array.isArray(v) ? v.slice(0, 6).map((x) => fmt(x, 3)).join(', ') : JSON.stringify(v));
     lines.push(`scores before: ${show(r.scores_before)}`);
     lines.push(`scores after:  ${show(r.scores_after)}`);
+    const after = r.features_after || {};
+    for (const [attr, f] of Object.entries(after)) {
+      const b = (r.features_before || {})[attr];
+      const was = b && typeof b.value === 'number' ? `${fmt(b.value, 3)} -> ` : '';
+      lines.push(`${attr}: ${was}${fmt(f.value, 3)} SD toward ${f.toward} (nearest group: ${f.group})`);
+    }
   }
   const raw = kind === 'analyze' ? { ...data, scores: undefined } : r;
   // Number arrays on one line each, so score vectors stay readable.
