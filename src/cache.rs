@@ -147,6 +147,16 @@ impl ModelCache {
         inner.lru.get(id).map(|e| e.model.clone())
     }
 
+    /// The model with this id, leaving the LRU order alone (for listings).
+    pub fn peek(&self, id: &str) -> Option<Arc<GaitModel>> {
+        let inner = self.lock();
+        inner
+            .pinned
+            .get(id)
+            .or_else(|| inner.lru.peek(id))
+            .map(|e| e.model.clone())
+    }
+
     /// Whether the id is cached (does not change the LRU order).
     pub fn contains(&self, id: &str) -> bool {
         let inner = self.lock();

@@ -10,12 +10,15 @@
 //! [`output::clip_response`], fail with [`error::ApiError`], and document
 //! errors with [`problems::ClipProblems`].
 
+pub mod analyze;
 pub mod docs;
+pub mod emphasize;
 pub mod error;
 pub mod guard;
 pub mod health;
 pub mod input;
 pub mod inspect;
+pub mod models;
 pub mod output;
 pub mod page;
 pub mod problems;
@@ -59,14 +62,16 @@ pub struct AppState {
     pub limits: Arc<BvhLimits>,
     /// Set once shutdown has begun; `/readyz` then answers 503.
     pub shutting_down: Arc<AtomicBool>,
-    // The model cache (`Arc<...>`, sized by `config.cache_models` and
-    // `config.cache_bytes`) goes here.
+    /// Trained gait models (sized by `config.cache_models` and
+    /// `config.cache_bytes`, with the `--preload` model pinned).
+    pub models: Arc<crate::cache::ModelCache>,
 }
 
 impl AppState {
     pub fn new(config: Config) -> Self {
         AppState {
             limits: Arc::new(config.bvh_limits()),
+            models: Arc::new(models::cache_from_config(&config)),
             config: Arc::new(config),
             shutting_down: Arc::new(AtomicBool::new(false)),
         }
@@ -100,6 +105,9 @@ fn v1_routes() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
         .merge(inspect::router())
         .merge(synth::router())
+        .merge(analyze::router())
+        .merge(models::router())
+        .merge(emphasize::router())
 }
 
 /// Every documented route, with the OpenAPI document they describe.
