@@ -252,3 +252,22 @@ async fn the_health_probe_succeeds_against_a_server_and_fails_without_one() {
         .unwrap();
     assert!(!server::probe(free, timeout).await);
 }
+
+#[tokio::test]
+async fn a_request_over_the_timeout_gets_a_503_problem_with_retry_after() {
+    let config = Config {
+        request_timeout_secs: 1,
+        ..Config::default()
+    };
+    let server = start(config).await;
+    let body = clip();
+    // The body never completes, so the handler waits until the timeout.
+    let stalled = begin(server.addr, &body, 10).await;
+    let reply = read_reply(stalled).await;
+    assert_eq!(reply.status, 503);
+    assert_eq!(reply.header("retry-after"), Some("1"));
+    assert_eq!(reply.header("content-type"), Some("application/problem+json"));
+    let problem: serde_json::Value = serde_json::from_str(&reply.body).unwrap();
+    assert_eq!(problem["type"], "/problems/timeout");
+    assert_eq!(problem["status"], 503);
+}

@@ -205,3 +205,101 @@ where
         ))),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+    use axum::Router;
+    use axum::body::Body;
+    use axum::routing::post;
+    use http_body_util::BodyExt;
+    use serde::Deserialize;
+    use tower::ServiceExt;
+
+    const CLIP: &str = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.5\n1\n2\n";
+
+    #[derive(Debug, Default, Deserialize)]
+    #[serde(default)]
+    struct Opts {
+        epsilon: Option<f64>,
+        cycles: u32,
+    }
+
+    async fn echo(ClipInput { bvh, options }: ClipInput<Opts>) -> String {
+        format!("{} {:?} {}", bvh.frames, options.epsilon, options.cycles)
+    }
+
+    #[derive(Debug, Deserialize)]
+    struct Pair {
+        first: String,
+        second: String,
+    }
+
+    async fn pair(JsonBody(p): JsonBody<Pair>) -> String {
+        format!("{}+{}", p.first.len(), p.second.len())
+    }
+
+    fn app() -> Router {
+        Router::new()
+            .route("/clip", post(echo))
+            .route("/pair", post(pair))
+            .with_state(AppState::new(Config::default()))
+    }
+
+    async fn call(uri: &str, content_type: &str, body: String) -> (u16, String) {
+        let request = axum::http::Request::post(uri)
+            .header(header::CONTENT_TYPE, content_type)
+            .body(Body::from(body))
+            .unwrap();
+        let response = app().oneshot(request).await.unwrap();
+        let status = response.status().as_u16();
+        let bytes = response.into_body().collect().await.unwrap().to_bytes();
+        (status, String::from_utf8(bytes.to_vec()).unwrap())
+    }
+
+    #[tokio::test]
+    async fn options_come_from_the_json_body_beside_bvh() {
+        let body = serde_json::json!({ "bvh": CLIP, "epsilon": 0.25, "cycles": 3 }).to_string();
+        assert_eq!(
+            call("/clip", "application/json", body).await,
+            (200, "2 Some(0.25) 3".into())
+        );
+    }
+
+    #[tokio::test]
+    async fn options_come_from_the_query_for_a_raw_body() {
+        let got = call(
+            "/clip?epsilon=0.5&cycles=2&format=bvh",
+            "text/plain",
+            CLIP.into(),
+        )
+        .await;
+        assert_eq!(got, (200, "2 Some(0.5) 2".into()));
+        let defaults = call("/clip", "application/octet-stream", CLIP.into()).await;
+        assert_eq!(defaults, (200, "2 None 0".into()));
+    }
+
+    #[tokio::test]
+    async fn bad_options_are_400_in_the_query_and_422_in_json() {
+        let (status, body) = call("/clip?cycles=many", "text/plain", CLIP.into()).await;
+        assert_eq!(status, 400, "{body}");
+        let json = serde_json::json!({ "bvh": CLIP, "cycles": "many" }).to_string();
+        let (status, body) = call("/clip", "application/json", json).await;
+        assert_eq!(status, 422, "{body}");
+        assert!(body.contains("invalid options"), "{body}");
+    }
+
+    #[tokio::test]
+    async fn json_body_decodes_and_refuses_other_content_types() {
+        let json = serde_json::json!({ "first": "abc", "second": "de" }).to_string();
+        assert_eq!(
+            call("/pair", "application/json", json.clone()).await,
+            (200, "3+2".into())
+        );
+        assert_eq!(call("/pair", "text/plain", json).await.0, 415);
+        let (status, body) = call("/pair", "application/json", "{\"first\": 1}".into()).await;
+        assert_eq!(status, 422, "{body}");
+        assert_eq!(call("/pair", "application/json", "{".into()).await.0, 400);
+    }
+}

@@ -18,6 +18,7 @@ pub mod guard;
 pub mod health;
 pub mod input;
 pub mod inspect;
+pub mod layers;
 pub mod models;
 pub mod output;
 pub mod page;
@@ -27,15 +28,13 @@ pub mod synth;
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
-use std::time::Duration;
 
 use axum::Router;
 use axum::extract::DefaultBodyLimit;
-use axum::http::{HeaderName, HeaderValue, Request, StatusCode, header};
-use axum::response::{IntoResponse, Response};
+use axum::http::{HeaderName, Request, StatusCode};
+use axum::response::Response;
 use tower::ServiceBuilder;
 use tower_http::compression::CompressionLayer;
-use tower_http::cors::{AllowOrigin, Any, CorsLayer};
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::timeout::TimeoutLayer;
@@ -45,7 +44,7 @@ use utoipa_axum::router::OpenApiRouter;
 
 use crate::config::Config;
 use crate::domain::bvh::BvhLimits;
-use error::{ApiError, PROBLEM_JSON};
+use error::ApiError;
 
 /// Version of the HTTP API in the OpenAPI document; changes only with the
 /// API, not with every crate release.
@@ -159,10 +158,10 @@ pub fn router(state: AppState) -> Router {
             timeout,
         ))
         .layer(axum::middleware::map_response(move |r: Response| {
-            problem_for_bare_errors(r, timeout)
+            layers::problem_for_bare_errors(r, timeout)
         }))
         .layer(CompressionLayer::new());
-    let app = match cors_layer(&config.cors_origins) {
+    let app = match layers::cors_layer(&config.cors_origins) {
         Some(cors) => app.layer(cors),
         None => app,
     };
@@ -188,78 +187,4 @@ pub fn router(state: AppState) -> Router {
             )
             .layer(PropagateRequestIdLayer::new(request_id)),
     )
-}
-
-/// CORS for the configured origins; `None` (no CORS headers at all) when
-/// none are configured.
-fn cors_layer(origins: &[String]) -> Option<CorsLayer> {
-    let origins: Vec<&str> = origins
-        .iter()
-        .map(|o| o.trim())
-        .filter(|o| !o.is_empty())
-        .collect();
-    if origins.is_empty() {
-        return None;
-    }
-    let allow = if origins.contains(&"*") {
-        AllowOrigin::any()
-    } else {
-        let values: Vec<HeaderValue> = origins
-            .iter()
-            .filter_map(|o| HeaderValue::from_str(o).ok())
-            .collect();
-        AllowOrigin::list(values)
-    };
-    Some(
-        CorsLayer::new()
-            .allow_origin(allow)
-            .allow_methods(Any)
-            .allow_headers(Any)
-            .expose_headers([HeaderName::from_static(REQUEST_ID)]),
-    )
-}
-
-/// Error answers produced outside the handlers (unknown method, timeout,
-/// body limit on `Content-Length`) come without a body or as plain text;
-/// they are given a problem document here so that every error has one shape.
-async fn problem_for_bare_errors(response: Response, timeout: Duration) -> Response {
-    let status = response.status();
-    if !(status.is_client_error() || status.is_server_error()) {
-        return response;
-    }
-    let is_problem = response
-        .headers()
-        .get(header::CONTENT_TYPE)
-        .is_some_and(|v| v.as_bytes().starts_with(PROBLEM_JSON.as_bytes()));
-    if is_problem {
-        return response;
-    }
-    let error = match status {
-        StatusCode::SERVICE_UNAVAILABLE => ApiError::unavailable(
-            format!(
-                "the request took longer than the limit of {} s",
-                timeout.as_secs()
-            ),
-            guard::RETRY_AFTER_SECS,
-        )
-        .with_type("timeout"),
-        StatusCode::PAYLOAD_TOO_LARGE => {
-            ApiError::too_large("the request body is larger than the configured limit")
-                .with_type("body-too-large")
-        }
-        StatusCode::METHOD_NOT_ALLOWED => {
-            ApiError::new(status, "this route does not take that method")
-        }
-        s if s.is_server_error() => ApiError::new(s, "the server failed to handle the request"),
-        s => ApiError::new(s, s.canonical_reason().unwrap_or("request refused")),
-    };
-    let (mut parts, _) = response.into_parts();
-    let mut rendered = error.into_response();
-    parts.headers.remove(header::CONTENT_LENGTH);
-    for (name, value) in rendered.headers_mut().drain() {
-        if let Some(name) = name {
-            parts.headers.insert(name, value);
-        }
-    }
-    Response::from_parts(parts, rendered.into_body())
 }

@@ -1,0 +1,141 @@
+//! Cross-cutting layers of the router: CORS from the configuration, and
+//! problem documents for error answers produced outside the handlers.
+
+use std::time::Duration;
+
+use axum::http::{HeaderName, HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use tower_http::cors::{AllowOrigin, Any, CorsLayer};
+
+use super::REQUEST_ID;
+use super::error::{ApiError, PROBLEM_JSON};
+use super::guard;
+
+/// CORS for the configured origins; `None` (no CORS headers at all) when
+/// none are configured.
+pub fn cors_layer(origins: &[String]) -> Option<CorsLayer> {
+    let origins: Vec<&str> = origins
+        .iter()
+        .map(|o| o.trim())
+        .filter(|o| !o.is_empty())
+        .collect();
+    if origins.is_empty() {
+        return None;
+    }
+    let allow = if origins.contains(&"*") {
+        AllowOrigin::any()
+    } else {
+        let values: Vec<HeaderValue> = origins
+            .iter()
+            .filter_map(|o| HeaderValue::from_str(o).ok())
+            .collect();
+        AllowOrigin::list(values)
+    };
+    Some(
+        CorsLayer::new()
+            .allow_origin(allow)
+            .allow_methods(Any)
+            .allow_headers(Any)
+            .expose_headers([HeaderName::from_static(REQUEST_ID)]),
+    )
+}
+
+/// Error answers produced outside the handlers (unknown method, timeout,
+/// body limit on `Content-Length`) come without a body or as plain text;
+/// they are given a problem document here so that every error has one shape.
+pub async fn problem_for_bare_errors(response: Response, timeout: Duration) -> Response {
+    let status = response.status();
+    if !(status.is_client_error() || status.is_server_error()) {
+        return response;
+    }
+    let is_problem = response
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .is_some_and(|v| v.as_bytes().starts_with(PROBLEM_JSON.as_bytes()));
+    if is_problem {
+        return response;
+    }
+    let error = match status {
+        StatusCode::SERVICE_UNAVAILABLE => ApiError::unavailable(
+            format!(
+                "the request took longer than the limit of {} s",
+                timeout.as_secs()
+            ),
+            guard::RETRY_AFTER_SECS,
+        )
+        .with_type("timeout"),
+        StatusCode::PAYLOAD_TOO_LARGE => {
+            ApiError::too_large("the request body is larger than the configured limit")
+                .with_type("body-too-large")
+        }
+        StatusCode::METHOD_NOT_ALLOWED => {
+            ApiError::new(status, "this route does not take that method")
+        }
+        s if s.is_server_error() => ApiError::new(s, "the server failed to handle the request"),
+        s => ApiError::new(s, s.canonical_reason().unwrap_or("request refused")),
+    };
+    let (mut parts, _) = response.into_parts();
+    let mut rendered = error.into_response();
+    parts.headers.remove(header::CONTENT_LENGTH);
+    for (name, value) in rendered.headers_mut().drain() {
+        if let Some(name) = name {
+            parts.headers.insert(name, value);
+        }
+    }
+    Response::from_parts(parts, rendered.into_body())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::api::error::Problem;
+    use http_body_util::BodyExt;
+
+    async fn problem_of(response: Response) -> (Response, Problem) {
+        let converted = problem_for_bare_errors(response, Duration::from_secs(7)).await;
+        let (parts, body) = converted.into_parts();
+        let bytes = body.collect().await.unwrap().to_bytes();
+        let problem = serde_json::from_slice(&bytes).expect("a problem document");
+        (
+            Response::from_parts(parts, axum::body::Body::empty()),
+            problem,
+        )
+    }
+
+    #[tokio::test]
+    async fn a_bare_timeout_becomes_a_503_problem_naming_the_limit() {
+        let (response, p) = problem_of(StatusCode::SERVICE_UNAVAILABLE.into_response()).await;
+        assert_eq!(response.headers()[header::CONTENT_TYPE], PROBLEM_JSON);
+        assert_eq!(response.headers()[header::RETRY_AFTER], "1");
+        assert_eq!(p.status, 503);
+        assert_eq!(p.type_, "/problems/timeout");
+        assert!(p.detail.contains("7 s"));
+    }
+
+    #[tokio::test]
+    async fn a_plain_text_error_keeps_its_status_and_other_headers() {
+        let mut bare = (StatusCode::METHOD_NOT_ALLOWED, "nope").into_response();
+        bare.headers_mut()
+            .insert(header::ALLOW, HeaderValue::from_static("POST"));
+        let (response, p) = problem_of(bare).await;
+        assert_eq!(response.status(), StatusCode::METHOD_NOT_ALLOWED);
+        assert_eq!(response.headers()[header::ALLOW], "POST");
+        assert_eq!(p.status, 405);
+    }
+
+    #[tokio::test]
+    async fn successes_and_problem_documents_pass_unchanged() {
+        let ok = problem_for_bare_errors("fine".into_response(), Duration::from_secs(1)).await;
+        assert_eq!(ok.status(), StatusCode::OK);
+        let already = ApiError::unprocessable("kept").into_response();
+        let (_, p) = problem_of(already).await;
+        assert_eq!(p.detail, "kept");
+    }
+
+    #[test]
+    fn cors_is_off_without_origins() {
+        assert!(cors_layer(&[]).is_none());
+        assert!(cors_layer(&[" ".into()]).is_none());
+        assert!(cors_layer(&["http://a.test".into()]).is_some());
+    }
+}
