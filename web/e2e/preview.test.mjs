@@ -280,7 +280,21 @@ async function main() {
     });
 
     await check('an API error shows its problem title and detail', async () => {
-      need(endpoints, 'post /v1/extract-cycle');
+      need(endpoints, 'get /v1/synth');
+      const shows = async (doc, status) => {
+        const err = await errorText(page);
+        assert(doc.title && doc.detail, `not a problem document: ${JSON.stringify(doc)}`);
+        assert(err.startsWith(`${status} ${doc.title}`) && err.includes(doc.detail), `error box "${err}", problem ${JSON.stringify(doc)}`);
+      };
+      // Too many frames for the synthetic walker: a 4xx from the server.
+      await page.fill('#synth-frames', '999999999');
+      await page.click('#synth-add');
+      await waitIdle(page);
+      const res = await serverFetch('/v1/synth?frames=999999999');
+      assert(res.status >= 400 && res.status < 500, `server answered ${res.status}`);
+      await shows(await res.json(), res.status);
+      await page.fill('#synth-frames', '180');
+      if (endpoints && !endpoints.has('post /v1/extract-cycle')) return;
       // A clip that stands still has no cycle: the server answers 422.
       const still = makeWalkerBvh(60).replace(/MOTION[\s\S]*$/, () => {
         const row = new Array(6 + 3 * 12).fill('0').join(' ');
@@ -290,11 +304,9 @@ async function main() {
       await page.locator('#clips li .name', { hasText: /^still / }).click();
       await page.click('#extract');
       await waitIdle(page);
-      const err = await errorText(page);
-      const res = await serverFetch('/v1/extract-cycle', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ bvh: still }) });
-      const doc = await res.json();
-      assert(res.status >= 400 && doc.title, `server answered ${res.status}`);
-      assert(err.startsWith(`${res.status} ${doc.title}`) && err.includes(doc.detail), `error box "${err}", problem ${JSON.stringify(doc)}`);
+      const r2 = await serverFetch('/v1/extract-cycle', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ bvh: still }) });
+      assert(r2.status === 422, `server answered ${r2.status} for a clip with no cycle`);
+      await shows(await r2.json(), r2.status);
     });
 
     await check('a feature slider changes the emphasized walk, and back at zero it is the same again', async () => {
