@@ -266,7 +266,10 @@ async fn a_request_over_the_timeout_gets_a_503_problem_with_retry_after() {
     let reply = read_reply(stalled).await;
     assert_eq!(reply.status, 503);
     assert_eq!(reply.header("retry-after"), Some("1"));
-    assert_eq!(reply.header("content-type"), Some("application/problem+json"));
+    assert_eq!(
+        reply.header("content-type"),
+        Some("application/problem+json")
+    );
     let problem: serde_json::Value = serde_json::from_str(&reply.body).unwrap();
     assert_eq!(problem["type"], "/problems/timeout");
     assert_eq!(problem["status"], 503);
