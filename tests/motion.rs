@@ -234,7 +234,7 @@ fn waving_moves_only_the_right_arm() {
             assert_eq!(range, 0.0, "{}", motion::channel_label(&clip, c));
         }
     }
-    let elbow = find_channel(&clip, "LowerArm_R", Channel::Z_ROTATION).unwrap();
+    let elbow = find_channel(&clip, "LowerArm_R", Channel::X_ROTATION).unwrap();
     let s = clip.channel_series(elbow);
     let range =
         s.iter().cloned().fold(f64::MIN, f64::max) - s.iter().cloned().fold(f64::MAX, f64::min);
@@ -888,5 +888,81 @@ mod properties {
                 prop_assert!((out.eval(t) - poly(t)).abs() < 1e-9 * (1.0 + poly(t).abs()));
             }
         }
+    }
+}
+
+#[test]
+fn zz_scratch_wave_search() {
+    let mut clip = walk(WalkerParams {
+        motion: SynthMotion::WaveRightHand,
+        frames: 1,
+        ..Default::default()
+    });
+    let ua = find_channel(&clip, "UpperArm_R", Channel::Z_ROTATION).unwrap();
+    let la = find_channel(&clip, "LowerArm_R", Channel::Z_ROTATION).unwrap();
+    let (sh, el, ha) = (
+        clip.joint_index("UpperArm_R").unwrap(),
+        clip.joint_index("LowerArm_R").unwrap(),
+        clip.joint_index("Hand_R").unwrap(),
+    );
+    let mut best = (f64::MIN, [0.0; 3]);
+    for a in (-180..180).step_by(10) {
+        for b in (-90..=90).step_by(10) {
+            for c in (-180..180).step_by(10) {
+                let row = clip.frame_mut(0);
+                row[ua] = a as f64;
+                row[ua + 1] = b as f64;
+                row[ua + 2] = c as f64;
+                let w = fk::world_positions(&clip);
+                let (s, e) = (w[0][sh], w[0][el]);
+                // upper arm out to the side (-x) and 40 degrees up, not forward
+                let d = [e[0] - s[0], e[1] - s[1], e[2] - s[2]];
+                let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                let want = [-0.77, 0.64, 0.0];
+                let score = (d[0] * want[0] + d[1] * want[1] + d[2] * want[2]) / n;
+                if score > best.0 {
+                    best = (score, [a as f64, b as f64, c as f64]);
+                }
+            }
+        }
+    }
+    println!("upper arm {:?}", best);
+    let row = clip.frame_mut(0);
+    row[ua..ua + 3].copy_from_slice(&best.1);
+    let mut best2 = (f64::MIN, [0.0; 3]);
+    for a in (-180..180).step_by(10) {
+        for b in (-90..=90).step_by(10) {
+            for c in (-180..180).step_by(10) {
+                let row = clip.frame_mut(0);
+                row[la] = a as f64;
+                row[la + 1] = b as f64;
+                row[la + 2] = c as f64;
+                let w = fk::world_positions(&clip);
+                let (e, h) = (w[0][el], w[0][ha]);
+                let d = [h[0] - e[0], h[1] - e[1], h[2] - e[2]];
+                let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                let score = d[1] / n - 0.3 * (d[2] / n).abs();
+                if score > best2.0 {
+                    best2 = (score, [a as f64, b as f64, c as f64]);
+                }
+            }
+        }
+    }
+    println!("lower arm {:?}", best2);
+    let row = clip.frame_mut(0);
+    row[la..la + 3].copy_from_slice(&best2.1);
+    let w0 = fk::world_positions(&clip)[0][ha];
+    println!(
+        "hand at {w0:?}, elbow {:?}",
+        fk::world_positions(&clip)[0][el]
+    );
+    for i in 0..3 {
+        let mut c2 = clip.clone();
+        c2.frame_mut(0)[la + i] += 20.0;
+        let w = fk::world_positions(&c2)[0][ha];
+        println!(
+            "lower arm channel {i} +20: hand moves {:?}",
+            [w[0] - w0[0], w[1] - w0[1], w[2] - w0[2]]
+        );
     }
 }
