@@ -11,6 +11,7 @@ pub mod features;
 pub mod interpolate;
 pub mod motion;
 pub mod pca;
+pub mod plot;
 pub mod rng;
 pub mod synth;
 pub mod training;
