@@ -1,15 +1,33 @@
-//! PCA at studio-library scale: a random 3000 x 10000 matrix, top 20
-//! components by the randomized path (target: under 3 s on one core), and the
-//! exact Gram path at the size of the real walk set (175 x 2000).
+//! PCA at studio-library scale and the gait-model pipeline.
+//!
+//! - a random 3000 x 10000 matrix, top 20 components by the randomized path
+//!   (target: under 3 s on one core), and the exact Gram path at the size
+//!   of the real walk set;
+//! - with `MOTIONSMITH_DATA`: analyze of the 175 real walks end to end
+//!   (parse, cycle, resample, PCA, features; target under 1 s), and
+//!   emphasize and score of one walk with a cached model through the router
+//!   (target under 5 ms), printing the memory of the cached model.
 //!
 //! `cargo bench --bench pca`
 
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use axum::body::Body;
+use axum::http::Request;
 use criterion::{Criterion, criterion_group, criterion_main};
+use motionsmith::api::{self, AppState};
+use motionsmith::cache::model_bytes;
+use motionsmith::config::Config;
+use motionsmith::domain::bvh::{self, BvhLimits};
+use motionsmith::domain::features::FeatureParams;
 use motionsmith::domain::pca::{PcaParams, Solver};
 use motionsmith::domain::rng::SplitMix64;
+use motionsmith::domain::training::{self, TrainingClip, TrainingOptions};
 use nalgebra::DMatrix;
 use std::hint::black_box;
-use std::time::Duration;
+use tower::ServiceExt;
 
 fn random_matrix(n: usize, p: usize, seed: u64) -> DMatrix<f64> {
     let mut rng = SplitMix64::new(seed);
@@ -34,5 +52,107 @@ fn pca(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, pca);
+/// (file name, BVH text, labels) of the real walks.
+fn real_walks() -> Option<Vec<(String, String, BTreeMap<String, String>)>> {
+    let Some(dir) = std::env::var_os("MOTIONSMITH_DATA") else {
+        eprintln!("gait benchmarks skipped: MOTIONSMITH_DATA not set");
+        return None;
+    };
+    let root = PathBuf::from(dir).join("bandai-namco-2");
+    let table = std::fs::read_to_string(root.join("labels.csv")).expect("labels.csv");
+    let table = training::parse_labels_csv(&table).expect("labels");
+    let mut names: Vec<String> = std::fs::read_dir(root.join("walk"))
+        .expect("walk folder")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    Some(
+        names
+            .into_iter()
+            .map(|n| {
+                let text = std::fs::read_to_string(root.join("walk").join(&n)).expect("walk");
+                let mut labels = training::labels_for(&table, &n)
+                    .cloned()
+                    .unwrap_or_default();
+                labels.remove("content");
+                (n, text, labels)
+            })
+            .collect(),
+    )
+}
+
+fn gait(c: &mut Criterion) {
+    let Some(walks) = real_walks() else { return };
+    let mut group = c.benchmark_group("gait");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(15));
+    let train_all = |walks: &[(String, String, BTreeMap<String, String>)]| {
+        let clips: Vec<TrainingClip> = walks
+            .iter()
+            .map(|(n, t, l)| TrainingClip {
+                name: n.clone(),
+                bvh: bvh::parse(t, &BvhLimits::default()).expect("parse"),
+                labels: l.clone(),
+            })
+            .collect();
+        training::train(
+            &clips,
+            &TrainingOptions::default(),
+            &FeatureParams::default(),
+        )
+        .expect("train")
+    };
+    group.bench_function("analyze_175_walks_end_to_end", |b| {
+        b.iter(|| black_box(train_all(black_box(&walks))))
+    });
+
+    let model = train_all(&walks);
+    let export = serde_json::to_vec(&model).expect("export");
+    eprintln!(
+        "cached model of the 175 walks: about {} bytes in memory, {} bytes exported as JSON",
+        model_bytes(&model),
+        export.len()
+    );
+    let app = api::router(AppState::new(Config::default()));
+    let rt = tokio::runtime::Runtime::new().expect("runtime");
+    let send = |uri: &str, body: &serde_json::Value| {
+        let req = Request::post(uri)
+            .header("content-type", "application/json")
+            .body(Body::from(serde_json::to_vec(body).expect("json")))
+            .expect("request");
+        let resp = rt.block_on(app.clone().oneshot(req)).expect("router");
+        assert!(resp.status().is_success(), "{}", resp.status());
+        rt.block_on(axum::body::to_bytes(resp.into_body(), usize::MAX))
+            .expect("body")
+    };
+    let motions: Vec<serde_json::Value> = walks
+        .iter()
+        .map(|(n, t, l)| serde_json::json!({"name": n, "bvh": t, "labels": l}))
+        .collect();
+    let analysis: serde_json::Value = serde_json::from_slice(&send(
+        "/v1/analyze",
+        &serde_json::json!({"motions": motions}),
+    ))
+    .expect("analysis");
+    let id = analysis["model_id"].as_str().expect("id").to_string();
+    let walk = &walks
+        .iter()
+        .find(|w| w.0.contains("normal"))
+        .expect("a normal walk")
+        .1;
+    let emphasize = serde_json::json!({
+        "model_id": id, "bvh": walk,
+        "features": [{"attribute": "gender", "toward": "female", "amount": 3}],
+    });
+    group.bench_function("emphasize_one_walk_cached_model_via_router", |b| {
+        b.iter(|| black_box(send("/v1/emphasize", &emphasize)))
+    });
+    let score = serde_json::json!({"model_id": id, "bvh": walk});
+    group.bench_function("score_one_walk_cached_model_via_router", |b| {
+        b.iter(|| black_box(send("/v1/score", &score)))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, pca, gait);
 criterion_main!(benches);

@@ -452,13 +452,23 @@ impl GaitModel {
                 || f.component >= k
                 || f.axes
                     .iter()
-                    .any(|a| a.direction.len() != k || !(a.scale > 0.0))
+                    .any(|a| a.direction.len() != k || !a.scale.is_finite() || a.scale <= 0.0)
             {
                 return bad("feature axes do not match the components");
             }
         }
-        if !(self.speed.mean_s > 0.0) {
+        if !self.speed.mean_s.is_finite() || self.speed.mean_s <= 0.0 {
             return bad("speed statistics");
+        }
+        for j in &self.joints {
+            let q = j.mean_rotation;
+            let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if !norm.is_finite() || norm < 1e-6 {
+                return bad("a joint's mean rotation is not a rotation");
+            }
+        }
+        if !(MIN_FRAMES..=MAX_FRAMES).contains(&self.frames) {
+            return bad("frames out of range");
         }
         self.reference().map(|_| ())
     }
@@ -570,10 +580,11 @@ pub fn train(
             found: clips.len(),
         });
     }
-    let cycles: Vec<(String, CycleClip)> = clips
-        .iter()
-        .map(|c| cycle_of(&c.name, &c.bvh, options.cycle).map(|cy| (c.name.clone(), cy)))
-        .collect::<Result<_, _>>()?;
+    let cycles: Vec<(String, CycleClip)> = parallel_map(clips, |c| {
+        cycle_of(&c.name, &c.bvh, options.cycle).map(|cy| (c.name.clone(), cy))
+    })
+    .into_iter()
+    .collect::<Result<_, _>>()?;
     let names = match &options.joints {
         Some(j) => j.clone(),
         None => default_joints(&clips[0].bvh),
@@ -669,6 +680,35 @@ pub fn train(
         },
         clip_names: clips.iter().map(|c| c.name.clone()).collect(),
         reference_bvh: bvh::write(&cycles[typical].1.bvh),
+    })
+}
+
+/// `items.iter().map(f)` on the available cores, in input order (the
+/// result does not depend on the number of threads). Cycle extraction is
+/// the costly step of training and each clip is independent.
+fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(items.len())
+        .max(1);
+    if threads == 1 {
+        return items.iter().map(f).collect();
+    }
+    let chunk = items.len().div_ceil(threads);
+    let f = &f;
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = items
+            .chunks(chunk)
+            .map(|part| scope.spawn(move || part.iter().map(f).collect::<Vec<R>>()))
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| match h.join() {
+                Ok(v) => v,
+                // A panic in a worker is a bug; surface it on this thread.
+                Err(p) => std::panic::resume_unwind(p),
+            })
+            .collect()
     })
 }
 

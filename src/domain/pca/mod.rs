@@ -73,7 +73,7 @@ impl PcaParams {
             solver: Solver::Auto,
             oversampling: 10,
             power_iterations: 4,
-            seed: 0x5eed_0f_9ca,
+            seed: 0x5eed_09ca,
         }
     }
 
