@@ -396,7 +396,54 @@ async function onTrain() {
       })
       .catch(() => {});
   }
+  showPlots(data).catch(() => {});
   await emphasizeNow();
+}
+
+// The model's SVG plots, fetched (so a bearer token goes along) and shown
+// from blob URLs; only those the server offers.
+async function showPlots(data) {
+  const box = $('plots');
+  for (const img of box.querySelectorAll('img')) URL.revokeObjectURL(img.src);
+  box.textContent = '';
+  const id = encodeURIComponent(data.model_id);
+  const [attr, feature] = Object.entries(data.features || {})[0] || [];
+  const comp = feature ? feature.component : 1;
+  const wanted = [
+    ['scree', 'explained variance per component', {}],
+    ['scores', attr ? `clip scores, components 1 and ${comp === 1 ? 2 : comp}, by ${attr}` : 'clip scores, components 1 and 2', attr ? { x: 1, y: comp === 1 ? 2 : comp, attribute: attr } : {}],
+    ['importance', `joint-axis importance of component ${comp}`, { component: comp }],
+    ['group-means', attr ? `group means by ${attr}` : 'group means', attr ? { attribute: attr } : {}],
+  ];
+  let shown = 0;
+  for (const [kind, caption, query] of wanted) {
+    if (!endpointAvailable(`get /v1/models/{id}/plots/${kind}.svg`)) continue;
+    if (kind === 'group-means' && !attr) continue;
+    try {
+      let svg;
+      try {
+        svg = await api('GET', `/v1/models/${id}/plots/${kind}.svg`, { query });
+      } catch (e) {
+        // A model may not keep the clips' labels: then plot the scores uncoloured.
+        if (!(kind === 'scores' && e instanceof ApiProblem && e.status === 422)) throw e;
+        svg = await api('GET', `/v1/models/${id}/plots/${kind}.svg`, { query: { x: query.x, y: query.y } });
+      }
+      if (!state.model || state.model.id !== data.model_id) return;
+      const fig = document.createElement('figure');
+      const img = document.createElement('img');
+      img.alt = caption;
+      img.dataset.kind = kind;
+      img.src = URL.createObjectURL(new Blob([svg], { type: 'image/svg+xml' }));
+      const cap = document.createElement('figcaption');
+      cap.textContent = caption;
+      fig.append(img, cap);
+      box.append(fig);
+      shown += 1;
+    } catch {
+      // A plot that fails leaves the rest of the page working.
+    }
+  }
+  $('plots-box').hidden = shown === 0;
 }
 
 function sliderRow(key, label, min, max, step, value) {

@@ -319,6 +319,7 @@ async function main() {
         for (let k = 0; k < 3; k++) {
           await page.fill('#synth-period', '36');
           await page.fill('#synth-amplitude', String(amplitude));
+          await page.fill('#synth-noise', '0.5'); // each walk its own, beside the planted style
           await page.fill('#synth-frames', '160');
           await page.fill('#synth-leadin', '0');
           await page.fill('#synth-seed', String(100 + k + (label === 'male' ? 10 : 0)));
@@ -364,6 +365,18 @@ async function main() {
       await page.waitForTimeout(300);
       const b = await canvasState(page);
       assert(a.hash !== b.hash && a.ink > 400, 'the emphasized walk does not play');
+    });
+
+    await check('the trained model shows its plots as images', async () => {
+      need(endpoints, 'post /v1/analyze', 'get /v1/models/{id}/plots/scree.svg');
+      const kinds = ['scree', 'scores', 'importance', 'group-means'].filter((k) => endpoints.has(`get /v1/models/{id}/plots/${k}.svg`));
+      await page.waitForFunction((n) => {
+        const imgs = [...document.querySelectorAll('#plots img')];
+        return imgs.length === n && imgs.every((i) => i.complete && i.naturalWidth > 0);
+      }, kinds.length);
+      const shown = await page.$$eval('#plots img', (imgs) => imgs.map((i) => i.dataset.kind));
+      assert(JSON.stringify(shown) === JSON.stringify(kinds), `plots shown: ${shown}, offered: ${kinds}`);
+      assert(await page.locator('#plots-box').isVisible(), 'the plots box is hidden');
     });
 
     if (SCREENSHOT) {
