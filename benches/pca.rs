@@ -147,6 +147,30 @@ fn gait(c: &mut Criterion) {
     group.bench_function("emphasize_one_walk_cached_model_via_router", |b| {
         b.iter(|| black_box(send("/v1/emphasize", &emphasize)))
     });
+    // The same walk already cut to one cycle: what the model costs without
+    // cycle extraction.
+    let parsed = bvh::parse(walk, &BvhLimits::default()).expect("walk");
+    let cut = training::cycle_of("walk", &parsed, training::CycleMode::Auto).expect("cycle");
+    let cut_text = bvh::write(&cut.bvh);
+    let emphasize_cut = serde_json::json!({
+        "model_id": id, "bvh": cut_text, "cycle": "whole",
+        "features": [{"attribute": "gender", "toward": "female", "amount": 3}],
+    });
+    group.bench_function("emphasize_one_cut_cycle_cached_model_via_router", |b| {
+        b.iter(|| black_box(send("/v1/emphasize", &emphasize_cut)))
+    });
+    let score_cut = serde_json::json!({"model_id": id, "bvh": cut_text, "cycle": "whole"});
+    group.bench_function("score_one_cut_cycle_cached_model_via_router", |b| {
+        b.iter(|| black_box(send("/v1/score", &score_cut)))
+    });
+    group.bench_function("cycle_extraction_of_one_walk", |b| {
+        b.iter(|| {
+            black_box(
+                training::cycle_of("walk", black_box(&parsed), training::CycleMode::Auto)
+                    .expect("cycle"),
+            )
+        })
+    });
     let score = serde_json::json!({"model_id": id, "bvh": walk});
     group.bench_function("score_one_walk_cached_model_via_router", |b| {
         b.iter(|| black_box(send("/v1/score", &score)))
