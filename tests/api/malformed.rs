@@ -461,3 +461,77 @@ async fn malformed_json_envelopes_are_400_or_422_problems() {
     }
     assert_eq!(get(&app, "/healthz").await.status, StatusCode::OK);
 }
+
+/// Applies one seeded edit: overwrite, delete, duplicate or insert.
+fn mutate(bytes: &mut Vec<u8>, rng: &mut SplitMix64) {
+    const TOKENS: [&[u8]; 8] = [
+        b"nan",
+        b"1e999",
+        b"{",
+        b"}",
+        b"JOINT x\n",
+        b"\r",
+        b"\xff",
+        b"-",
+    ];
+    let len = bytes.len() as u64;
+    if len == 0 {
+        bytes.extend_from_slice(b"HIERARCHY");
+        return;
+    }
+    let at = rng.below(len) as usize;
+    match rng.below(4) {
+        0 => bytes[at] = rng.below(256) as u8,
+        1 => {
+            let end = (at + 1 + rng.below(16) as usize).min(bytes.len());
+            bytes.drain(at..end);
+        }
+        2 => {
+            let end = (at + 1 + rng.below(40) as usize).min(bytes.len());
+            let copy = bytes[at..end].to_vec();
+            bytes.splice(at..at, copy);
+        }
+        _ => {
+            let token = TOKENS[rng.below(TOKENS.len() as u64) as usize];
+            bytes.splice(at..at, token.iter().copied());
+        }
+    }
+}
+
+#[tokio::test]
+async fn seeded_mutations_of_a_valid_clip_get_200_or_a_positioned_400() {
+    let app = app();
+    let mut rng = SplitMix64::new(2024);
+    let mut rejected = 0;
+    for round in 0..400 {
+        let mut body = BASE.as_bytes().to_vec();
+        for _ in 0..=rng.below(4) {
+            mutate(&mut body, &mut rng);
+        }
+        let answer = post(&app, "/v1/inspect", "text/plain", body.clone()).await;
+        if answer.status == StatusCode::OK {
+            continue;
+        }
+        rejected += 1;
+        assert!(
+            answer.status == StatusCode::BAD_REQUEST
+                || answer.status == StatusCode::PAYLOAD_TOO_LARGE,
+            "round {round}: {} for {:?}",
+            answer.status,
+            String::from_utf8_lossy(&body)
+        );
+        let p = answer.problem();
+        assert!(
+            p.type_.starts_with("/problems/bvh/"),
+            "round {round}: {}",
+            p.type_
+        );
+        assert!(p.line.is_some() && p.column.is_some(), "round {round}");
+    }
+    // Most edits break the clip; some (inside a name, a changed digit) do not.
+    assert!(
+        rejected > 200,
+        "only {rejected} of 400 mutated clips were rejected"
+    );
+    assert_eq!(get(&app, "/healthz").await.status, StatusCode::OK);
+}
