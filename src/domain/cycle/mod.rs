@@ -63,7 +63,8 @@ pub struct CycleOptions {
     /// A peak must rise this far above the lowest A before it. Default 0.1.
     pub min_prominence: f64,
     /// The peak near twice the first replaces it when higher by at least
-    /// this much. Default 0.05.
+    /// this much. Default 0.15 (on the real walks a true stride's second
+    /// peak is up to 0.06 higher than its first when the start is late).
     pub stride_margin: f64,
     /// Rank start frames by the first-peak height times the spread ratio of
     /// the cycle at S and the next one (square root of the smaller over the
@@ -72,6 +73,12 @@ pub struct CycleOptions {
     /// fades, which the height alone barely sees. Beyond the paper; default
     /// on. The reported score is the Pearson height either way.
     pub balanced_start: bool,
+    /// Also search the end of the periodic stretch (the same search on the
+    /// time-reversed clip), so that a motion that stops before the clip
+    /// ends (a wave and then lowering the arm) is not scored against its
+    /// ending; kept only where it raises the score. Beyond the paper (which
+    /// always correlates up to the last frame); default on. Triples the cost.
+    pub trim_end: bool,
     /// Move the cut to close the loop better (see the module docs). Default on.
     pub refine_cut: bool,
     /// Largest move of the start frame by `refine_cut`, frames. Default 2.
@@ -90,8 +97,9 @@ impl Default for CycleOptions {
             max_period_s: 3.0,
             threshold: 0.5,
             min_prominence: 0.1,
-            stride_margin: 0.05,
+            stride_margin: 0.15,
             balanced_start: true,
+            trim_end: true,
             refine_cut: true,
             max_cut_shift: 2,
             cut_score_tolerance: 0.02,
@@ -105,6 +113,10 @@ impl Default for CycleOptions {
 pub struct CycleReport {
     /// First frame of the cycle (0-based).
     pub start_frame: usize,
+    /// End (exclusive) of the stretch the autocorrelation was computed on:
+    /// the clip's end, or earlier where `trim_end` cut off a non-periodic
+    /// ending.
+    pub end_frame: usize,
     /// Length of the cut cycle, frames.
     pub period_frames: usize,
     /// Period from a parabola through the peak of A, frames (sub-frame).
@@ -297,6 +309,7 @@ fn analyse(
     let rule = peak_rule(opts, frame_time_s)?;
     let frames = columns.first().map_or(0, Vec::len);
     let mut plan = Plan::new(rule);
+    // `plan` may be narrowed to a trimmed stretch below.
     plan.balanced = opts.balanced_start;
     if frames < plan.min_remaining() {
         return Err(CycleError::TooShort {
@@ -310,19 +323,37 @@ fn analyse(
         return Err(CycleError::NoMovingChannels);
     }
     let kept_cols: Vec<Vec<f64>> = kept.iter().map(|&c| columns[c].clone()).collect();
-    let sig = Signals::new(&kept_cols);
+    let mut sig = Signals::new(&kept_cols);
+    let mut result = search::search(&sig, &plan, strategy);
+    if opts.trim_end
+        && let Some(end) = trimmed_end(&kept_cols, &plan, strategy)
+        && end < frames
+        && end >= plan.min_remaining()
+    {
+        let cols: Vec<Vec<f64>> = kept_cols.iter().map(|c| c[..end].to_vec()).collect();
+        let trimmed = Signals::new(&cols);
+        let mut trimmed_plan = plan;
+        trimmed_plan.lags = plan.lags.min(end / 2);
+        if let Some(r) = search::search(&trimmed, &trimmed_plan, strategy)
+            && result.as_ref().is_none_or(|b| r.0.rank > b.0.rank)
+        {
+            result = Some(r);
+            sig = trimmed;
+            plan = trimmed_plan;
+        }
+    }
     let no_peak = || CycleError::NoPeak {
         min_period_s: opts.min_period_s,
         max_period_s: opts.max_period_s,
     };
-    let (found, mut state) = search::search(&sig, &plan, strategy).ok_or_else(no_peak)?;
+    let (found, mut state) = result.ok_or_else(no_peak)?;
     if found.peak.height < opts.threshold {
         return Err(CycleError::NotPeriodic {
             score: found.peak.height,
             threshold: opts.threshold,
         });
     }
-    let upto = plan.usable_lags(frames, found.start);
+    let upto = plan.usable_lags(sig.frames, found.start);
     let curve = state.mean_curve(&sig, upto);
     let period_refined = found.peak.lag as f64 + parabolic_offset(&curve, found.peak.lag);
     let searched = seam::Cut {
@@ -347,6 +378,7 @@ fn analyse(
         .then(|| curve_at(&sig, &plan, &mut state, cut.start));
     Ok(CycleReport {
         start_frame: cut.start,
+        end_frame: sig.frames,
         period_frames: cut.len,
         period_frames_refined: period_refined,
         period_s: period_refined * frame_time_s,
@@ -359,6 +391,19 @@ fn analyse(
         search_seam_ratio: seam::seam_ratio(&sig.cols, searched.start, searched.len),
         curve,
     })
+}
+
+/// The end of the periodic stretch: the start the search finds on the
+/// time-reversed columns, counted from the end (Pearson coefficients do not
+/// change under time reversal).
+fn trimmed_end(cols: &[Vec<f64>], plan: &Plan, strategy: Strategy) -> Option<usize> {
+    let reversed: Vec<Vec<f64>> = cols
+        .iter()
+        .map(|c| c.iter().rev().copied().collect())
+        .collect();
+    let sig = Signals::new(&reversed);
+    let (found, _) = search::search(&sig, plan, strategy)?;
+    Some(sig.frames - found.start)
 }
 
 /// A(tau) at `start`, moving the search's state there (a few frames).

@@ -249,7 +249,7 @@ fn steps_that_look_alike_do_not_halve_the_stride() {
             (0..200)
                 .map(|f| {
                     let w = std::f64::consts::TAU * f as f64 / period;
-                    20.0 * (2.0 * w + k as f64).sin() + 6.0 * (w + 0.5 * k as f64).sin()
+                    20.0 * (2.0 * w + k as f64).sin() + 9.0 * (w + 0.5 * k as f64).sin()
                 })
                 .collect()
         })
@@ -408,5 +408,44 @@ fn a_huge_period_range_on_a_long_clip_stays_bounded() {
     assert!(
         (report.period_frames as f64 - 30.0).abs() <= 1.0,
         "{report:?}"
+    );
+}
+
+#[test]
+fn a_large_non_periodic_ending_is_trimmed_off_the_analysed_stretch() {
+    // A 24-frame oscillation for 160 frames, then the limb swings far away
+    // and stays there (lowering the arm after a wave).
+    let cols: Vec<Vec<f64>> = (0..3)
+        .map(|k| {
+            (0..220)
+                .map(|f| {
+                    let w = std::f64::consts::TAU * f as f64 / 24.0 + k as f64;
+                    let away = if f < 160 {
+                        0.0
+                    } else {
+                        150.0 * ((f - 160) as f64 / 30.0).min(1.0)
+                    };
+                    15.0 * w.sin() + away
+                })
+                .collect()
+        })
+        .collect();
+    let trimmed =
+        find_cycle_in_columns(&cols, 1.0 / 30.0, &CycleOptions::default()).expect("periodic");
+    assert_eq!(trimmed.period_frames, 24, "{trimmed:?}");
+    // The stretch leaves out the swing away and still holds two cycles.
+    assert!(trimmed.end_frame <= 175, "{trimmed:?}");
+    assert!(trimmed.end_frame - trimmed.start_frame >= 48, "{trimmed:?}");
+    assert!(trimmed.start_frame + trimmed.period_frames <= 160);
+    let literal = CycleOptions {
+        trim_end: false,
+        ..CycleOptions::default()
+    };
+    let whole = find_cycle_in_columns(&cols, 1.0 / 30.0, &literal);
+    assert!(
+        whole
+            .as_ref()
+            .map_or(true, |r| r.end_frame == 220 && r.score < trimmed.score),
+        "{whole:?}"
     );
 }

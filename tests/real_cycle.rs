@@ -1,0 +1,187 @@
+//! Cycle extraction on the real Bandai Namco clips under `$MOTIONSMITH_DATA`
+//! (175 walks from a stand, 14 runs, 14 right-hand waves). Prints the
+//! distribution of periods by style (run with `--nocapture` to see it).
+
+use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
+use motionsmith::domain::cycle::{self, CycleOptions, CycleReport};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+fn data_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("MOTIONSMITH_DATA")?;
+    Some(PathBuf::from(dir).join("bandai-namco-2"))
+}
+
+/// Every clip of one folder with its style (`dataset-2_walk_<style>_001.bvh`).
+fn clips(sub: &str) -> Option<Vec<(String, String, Bvh)>> {
+    let root = data_dir()?;
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root.join(sub))
+        .expect("data folder is readable")
+        .map(|e| e.expect("directory entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "bvh"))
+        .collect();
+    files.sort();
+    let out = files
+        .iter()
+        .map(|path| {
+            let name = path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let style = name.split('_').nth(2).unwrap_or("?").to_string();
+            let text = std::fs::read_to_string(path).expect("clip is readable");
+            let clip =
+                bvh::parse(&text, &BvhLimits::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+            (name, style, clip)
+        })
+        .collect();
+    Some(out)
+}
+
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    let i = ((sorted.len() - 1) as f64 * q).round() as usize;
+    sorted[i]
+}
+
+fn is_right_arm(label: &str) -> bool {
+    ["Shoulder_R.", "UpperArm_R.", "LowerArm_R.", "Hand_R."]
+        .iter()
+        .any(|j| label.starts_with(j))
+}
+
+#[test]
+fn every_real_walk_has_a_stride_between_0_7_and_1_7_s_and_the_cut_closes() {
+    let Some(walks) = clips("walk") else {
+        eprintln!("skipped: MOTIONSMITH_DATA not set");
+        return;
+    };
+    assert_eq!(walks.len(), 175);
+    let opts = CycleOptions::default();
+    let mut by_style: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    let mut seams = Vec::new();
+    let mut search_seams = Vec::new();
+    let mut bad = Vec::new();
+    for (name, style, clip) in &walks {
+        let report: CycleReport =
+            cycle::find_cycle(clip, &opts).unwrap_or_else(|e| panic!("{name}: {e}"));
+        if !(0.7..=1.7).contains(&report.period_s) {
+            bad.push(format!(
+                "{name}: {:.3} s from frame {}",
+                report.period_s, report.start_frame
+            ));
+        }
+        assert!(report.start_frame + report.period_frames <= clip.frames);
+        by_style
+            .entry(style.clone())
+            .or_default()
+            .push(report.period_s);
+        seams.push(report.seam_ratio);
+        search_seams.push(report.search_seam_ratio);
+    }
+    for (style, periods) in by_style.iter_mut() {
+        periods.sort_by(f64::total_cmp);
+        eprintln!(
+            "walk {style:>10}: n {:3}  period s min {:.3}  median {:.3}  max {:.3}",
+            periods.len(),
+            periods[0],
+            quantile(periods, 0.5),
+            periods[periods.len() - 1]
+        );
+    }
+    let mut all: Vec<f64> = by_style.values().flatten().copied().collect();
+    all.sort_by(f64::total_cmp);
+    eprintln!(
+        "walk        all: n {:3}  period s min {:.3}  median {:.3}  max {:.3}",
+        all.len(),
+        all[0],
+        quantile(&all, 0.5),
+        all[all.len() - 1]
+    );
+    seams.sort_by(f64::total_cmp);
+    search_seams.sort_by(f64::total_cmp);
+    eprintln!(
+        "seam ratio: median {:.2}, 95th percentile {:.2}, max {:.2} (before the cut adjustment: {:.2}, {:.2}, {:.2})",
+        quantile(&seams, 0.5),
+        quantile(&seams, 0.95),
+        seams[seams.len() - 1],
+        quantile(&search_seams, 0.5),
+        quantile(&search_seams, 0.95),
+        search_seams[search_seams.len() - 1]
+    );
+    assert!(bad.is_empty(), "periods outside 0.7..1.7 s: {bad:#?}");
+    let closing = seams.iter().filter(|&&r| r <= 3.0).count();
+    assert!(
+        closing * 100 >= 95 * seams.len(),
+        "only {closing} of {} cuts close (seam ratio <= 3)",
+        seams.len()
+    );
+}
+
+#[test]
+fn at_least_13_of_the_14_real_runs_have_a_stride_between_0_45_and_1_s() {
+    let Some(runs) = clips("run") else {
+        eprintln!("skipped: MOTIONSMITH_DATA not set");
+        return;
+    };
+    assert_eq!(runs.len(), 14);
+    let mut good = 0;
+    for (name, _, clip) in &runs {
+        match cycle::find_cycle(clip, &CycleOptions::default()) {
+            Ok(r) => {
+                eprintln!(
+                    "{name}: {} frames, period {:.3} s from frame {}, score {:.3}, seam {:.2}",
+                    clip.frames, r.period_s, r.start_frame, r.score, r.seam_ratio
+                );
+                if (0.45..=1.0).contains(&r.period_s) {
+                    good += 1;
+                }
+            }
+            Err(e) => eprintln!("{name}: {} frames, {e}", clip.frames),
+        }
+    }
+    assert!(good >= 13, "{good} of 14 runs in range");
+}
+
+#[test]
+fn real_right_hand_waves_use_mostly_the_right_arm_and_mostly_find_a_period() {
+    let Some(waves) = clips("wave-right-hand") else {
+        eprintln!("skipped: MOTIONSMITH_DATA not set");
+        return;
+    };
+    assert_eq!(waves.len(), 14);
+    let mut good = 0;
+    let (mut arm_total, mut used_total, mut arm_majority) = (0, 0, 0);
+    for (name, _, clip) in &waves {
+        match cycle::find_cycle(clip, &CycleOptions::default()) {
+            Ok(r) => {
+                let arm = r.channels_used.iter().filter(|l| is_right_arm(l)).count();
+                eprintln!(
+                    "{name}: period {:.3} s from frame {} (stretch ends {} of {}), score {:.3}, seam {:.2}, {arm} of {} channels on the right arm",
+                    r.period_s,
+                    r.start_frame,
+                    r.end_frame,
+                    clip.frames,
+                    r.score,
+                    r.seam_ratio,
+                    r.channels_used.len()
+                );
+                // The four right-arm joints have 11 moving rotation channels.
+                assert!(arm >= 7, "{name}: {:?}", r.channels_used);
+                arm_total += arm;
+                used_total += r.channels_used.len();
+                if arm * 2 > r.channels_used.len() {
+                    arm_majority += 1;
+                }
+                if (0.3..=2.5).contains(&r.period_s) {
+                    good += 1;
+                }
+            }
+            Err(e) => eprintln!("{name}: {e}"),
+        }
+    }
+    eprintln!(
+        "right arm: {arm_total} of {used_total} channels used; the majority in {arm_majority} of 14 waves"
+    );
+    assert!(arm_total * 2 > used_total, "{arm_total} of {used_total}");
+    assert!(good >= 12, "{good} of 14 waves with a period in 0.3..2.5 s");
+}
