@@ -32,6 +32,8 @@ use crate::domain::training::{
 pub const MAX_CYCLES: usize = 100;
 /// Largest |amount| of one shift, in standard deviations (or scale factor).
 pub const MAX_AMOUNT: f64 = 100.0;
+/// Most frames in one output clip (all cycles).
+pub const MAX_OUTPUT_FRAMES: usize = 100_000;
 /// Speed factors allowed.
 pub const SPEED_RANGE: (f64, f64) = (0.1, 10.0);
 
@@ -324,6 +326,15 @@ pub fn emphasize(
     let out_frames = ((cycle.duration_s / req.speed) / frame_time)
         .round()
         .max(2.0) as usize;
+    if out_frames.saturating_mul(req.cycles) > MAX_OUTPUT_FRAMES {
+        return Err(EmphasisError::OutOfRange {
+            field: "cycles",
+            reason: format!(
+                "{} cycles of {out_frames} frames exceed the limit of {MAX_OUTPUT_FRAMES} output frames",
+                req.cycles
+            ),
+        });
+    }
     let after = clip_score(model, &x_new, out_frames as f64 * frame_time)?;
     // Back from the model's phase to the input's.
     let f = model.frames;
