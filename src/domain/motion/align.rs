@@ -90,38 +90,43 @@ pub fn continuous_euler(bvh: &Bvh) -> Vec<Vec<f64>> {
 /// is converted to the twin triple on every frame; then each rotation
 /// channel is shifted by the multiple of 360 that puts its mean within 180
 /// of the reference channel's mean. Position channels are left alone.
-#[allow(clippy::needless_range_loop)]
 pub fn align_clips(layout: &Bvh, clips: &mut [Vec<Vec<f64>>]) {
     let Some((reference, rest)) = clips.split_first_mut() else {
         return;
     };
-    let triples = rotation_triples(layout);
-    let rot = rotation_channels(layout);
     let means: Vec<f64> = reference.iter().map(|c| mean(c)).collect();
     for clip in rest.iter_mut() {
-        for &(_, _, c) in &triples {
-            if c.iter().any(|&ci| ci >= clip.len() || ci >= means.len()) {
-                continue;
-            }
-            let target = c.map(|ci| means[ci]);
-            let own = c.map(|ci| mean(&clip[ci]));
-            // The twin of the mean triple is the mean of the twin series.
-            let plain = branch_distance(own, target);
-            let twin = branch_distance(euler_twin(own), target);
-            if twin < plain {
-                let frames = c.iter().map(|&ci| clip[ci].len()).min().unwrap_or(0);
-                for f in 0..frames {
-                    let t = euler_twin([clip[c[0]][f], clip[c[1]][f], clip[c[2]][f]]);
-                    for i in 0..3 {
-                        clip[c[i]][f] = t[i];
-                    }
+        align_to_means(layout, &means, clip);
+    }
+}
+
+/// Aligns one clip's columns (continuous, laid out as `layout`) to
+/// per-channel reference means (degrees for rotation channels, e.g. a
+/// fitted model's mean pose): the twin choice per joint and the 360-degree
+/// branch per rotation channel, as [`align_clips`] does. Channels without a
+/// reference mean are left alone.
+#[allow(clippy::needless_range_loop)]
+pub fn align_to_means(layout: &Bvh, means: &[f64], clip: &mut [Vec<f64>]) {
+    for (_, _, c) in rotation_triples(layout) {
+        if c.iter().any(|&ci| ci >= clip.len() || ci >= means.len()) {
+            continue;
+        }
+        let target = c.map(|ci| means[ci]);
+        let own = c.map(|ci| mean(&clip[ci]));
+        // The twin of the mean triple is the mean of the twin series.
+        if branch_distance(euler_twin(own), target) < branch_distance(own, target) {
+            let frames = c.iter().map(|&ci| clip[ci].len()).min().unwrap_or(0);
+            for f in 0..frames {
+                let t = euler_twin([clip[c[0]][f], clip[c[1]][f], clip[c[2]][f]]);
+                for i in 0..3 {
+                    clip[c[i]][f] = t[i];
                 }
             }
         }
-        for &c in &rot {
-            if let (Some(col), Some(&m)) = (clip.get_mut(c), means.get(c)) {
-                align_branch(col, m);
-            }
+    }
+    for c in rotation_channels(layout) {
+        if let (Some(col), Some(&m)) = (clip.get_mut(c), means.get(c)) {
+            align_branch(col, m);
         }
     }
 }

@@ -26,7 +26,9 @@ pub mod fk;
 pub mod resample;
 pub mod rotation;
 
-pub use align::{align_branch, align_clips, continuous_euler, mean, rotation_triples};
+pub use align::{
+    align_branch, align_clips, align_to_means, continuous_euler, mean, rotation_triples,
+};
 
 pub use channels::{
     channel_label, clip_from_columns, find_channel, is_rotation_channel, motion_root,
