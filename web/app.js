@@ -427,6 +427,7 @@ async function showPlots(data) {
         // A model may not keep the clips' labels: then plot the scores uncoloured.
         if (!(kind === 'scores' && e instanceof ApiProblem && e.status === 422)) throw e;
         svg = await api('GET', `/v1/models/${id}/plots/${kind}.svg`, { query: { x: query.x, y: query.y } });
+        wanted.find((w) => w[0] === 'scores')[1] = `clip scores, components ${query.x || 1} and ${query.y || 2}`;
       }
       if (!state.model || state.model.id !== data.model_id) return;
       const fig = document.createElement('figure');
@@ -435,7 +436,7 @@ async function showPlots(data) {
       img.dataset.kind = kind;
       img.src = URL.createObjectURL(new Blob([svg], { type: 'image/svg+xml' }));
       const cap = document.createElement('figcaption');
-      cap.textContent = caption;
+      cap.textContent = wanted.find((w) => w[0] === kind)[1];
       fig.append(img, cap);
       box.append(fig);
       shown += 1;

@@ -360,7 +360,8 @@ async function main() {
       assert(moved !== base, 'the slider did not change the returned BVH');
       const back = await move(0);
       assert(back === base, 'back at zero the BVH differs from the first answer');
-      await move(2.5);
+      const again = await move(1.5);
+      assert(again !== base && again !== moved, 'a smaller amount gave the same walk');
       const a = await canvasState(page);
       await page.waitForTimeout(300);
       const b = await canvasState(page);
@@ -386,7 +387,7 @@ async function main() {
         window.scrollTo(0, 0);
       });
       await page.waitForTimeout(700); // mid-walk, not the first frame
-      await page.screenshot({ path: SCREENSHOT });
+      await page.screenshot({ path: SCREENSHOT, fullPage: true });
       console.log(`screenshot: ${SCREENSHOT}`);
     }
     await check('no script errors happened on the page', async () => {
