@@ -22,6 +22,7 @@ pub mod layers;
 pub mod models;
 pub mod output;
 pub mod page;
+pub mod plots;
 pub mod problems;
 pub mod server;
 pub mod synth;
@@ -106,6 +107,7 @@ fn v1_routes() -> OpenApiRouter<AppState> {
         .merge(synth::router())
         .merge(analyze::router())
         .merge(models::router())
+        .merge(plots::router())
         .merge(emphasize::router())
 }
 

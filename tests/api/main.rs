@@ -8,4 +8,5 @@ mod inspect;
 mod limits;
 mod malformed;
 mod openapi;
+mod plots;
 mod synth;

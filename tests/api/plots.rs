@@ -1,0 +1,316 @@
+//! `GET /v1/models/{id}/plots/*.svg` through the router: valid SVG with the
+//! expected series and labelled axes for a model trained on synthetic
+//! walkers, 404 for unknown models and plot kinds, 422 for parameters the
+//! model cannot satisfy. With `WRITE_PLOTS=1` the examples under
+//! `docs/plots/` are rewritten from the same model.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::{Arc, OnceLock};
+
+use axum::Router;
+use motionsmith::api::{self, AppState};
+use motionsmith::config::Config;
+use motionsmith::domain::bvh::Axis;
+use motionsmith::domain::cycle::{self, CycleOptions};
+use motionsmith::domain::edit::{ConnectOptions, LoopOptions, connect, loop_clip};
+use motionsmith::domain::features::FeatureParams;
+use motionsmith::domain::plot;
+use motionsmith::domain::rng::SplitMix64;
+use motionsmith::domain::synth::{self, StyleShift, SynthMotion, WalkerParams};
+use motionsmith::domain::training::{
+    self, CycleMode, GaitModel, Representation, TrainingClip, TrainingOptions,
+};
+
+use crate::helpers::get;
+
+const CLIPS: usize = 16;
+
+/// Sixteen one-cycle walkers, half of them `female` with a planted arm
+/// shift, half of them `old` with a planted spine lean.
+fn model() -> &'static (String, Arc<GaitModel>) {
+    static MODEL: OnceLock<(String, Arc<GaitModel>)> = OnceLock::new();
+    MODEL.get_or_init(|| {
+        let mut rng = SplitMix64::new(11);
+        let clips: Vec<TrainingClip> = (0..CLIPS)
+            .map(|i| {
+                let (female, old) = (i % 2 == 0, (i / 2) % 2 == 0);
+                let mut styles = vec![StyleShift::new("LowerLeg_R", Axis::X, 2.0 * rng.normal())];
+                if female {
+                    styles.push(StyleShift::new("UpperArm_L", Axis::Z, 8.0));
+                }
+                if old {
+                    styles.push(StyleShift::new("Spine", Axis::X, 6.0));
+                }
+                let bvh = synth::walker(&WalkerParams {
+                    frames: 32,
+                    period_frames: 32.0,
+                    amplitude_scale: 0.9 + 0.2 * rng.next_f64(),
+                    styles,
+                    seed: i as u64,
+                    ..WalkerParams::default()
+                })
+                .expect("walker");
+                let labels = BTreeMap::from([
+                    (
+                        "gender".to_string(),
+                        if female { "female" } else { "male" }.to_string(),
+                    ),
+                    (
+                        "age".to_string(),
+                        if old { "old" } else { "young" }.to_string(),
+                    ),
+                ]);
+                TrainingClip {
+                    name: format!("walker-{i:02}"),
+                    bvh,
+                    labels,
+                }
+            })
+            .collect();
+        let options = TrainingOptions {
+            cycle: CycleMode::Whole,
+            representation: Representation::Euler,
+            ..TrainingOptions::default()
+        };
+        let id = training::model_id(&clips, &options);
+        let model = training::train(&clips, &options, &FeatureParams::default()).expect("trains");
+        (id, Arc::new(model))
+    })
+}
+
+fn app_with_model() -> (Router, String, Arc<GaitModel>) {
+    let (id, model) = model().clone();
+    let state = AppState::new(Config::default());
+    state
+        .models
+        .insert(&id, model.clone())
+        .expect("fits the cache");
+    (api::router(state), id, model)
+}
+
+/// Series names and axis labels of an SVG answer, after checking that it
+/// is XML with an `svg` root.
+fn read_svg(text: &str) -> (Vec<String>, Vec<String>) {
+    let doc = roxmltree::Document::parse(text).expect("the answer is XML");
+    let root = doc.root_element();
+    assert_eq!(root.tag_name().name(), "svg");
+    let class = |n: &roxmltree::Node| n.attribute("class").unwrap_or("").to_string();
+    let series = root
+        .descendants()
+        .filter(|n| n.has_tag_name("g") && class(n).starts_with("series"))
+        .map(|n| n.attribute("data-name").unwrap_or("").to_string())
+        .collect();
+    let axes = root
+        .descendants()
+        .filter(|n| n.has_tag_name("text") && class(n) == "axis-label")
+        .map(|n| n.text().unwrap_or("").to_string())
+        .collect();
+    (series, axes)
+}
+
+#[tokio::test]
+async fn scree_plot_is_svg_with_bars_and_a_cumulative_line() {
+    let (app, id, _) = app_with_model();
+    let a = get(&app, &format!("/v1/models/{id}/plots/scree.svg")).await;
+    assert_eq!(a.status, 200);
+    assert_eq!(a.content_type(), "image/svg+xml");
+    let (series, axes) = read_svg(&a.text());
+    assert_eq!(series, vec!["per component", "cumulative"]);
+    assert_eq!(axes, vec!["explained variance (%)", "principal component"]);
+}
+
+#[tokio::test]
+async fn scores_plot_has_one_point_per_training_clip() {
+    let (app, id, _) = app_with_model();
+    let a = get(&app, &format!("/v1/models/{id}/plots/scores.svg?x=2&y=3")).await;
+    assert_eq!(a.status, 200);
+    let text = a.text();
+    let (series, axes) = read_svg(&text);
+    assert_eq!(series.len(), 1);
+    assert_eq!(text.matches("<circle").count(), CLIPS);
+    assert_eq!(
+        axes,
+        vec!["component 3 score (degrees)", "component 2 score (degrees)"]
+    );
+}
+
+#[tokio::test]
+async fn importance_plot_has_one_bar_per_joint_axis() {
+    let (app, id, model) = app_with_model();
+    let a = get(
+        &app,
+        &format!("/v1/models/{id}/plots/importance.svg?component=2"),
+    )
+    .await;
+    assert_eq!(a.status, 200);
+    let text = a.text();
+    let (series, axes) = read_svg(&text);
+    assert_eq!(series, vec!["component 2"]);
+    assert_eq!(axes, vec!["share of the component (%)", "joint axis"]);
+    // One bar per variable plus the legend swatch.
+    assert_eq!(text.matches("<rect x").count(), model.variables.len() + 1);
+}
+
+#[tokio::test]
+async fn group_means_plot_has_one_curve_per_group() {
+    let (app, id, _) = app_with_model();
+    let uri = format!(
+        "/v1/models/{id}/plots/group-means.svg?attribute=gender&channel=UpperArm_L.Zrotation"
+    );
+    let a = get(&app, &uri).await;
+    assert_eq!(a.status, 200, "{}", a.text());
+    let (series, axes) = read_svg(&a.text());
+    assert_eq!(series, vec!["female", "male"]);
+    assert_eq!(axes, vec!["UpperArm_L.Zrotation (degrees)", "cycle (%)"]);
+    let age = get(
+        &app,
+        &format!("/v1/models/{id}/plots/group-means.svg?attribute=age"),
+    )
+    .await;
+    assert_eq!(read_svg(&age.text()).0, vec!["old", "young"]);
+}
+
+#[tokio::test]
+async fn unknown_models_and_plot_kinds_are_404_problems() {
+    let (app, id, _) = app_with_model();
+    let a = get(&app, "/v1/models/0123abcd/plots/scree.svg").await;
+    assert_eq!(a.status, 404);
+    assert_eq!(a.problem().type_, "/problems/models/unknown");
+    let a = get(&app, &format!("/v1/models/{id}/plots/violin.svg")).await;
+    assert_eq!(a.status, 404);
+    a.problem();
+}
+
+#[tokio::test]
+async fn parameters_the_model_cannot_satisfy_are_422_and_malformed_ones_400() {
+    let (app, id, model) = app_with_model();
+    let k = model.pca.n_components();
+    let cases = [
+        (
+            format!("importance.svg?component={}", k + 1),
+            422,
+            "plots/no-component",
+        ),
+        (
+            "importance.svg?component=0".to_string(),
+            422,
+            "plots/no-component",
+        ),
+        ("scores.svg?x=1&y=99".to_string(), 422, "plots/no-component"),
+        (
+            "scores.svg?attribute=shoe-size".to_string(),
+            422,
+            "plots/no-attribute",
+        ),
+        (
+            "group-means.svg?attribute=shoe-size".to_string(),
+            422,
+            "plots/no-attribute",
+        ),
+        (
+            "group-means.svg?channel=Nose.Xrotation".to_string(),
+            422,
+            "plots/no-channel",
+        ),
+        ("importance.svg?component=two".to_string(), 400, "query"),
+        ("scores.svg?x=-1".to_string(), 400, "query"),
+    ];
+    for (path, status, slug) in cases {
+        let a = get(&app, &format!("/v1/models/{id}/plots/{path}")).await;
+        assert_eq!(a.status.as_u16(), status, "{path}: {}", a.text());
+        assert_eq!(a.problem().type_, format!("/problems/{slug}"), "{path}");
+    }
+}
+
+/// Writes one example of each plot kind under `docs/plots/` (for the
+/// README) when `WRITE_PLOTS=1`; otherwise checks the committed ones are
+/// valid SVG with series.
+#[tokio::test]
+async fn documentation_examples_are_valid_svg() {
+    let (app, id, _) = app_with_model();
+    let mut files: Vec<(&str, String)> = Vec::new();
+    for (name, query) in [
+        ("scree", ""),
+        ("scores", "?x=2&y=3"),
+        ("importance", "?component=2"),
+        ("group-means", "?attribute=gender"),
+    ] {
+        let a = get(&app, &format!("/v1/models/{id}/plots/{name}.svg{query}")).await;
+        assert_eq!(a.status, 200);
+        files.push((name, a.text()));
+    }
+    files.extend(edit_examples());
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/plots");
+    let write = std::env::var_os("WRITE_PLOTS").is_some_and(|v| v == "1");
+    for (name, text) in &files {
+        let path = dir.join(format!("{name}.svg"));
+        if write {
+            std::fs::create_dir_all(&dir).expect("docs/plots is writable");
+            std::fs::write(&path, text).expect("writes the example");
+        }
+        let committed = std::fs::read_to_string(&path)
+            .unwrap_or_else(|_| panic!("{} is missing: run with WRITE_PLOTS=1", path.display()));
+        assert!(!read_svg(&committed).0.is_empty(), "{name} has no series");
+    }
+}
+
+/// The autocorrelation of a walk from a stand, and a loop and a connect of
+/// synthetic walks, the way the clip endpoints' `plot` option draws them.
+fn edit_examples() -> Vec<(&'static str, String)> {
+    let walk = synth::walker(&WalkerParams {
+        frames: 240,
+        lead_in_frames: 40,
+        noise_deg: 0.3,
+        ..WalkerParams::default()
+    })
+    .expect("walker");
+    let (one, report) = cycle::extract_cycle(
+        &walk,
+        &CycleOptions {
+            include_curve: true,
+            ..CycleOptions::default()
+        },
+    )
+    .expect("a cycle");
+    let autocorrelation = plot::cycle_plot(&report, walk.frame_time).expect("curve");
+    let (looped, loop_report) = loop_clip(
+        &one,
+        &LoopOptions {
+            cycles: 2,
+            ..LoopOptions::default()
+        },
+    )
+    .expect("loop");
+    let loop_svg = plot::loop_plot(
+        &one,
+        &looped,
+        &loop_report.seam_frames,
+        loop_report.method.name(),
+        Some("Spine.Xrotation"),
+    )
+    .expect("loop plot");
+    let run = synth::walker(&WalkerParams {
+        motion: SynthMotion::Run,
+        period_frames: 20.0,
+        frames: 60,
+        phase: 0.4,
+        ..WalkerParams::default()
+    })
+    .expect("run");
+    let (joined, c) = connect(&run, &looped, &ConnectOptions::default()).expect("connect");
+    let connect_svg = plot::connect_plot(
+        &run,
+        &looped,
+        &joined,
+        c.seam_frame,
+        c.method.name(),
+        Some("Spine.Xrotation"),
+    )
+    .expect("connect plot");
+    vec![
+        ("autocorrelation", autocorrelation),
+        ("loop", loop_svg),
+        ("connect", connect_svg),
+    ]
+}
