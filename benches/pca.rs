@@ -52,8 +52,11 @@ fn pca(c: &mut Criterion) {
     group.finish();
 }
 
-/// (file name, BVH text, labels) of the real walks.
-fn real_walks() -> Option<Vec<(String, String, BTreeMap<String, String>)>> {
+/// File name, BVH text and labels of one real walk.
+type Walk = (String, String, BTreeMap<String, String>);
+
+/// The real walks, by file name.
+fn real_walks() -> Option<Vec<Walk>> {
     let Some(dir) = std::env::var_os("MOTIONSMITH_DATA") else {
         eprintln!("gait benchmarks skipped: MOTIONSMITH_DATA not set");
         return None;
@@ -86,7 +89,7 @@ fn gait(c: &mut Criterion) {
     let mut group = c.benchmark_group("gait");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(15));
-    let train_all = |walks: &[(String, String, BTreeMap<String, String>)]| {
+    let train_all = |walks: &[Walk]| {
         let clips: Vec<TrainingClip> = walks
             .iter()
             .map(|(n, t, l)| TrainingClip {
