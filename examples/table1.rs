@@ -165,11 +165,12 @@ fn seam_header() {
     println!("|---|---|---|---|---|---|---|---|---|");
 }
 
+/// Per-group and overall loop results, the same for connects, and the m of
+/// every connect.
+type Measured = (Vec<(String, Acc)>, Acc, Vec<(String, Acc)>, Acc, Vec<usize>);
+
 /// Runs every loop and connect with inertialization over `inert` frames.
-fn measure(
-    all: &[(&str, BTreeMap<String, Bvh>)],
-    inert: usize,
-) -> (Vec<(String, Acc)>, Acc, Vec<(String, Acc)>, Acc, Vec<usize>) {
+fn measure(all: &[(&str, BTreeMap<String, Bvh>)], inert: usize) -> Measured {
     let lo = |clamped_spline| LoopOptions {
         clamped_spline,
         inertialization_frames: inert,

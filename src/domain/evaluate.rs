@@ -11,7 +11,8 @@
 //!   (degrees per frame) and the pose distance between the two frames either
 //!   side (mean and largest joint rotation angle, degrees).
 //!
-//! Clip scores use unwrapped rotation channels and average over the moving
+//! Clip scores use continuous rotation channels (unwrapped, no Euler twin
+//! flips) and average over the moving
 //! ones: channels whose range is at least `epsilon` times the largest range
 //! (the channel selection of cycle extraction, SPEC section 2).
 //!
@@ -28,7 +29,7 @@ use std::ops::Range;
 use nalgebra::{Unit, UnitQuaternion, Vector3};
 
 use crate::domain::bvh::{Axis, Bvh, Channel};
-use crate::domain::motion::unwrap_degrees;
+use crate::domain::motion::continuous_euler;
 
 /// Why a clip could not be evaluated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -119,16 +120,10 @@ pub fn smoothness(series: &[f64], frames: Range<usize>, margin: usize) -> Option
     Some(sum / (hi - lo) as f64)
 }
 
-/// The clip's motion table as columns, rotation channels unwrapped
-/// (degrees, continuous along time).
+/// The clip's motion table as columns, rotation channels continuous along
+/// time (no 360-degree wraps, no Euler twin flips; degrees).
 pub(crate) fn unwrapped_columns(bvh: &Bvh) -> Vec<Vec<f64>> {
-    let mut cols = bvh.columns();
-    for ((_, ch), col) in bvh.channel_layout().iter().zip(cols.iter_mut()) {
-        if ch.is_rotation() {
-            unwrap_degrees(col);
-        }
-    }
-    cols
+    continuous_euler(bvh)
 }
 
 /// Frame-row indices of the moving rotation channels: range (over `frames`)
@@ -152,12 +147,14 @@ pub(crate) fn moving_channels(
         })
         .collect();
     let r_max = ranges.iter().map(|r| r.1).fold(0.0, f64::max);
-    if r_max <= 0.0 {
+    // Quaternion round trips leave ~1e-14 degrees of noise on still channels.
+    const STILL_DEG: f64 = 1e-9;
+    if r_max <= STILL_DEG {
         return Vec::new();
     }
     ranges
         .into_iter()
-        .filter(|&(_, r)| r / r_max >= epsilon)
+        .filter(|&(_, r)| r > STILL_DEG && r / r_max >= epsilon)
         .map(|(c, _)| c)
         .collect()
 }

@@ -1,5 +1,5 @@
 //! Blend two or more clips of one skeleton: each is time-normalised to a
-//! common frame count (linear resampling of the unwrapped channels), then
+//! common frame count (linear resampling of the continuous channels), then
 //! mixed frame by frame with normalised weights: joint rotations as
 //! quaternions (slerp, or a normalised weighted average, after aligning
 //! every quaternion to the first clip's hemisphere), everything else as a
@@ -10,7 +10,7 @@ use nalgebra::{Quaternion, UnitQuaternion};
 
 use crate::domain::bvh::Bvh;
 use crate::domain::motion::rotation::{euler_to_quat, joint_rotation_order, quat_to_euler};
-use crate::domain::motion::{clip_from_columns, unwrapped_columns};
+use crate::domain::motion::{clip_from_columns, continuous_euler, unwrapped_columns};
 
 use super::connect::check_same_skeleton;
 use super::{DEFAULT_MAX_FRAMES, EditError};
@@ -161,13 +161,20 @@ pub fn blend(clips: &[(&Bvh, f64)], o: &BlendOptions) -> Result<(Bvh, BlendRepor
     let sources: Vec<Vec<Vec<f64>>> = bvhs
         .iter()
         .map(|b| {
-            unwrapped_columns(b)
+            continuous_euler(b)
                 .iter()
                 .map(|c| resample(c, frames))
                 .collect()
         })
         .collect();
     let layout = bvhs[0];
+    // Output triples follow the first clip's own representation (its file
+    // triples, only unwrapped), so that blending a clip with itself gives the
+    // file back even where its triples flip to the twin.
+    let own: Vec<Vec<f64>> = unwrapped_columns(layout)
+        .iter()
+        .map(|c| resample(c, frames))
+        .collect();
     let channels = layout.channel_count();
     // Weighted means first; rotation triples are overwritten below.
     let mut out: Vec<Vec<f64>> = (0..channels)
@@ -192,7 +199,7 @@ pub fn blend(clips: &[(&Bvh, f64)], o: &BlendOptions) -> Result<(Bvh, BlendRepor
                     .map(|s| euler_to_quat(order, idx.map(|c| s[c][f]))),
             );
             let q = mix(&qs, &w, o.rotation);
-            let near = idx.map(|c| sources[0][c][f]);
+            let near = idx.map(|c| own[c][f]);
             let t = quat_to_euler(order, &q, Some(near));
             for k in 0..3 {
                 out[idx[k]][f] = t[k];

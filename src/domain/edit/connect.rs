@@ -3,7 +3,9 @@
 //! where that is nearer), its root moved (and optionally turned) to carry on
 //! where clip 1 ends; then the number of correction frames m is chosen by
 //! the largest mean correlation between clip 1's last m frames and clip 2's
-//! first m frames, and the seam is repaired like a loop seam with n = m.
+//! first m frames (the paper's rule) among the m whose repair leaves a calm
+//! seam (beyond the paper: two poses far apart need a longer bridge), and
+//! the seam is repaired like a loop seam with n = m.
 
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -12,9 +14,14 @@ use crate::domain::evaluate::moving_channels;
 use crate::domain::motion::rotation::{
     euler_to_quat, euler_twin, joint_rotation_order, nearest_equivalent, quat_to_euler,
 };
-use crate::domain::motion::{clip_from_columns, motion_root, unwrapped_columns};
+use crate::domain::motion::{
+    clip_from_columns, continuous_euler, motion_root, root_position_channels,
+};
 
-use super::seam::{SeamWindow, repair_columns, resolve, score_all};
+use super::seam::{
+    Calm, SeamWindow, calm_rank, calm_share, median_steps, repair, repair_columns, resolve,
+    root_calm, score_all,
+};
 use super::{DEFAULT_MAX_FRAMES, EditError, INERTIALIZATION_FRAMES, SeamMethod, SeamScores};
 
 /// Settings of [`connect`]. Counts are frames.
@@ -25,7 +32,8 @@ pub struct ConnectOptions {
     /// Default 2, 2.
     pub i: usize,
     pub j: usize,
-    /// Range searched for the correction frame count m. Default 3 to 10.
+    /// Range searched for the correction frame count m. Default 3 to 30
+    /// (a second at 30 fps: far-apart poses need a long bridge).
     pub min_m: usize,
     pub max_m: usize,
     /// Turn clip 2 about the vertical so its heading continues clip 1's.
@@ -49,7 +57,7 @@ impl Default for ConnectOptions {
             i: 2,
             j: 2,
             min_m: 3,
-            max_m: 10,
+            max_m: 30,
             match_heading: false,
             clamped_spline: false,
             inertialization_frames: INERTIALIZATION_FRAMES,
@@ -72,7 +80,8 @@ pub struct ConnectReport {
     pub scores: SeamScores,
     /// Mean correlation for each m tried, `(m, Col_ave(m))`.
     pub correlation: Vec<(usize, f64)>,
-    /// What was added to clip 2's root position (x, y, z), length unit.
+    /// What was added to clip 2's root position (x, y, z), length unit; the
+    /// height part decays to zero over two seconds of clip 2.
     pub root_offset: [f64; 3],
     /// Turn applied to clip 2 about the vertical, degrees.
     pub heading_turn_deg: f64,
@@ -269,8 +278,8 @@ pub fn connect(
             limit: o.max_frames,
         });
     }
-    let cols1 = unwrapped_columns(first);
-    let mut cols2 = unwrapped_columns(second);
+    let cols1 = continuous_euler(first);
+    let mut cols2 = continuous_euler(second);
     align_branches(first, &cols1, &mut cols2);
 
     let root = motion_root(first);
@@ -289,8 +298,11 @@ pub fn connect(
     }
     let offsets = first.channel_offsets();
     let mut root_offset = [0.0; 3];
+    // The height offset decays back to clip 2's own height over up to two
+    // seconds, so a standing clip after a walk neither jumps nor floats.
+    let settle = (((2.0 / first.frame_time).round() as usize).max(1)).min(l2);
     for (p, ch) in first.joints[root].channels.iter().enumerate() {
-        if !ch.is_position() || ch.axis == Axis::Y {
+        if !ch.is_position() {
             continue;
         }
         let c = offsets[root] + p;
@@ -306,70 +318,19 @@ pub fn connect(
         };
         let target = cols1[c][l1 - 1] + 0.5 * (end_step + start_step);
         let d = target - cols2[c][0];
-        cols2[c].iter_mut().for_each(|v| *v += d);
+        if ch.axis == Axis::Y {
+            for (f, v) in cols2[c].iter_mut().enumerate().take(settle) {
+                let u = f as f64 / settle as f64;
+                *v += d * (2.0 * u * u * u - 3.0 * u * u + 1.0);
+            }
+        } else {
+            cols2[c].iter_mut().for_each(|v| *v += d);
+        }
         root_offset[ch.axis.index()] = d;
     }
 
-    // Correction frame count by the largest mean correlation.
-    let mut channels = moving_channels(first, &cols1, 0..l1, 0.1);
-    for c in moving_channels(first, &cols2, 0..l2, 0.1) {
-        if !channels.contains(&c) {
-            channels.push(c);
-        }
-    }
-    let top = o.max_m.min(l1 - o.i.min(l1)).min(l2 - o.j.min(l2));
-    let mut correlation = Vec::new();
-    for m in o.min_m..=top {
-        let vals: Vec<f64> = channels
-            .iter()
-            .filter_map(|&c| pearson(&cols1[c][l1 - m..], &cols2[c][..m]))
-            .collect();
-        let mean = if vals.is_empty() {
-            0.0
-        } else {
-            vals.iter().sum::<f64>() / vals.len() as f64
-        };
-        correlation.push((m, mean));
-    }
-    let m = correlation
-        .iter()
-        .fold((o.min_m, f64::NEG_INFINITY), |best, &(m, v)| {
-            if v > best.1 { (m, v) } else { best }
-        })
-        .0;
-
-    // Score every method on a stretch around the seam.
-    let w = |seam| SeamWindow {
-        seam,
-        m,
-        n: m,
-        i: o.i,
-        j: o.j,
-        clamped: o.clamped_spline,
-        inert: o.inertialization_frames.min(l1).min(l2),
-    };
-    let (rb, ra) = w(0).max_reach();
-    if l1 < rb || l2 < ra {
-        return Err(EditError::TooShort {
-            frames: l1.min(l2),
-            needed: rb.max(ra),
-        });
-    }
-    let before = l1.min(o.max_eval_frames.max(rb));
-    let after = l2.min(o.max_eval_frames.max(ra));
-    let local: Vec<Vec<f64>> = cols1
-        .iter()
-        .zip(&cols2)
-        .map(|(a, b)| {
-            a[l1 - before..]
-                .iter()
-                .chain(&b[..after])
-                .cloned()
-                .collect()
-        })
-        .collect();
-    let scores = score_all(first, &local, &w(before))?;
-    let method = resolve(o.method, &scores);
+    // Correction frame count: the largest mean correlation among the m that
+    // leave a calm seam (with the requested method, or any for `auto`).
     let mut out: Vec<Vec<f64>> = cols1
         .into_iter()
         .zip(cols2)
@@ -378,7 +339,99 @@ pub fn connect(
             a
         })
         .collect();
-    repair_columns(&mut out, &w(l1), method)?;
+    // Moving channels of the joined clip: a channel that only one clip moves
+    // still counts when its move is large against the joined range.
+    let channels = moving_channels(first, &out, 0..l1 + l2, 0.1);
+    let root_pos = root_position_channels(first);
+    let calm = Calm {
+        channels: &channels,
+        root: &root_pos,
+    };
+    let inert = o.inertialization_frames.min(l1).min(l2);
+    let w = |seam, m| SeamWindow {
+        seam,
+        m,
+        n: m,
+        i: o.i,
+        j: o.j,
+        clamped: o.clamped_spline,
+        inert,
+    };
+    let methods: &[SeamMethod] = match o.method {
+        SeamMethod::Auto => &[
+            SeamMethod::Lagrange,
+            SeamMethod::Spline,
+            SeamMethod::Inertialization,
+        ],
+        m => std::slice::from_ref(match m {
+            SeamMethod::None => &SeamMethod::None,
+            SeamMethod::Lagrange => &SeamMethod::Lagrange,
+            SeamMethod::Spline => &SeamMethod::Spline,
+            _ => &SeamMethod::Inertialization,
+        }),
+    };
+    let top = o.max_m.min(l1 - o.i.min(l1)).min(l2 - o.j.min(l2));
+    let mut correlation = Vec::new();
+    // (m, correlation, calm share)
+    let mut best: Option<(usize, f64, f64)> = None;
+    for m in o.min_m..=top {
+        let (rb, ra) = w(0, m).max_reach();
+        if l1 < rb || l2 < ra {
+            break;
+        }
+        let vals: Vec<f64> = channels
+            .iter()
+            .filter_map(|&c| pearson(&out[c][l1 - m..l1], &out[c][l1..l1 + m]))
+            .collect();
+        let corr = if vals.is_empty() {
+            0.0
+        } else {
+            vals.iter().sum::<f64>() / vals.len() as f64
+        };
+        correlation.push((m, corr));
+        // Judge calm exactly as the final scores will: on the scored
+        // stretch, repaired, with its own median steps.
+        let before = l1.min(o.max_eval_frames.max(rb));
+        let after = l2.min(o.max_eval_frames.max(ra));
+        let mut rank = f64::NEG_INFINITY;
+        for &method in methods {
+            let mut local: Vec<Vec<f64>> = vec![Vec::new(); out.len()];
+            for &c in channels.iter().chain(&root_pos) {
+                let mut y = out[c][l1 - before..l1 + after].to_vec();
+                repair(&mut y, &w(before, m), method)?;
+                local[c] = y;
+            }
+            let med = median_steps(&local, None);
+            let share = calm_share(&local, before, &channels, &med);
+            rank = rank.max(calm_rank(share, root_calm(&local, before, &root_pos, &med)));
+        }
+        let share = rank;
+        let better = match best {
+            None => true,
+            Some((_, bc, bs)) => share > bs || (share == bs && corr > bc),
+        };
+        if better {
+            best = Some((m, corr, share));
+        }
+    }
+    let Some((m, _, _)) = best else {
+        return Err(EditError::TooShort {
+            frames: l1.min(l2),
+            needed: o.min_m + o.i.max(o.j),
+        });
+    };
+
+    // Score every method on a stretch around the seam.
+    let (rb, ra) = w(0, m).max_reach();
+    let before = l1.min(o.max_eval_frames.max(rb));
+    let after = l2.min(o.max_eval_frames.max(ra));
+    let local: Vec<Vec<f64>> = out
+        .iter()
+        .map(|a| a[l1 - before..l1 + after].to_vec())
+        .collect();
+    let scores = score_all(first, &local, &w(before, m), &calm)?;
+    let method = resolve(o.method, &scores);
+    repair_columns(&mut out, &w(l1, m), method)?;
     let report = ConnectReport {
         method,
         m,

@@ -5,10 +5,15 @@
 //! the cycle's net displacement each time, so a walk keeps walking.
 
 use crate::domain::bvh::{Axis, Bvh};
-use crate::domain::motion::{clip_from_columns, root_position_channels, unwrapped_columns};
+use crate::domain::motion::{clip_from_columns, continuous_euler, root_position_channels};
 
-use super::seam::{SeamWindow, repair, resolve, score};
+use super::seam::{Calm, SeamWindow, repair, resolve, score};
 use super::{DEFAULT_MAX_FRAMES, EditError, INERTIALIZATION_FRAMES, SeamMethod, SeamScores};
+use crate::domain::evaluate::moving_channels;
+
+/// Correction lengths (frames) `auto` tries after `m`, in order, when no
+/// method leaves a calm seam with the shorter one (`n` grows alike).
+pub const AUTO_WIDER: [usize; 3] = [4, 6, 8];
 
 /// Settings of [`loop_clip`]. Counts are frames.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,6 +63,10 @@ impl Default for LoopOptions {
 pub struct LoopReport {
     /// The method applied (never `Auto`).
     pub method: SeamMethod,
+    /// Correction frames used at the end and at the start (`auto` may have
+    /// widened them, see [`AUTO_WIDER`]).
+    pub m: usize,
+    pub n: usize,
     /// Every method's scores on two cycles across the seam.
     pub scores: SeamScores,
     /// Frames of one cycle.
@@ -176,9 +185,7 @@ pub fn loop_clip(cycle: &Bvh, o: &LoopOptions) -> Result<(Bvh, LoopReport), Edit
             limit: o.max_frames,
         });
     }
-    let o = &fitted(o, len);
-    let (rb, ra) = window(o, 0).max_reach();
-    let cols = unwrapped_columns(cycle);
+    let cols = continuous_euler(cycle);
     let layout = cycle.channel_layout();
     let root = root_position_channels(cycle);
     let mut displacement = [0.0; 3];
@@ -200,24 +207,74 @@ pub fn loop_clip(cycle: &Bvh, o: &LoopOptions) -> Result<(Bvh, LoopReport), Edit
             }
         })
         .collect();
-
-    let reach = len.min(o.max_eval_frames).max(rb).max(ra);
-    let eval_window = window(o, reach);
-    let run = |method| -> Result<_, EditError> {
-        let p = patch(&cols, &shift, o, method)?;
-        score(cycle, &p.stretch(len - reach, 2 * reach), &eval_window)
+    let moving = moving_channels(cycle, &cols, 0..len, 0.1);
+    let calm = Calm {
+        channels: &moving,
+        root: &root,
     };
-    let scores = SeamScores {
-        none: run(SeamMethod::None)?,
-        lagrange: run(SeamMethod::Lagrange)?,
-        spline: run(SeamMethod::Spline)?,
-        inertialization: run(SeamMethod::Inertialization)?,
+    let scores_for = |o: &LoopOptions| -> Result<SeamScores, EditError> {
+        let (rb, ra) = window(o, 0).max_reach();
+        let reach = len.min(o.max_eval_frames).max(rb).max(ra);
+        let eval_window = window(o, reach);
+        let run = |method| -> Result<_, EditError> {
+            let p = patch(&cols, &shift, o, method)?;
+            score(
+                cycle,
+                &p.stretch(len - reach, 2 * reach),
+                &eval_window,
+                &calm,
+            )
+        };
+        Ok(SeamScores {
+            none: run(SeamMethod::None)?,
+            lagrange: run(SeamMethod::Lagrange)?,
+            spline: run(SeamMethod::Spline)?,
+            inertialization: run(SeamMethod::Inertialization)?,
+        })
+    };
+
+    // `auto` widens the correction until some method leaves a calm seam;
+    // an explicit method gets exactly the m and n asked for.
+    let mut lengths = vec![o.m];
+    if o.method == SeamMethod::Auto {
+        lengths.extend(AUTO_WIDER.iter().copied().filter(|&m| m > o.m));
+    }
+    let mut chosen: Option<(LoopOptions, SeamScores)> = None;
+    for m in lengths {
+        let om = LoopOptions {
+            m,
+            n: o.n + (m - o.m),
+            ..o.clone()
+        };
+        if om.m + om.i + om.n + om.j > len {
+            break;
+        }
+        let om = fitted(&om, len);
+        let scores = scores_for(&om)?;
+        let done = o.method != SeamMethod::Auto || scores.any_calm();
+        let better = chosen
+            .as_ref()
+            .is_none_or(|c| scores.best_calm() > c.1.best_calm());
+        if done || better {
+            chosen = Some((om, scores));
+        }
+        if done {
+            break;
+        }
+    }
+    let Some((o, scores)) = chosen else {
+        return Err(EditError::TooShort {
+            frames: len,
+            needed,
+        });
     };
     let method = resolve(o.method, &scores);
-    let chosen = patch(&cols, &shift, o, method)?;
-    let out = clip_from_columns(cycle, chosen.stretch(0, out_frames));
+    let patched = patch(&cols, &shift, &o, method)?;
+    let out = clip_from_columns(cycle, patched.stretch(0, out_frames));
     let report = LoopReport {
         method,
+        m: o.m,
+        n: o.n,
         scores,
         cycle_frames: len,
         cycles: o.cycles,

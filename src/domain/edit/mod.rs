@@ -26,8 +26,11 @@ mod tests;
 
 pub use blend::{BlendOptions, BlendReport, BlendRotation, blend};
 pub use connect::{ConnectOptions, ConnectReport, connect};
+pub use looping::AUTO_WIDER;
 pub use looping::{LoopOptions, LoopReport, loop_clip};
-pub use seam::{MethodScore, SeamMethod, SeamScores, choose_method};
+pub use seam::{
+    CALM_FACTOR, CALM_SHARE, CALM_SLACK_DEG, MethodScore, SeamMethod, SeamScores, choose_method,
+};
 
 use crate::domain::evaluate::EvaluateError;
 use crate::domain::interpolate::InterpolateError;

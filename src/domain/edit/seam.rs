@@ -54,7 +54,23 @@ pub struct MethodScore {
     pub max_velocity_jump: f64,
     /// Mean joint rotation angle between the frames either side, degrees.
     pub pose_distance: f64,
+    /// Share of the moving rotation channels whose step across the seam is
+    /// calm: at most [`CALM_FACTOR`] times the channel's median step plus
+    /// [`CALM_SLACK_DEG`].
+    pub calm: f64,
+    /// Whether every root position channel steps across the seam by at most
+    /// [`CALM_FACTOR`] times its median step (no teleport).
+    pub root_calm: bool,
 }
+
+/// A seam step is calm when at most this many times the channel's median
+/// frame-to-frame step ...
+pub const CALM_FACTOR: f64 = 2.5;
+/// ... plus this many degrees.
+pub const CALM_SLACK_DEG: f64 = 0.5;
+/// A seam is calm when at least this share of the moving rotation channels
+/// step calmly across it.
+pub const CALM_SHARE: f64 = 0.9;
 
 /// Every method's scores on one seam.
 #[derive(Debug, Clone, PartialEq)]
@@ -78,23 +94,31 @@ impl SeamScores {
     }
 }
 
-/// The `auto` rule: among Lagrange, spline and inertialization, the method
-/// with the smallest sum of its C and D each divided by the best C and best
-/// D of the three (a method that is best on both scores 2; a method twice as
-/// rough as the smoothest pays 1 extra). C enters only when every method has
-/// one. Ties go to the earlier method in that list. RESULTS.md gives the
-/// measurements behind the rule.
+/// The `auto` rule, in two steps. (1) Keep the methods whose seam is calm
+/// (`calm >= CALM_SHARE`); if none is, keep the calmest. (2) Among those,
+/// take the smallest sum of C and D each divided by the best C and best D
+/// of the kept methods (best on both scores 2; twice as rough as the
+/// smoothest pays 1 extra); C enters only when every kept method has one.
+/// Ties go to the earlier of Lagrange, spline, inertialization.
+/// RESULTS.md gives the measurements behind the rule.
 pub fn choose_method(scores: &SeamScores) -> SeamMethod {
-    let candidates = [
+    let all = [
         (SeamMethod::Lagrange, &scores.lagrange),
         (SeamMethod::Spline, &scores.spline),
         (SeamMethod::Inertialization, &scores.inertialization),
     ];
-    let best_d = candidates
+    let calmest = all
         .iter()
-        .map(|c| c.1.d)
-        .fold(f64::INFINITY, f64::min);
-    let cs: Option<Vec<f64>> = candidates.iter().map(|c| c.1.c).collect();
+        .map(|c| c.1.calm)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let floor = if calmest >= CALM_SHARE {
+        CALM_SHARE
+    } else {
+        calmest
+    };
+    let kept: Vec<_> = all.iter().filter(|c| c.1.calm >= floor).collect();
+    let best_d = kept.iter().map(|c| c.1.d).fold(f64::INFINITY, f64::min);
+    let cs: Option<Vec<f64>> = kept.iter().map(|c| c.1.c).collect();
     let best_c = cs
         .as_ref()
         .map(|v| v.iter().cloned().fold(f64::INFINITY, f64::min));
@@ -108,16 +132,95 @@ pub fn choose_method(scores: &SeamScores) -> SeamMethod {
         }
     };
     let mut best = (SeamMethod::Lagrange, f64::INFINITY);
-    for (method, s) in candidates {
+    for (method, s) in kept {
         let mut cost = ratio(s.d, best_d);
         if let (Some(c), Some(bc)) = (s.c, best_c) {
             cost += ratio(c, bc);
         }
         if cost < best.1 {
-            best = (method, cost);
+            best = (*method, cost);
         }
     }
     best.0
+}
+
+/// Orders seams by calm: every calm seam (share at least [`CALM_SHARE`] and
+/// the root calm) ranks the same, above the rest, which rank by share; a
+/// root that jumps ranks below any root that does not.
+pub(crate) fn calm_rank(share: f64, root_calm: bool) -> f64 {
+    match (share >= CALM_SHARE, root_calm) {
+        (true, true) => CALM_SHARE,
+        (false, true) => share,
+        (_, false) => share - 1.0,
+    }
+}
+
+impl SeamScores {
+    /// Whether any repairing method leaves a calm seam.
+    pub fn any_calm(&self) -> bool {
+        self.best_calm() >= CALM_SHARE
+    }
+
+    /// The best [`calm_rank`] of the repairing methods.
+    pub fn best_calm(&self) -> f64 {
+        [&self.lagrange, &self.spline, &self.inertialization]
+            .iter()
+            .map(|s| calm_rank(s.calm, s.root_calm))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
+/// Whether every channel in `root` steps into `seam` by at most
+/// [`CALM_FACTOR`] times its median step.
+pub(crate) fn root_calm(cols: &[Vec<f64>], seam: usize, root: &[usize], medians: &[f64]) -> bool {
+    root.iter()
+        .all(|&c| (cols[c][seam] - cols[c][seam - 1]).abs() <= CALM_FACTOR * medians[c] + 1e-9)
+}
+
+/// Median absolute frame-to-frame step of each column, skipping the step
+/// into frame `skip` (a seam), in the column's units per frame.
+pub(crate) fn median_steps(cols: &[Vec<f64>], skip: Option<usize>) -> Vec<f64> {
+    cols.iter()
+        .map(|col| {
+            let mut steps: Vec<f64> = (1..col.len())
+                .filter(|&f| Some(f) != skip)
+                .map(|f| (col[f] - col[f - 1]).abs())
+                .collect();
+            if steps.is_empty() {
+                return 0.0;
+            }
+            let mid = steps.len() / 2;
+            *steps.select_nth_unstable_by(mid, f64::total_cmp).1
+        })
+        .collect()
+}
+
+/// Share of `channels` whose step into `seam` is calm given their median
+/// steps; 1 when there is no channel.
+pub(crate) fn calm_share(
+    cols: &[Vec<f64>],
+    seam: usize,
+    channels: &[usize],
+    medians: &[f64],
+) -> f64 {
+    if channels.is_empty() {
+        return 1.0;
+    }
+    let calm = channels
+        .iter()
+        .filter(|&&c| {
+            (cols[c][seam] - cols[c][seam - 1]).abs() <= CALM_FACTOR * medians[c] + CALM_SLACK_DEG
+        })
+        .count();
+    calm as f64 / channels.len() as f64
+}
+
+/// What [`score`] needs to judge calm: the moving rotation channels and the
+/// root position channels (median steps are taken over the scored stretch
+/// itself).
+pub(crate) struct Calm<'a> {
+    pub channels: &'a [usize],
+    pub root: &'a [usize],
 }
 
 /// Where the seam is and how far the repair reaches, in frames of the
@@ -257,6 +360,7 @@ pub(crate) fn score(
     layout: &Bvh,
     cols: &[Vec<f64>],
     w: &SeamWindow,
+    calm: &Calm,
 ) -> Result<MethodScore, EditError> {
     let len = cols.first().map_or(0, Vec::len);
     let eval = evaluate_columns(
@@ -268,11 +372,14 @@ pub(crate) fn score(
         0.1,
     )?;
     let seam = seam_score_columns(layout, cols, w.seam);
+    let medians = median_steps(cols, None);
     Ok(MethodScore {
         c: eval.c,
         d: eval.d,
         max_velocity_jump: seam.as_ref().map_or(0.0, |s| s.max_velocity_jump),
         pose_distance: seam.as_ref().map_or(0.0, |s| s.pose_distance_mean),
+        calm: calm_share(cols, w.seam, calm.channels, &medians),
+        root_calm: root_calm(cols, w.seam, calm.root, &medians),
     })
 }
 
@@ -281,11 +388,12 @@ pub(crate) fn score_all(
     layout: &Bvh,
     cols: &[Vec<f64>],
     w: &SeamWindow,
+    calm: &Calm,
 ) -> Result<SeamScores, EditError> {
     let run = |method| -> Result<MethodScore, EditError> {
         let mut c = cols.to_vec();
         repair_columns(&mut c, w, method)?;
-        score(layout, &c, w)
+        score(layout, &c, w, calm)
     };
     Ok(SeamScores {
         none: run(SeamMethod::None)?,

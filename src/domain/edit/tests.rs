@@ -135,6 +135,8 @@ fn choose_method_prefers_the_method_best_on_both_scores() {
         d,
         max_velocity_jump: 0.0,
         pose_distance: 0.0,
+        calm: 1.0,
+        root_calm: true,
     };
     let scores = SeamScores {
         none: s(9.0, 9.0),
@@ -151,6 +153,14 @@ fn choose_method_prefers_the_method_best_on_both_scores() {
         ..scores
     };
     assert_eq!(choose_method(&scores), SeamMethod::Spline);
+    // A seam that is not calm rules the method out, however good its scores.
+    let mut rough = scores.clone();
+    rough.spline.calm = 0.8;
+    assert_eq!(choose_method(&rough), SeamMethod::Lagrange);
+    // When none is calm, the calmest is taken.
+    rough.lagrange.calm = 0.5;
+    rough.inertialization.calm = 0.6;
+    assert_eq!(choose_method(&rough), SeamMethod::Spline);
 }
 
 #[test]
@@ -195,13 +205,13 @@ fn connecting_the_two_halves_of_a_clip_without_repair_gives_the_clip_back() {
     };
     let (out, report) = connect(&a, &b, &o).unwrap();
     assert_eq!(report.seam_frame, 60);
-    assert!((3..=10).contains(&report.m));
-    assert_eq!(report.correlation.len(), 8);
+    assert!((3..=30).contains(&report.m));
+    assert_eq!(report.correlation.len(), 28);
     // Rotations come back exactly; the root is placed one mean step on,
-    // which differs from the true step only by the sway's curvature.
+    // which differs from the true step only by the sway and bob curvature.
     let rotations = rotation_channels(&clip);
     for c in 0..clip.channel_count() {
-        let tol = if rotations.contains(&c) { 1e-9 } else { 0.05 };
+        let tol = if rotations.contains(&c) { 1e-9 } else { 0.1 };
         for f in 0..clip.frames {
             let (x, y) = (out.value(f, c), clip.value(f, c));
             assert!((x - y).abs() < tol, "channel {c} frame {f}: {x} vs {y}");
