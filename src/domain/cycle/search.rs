@@ -11,7 +11,7 @@ use super::savgol::{Peak, PeakRule, first_peak};
 
 /// Above this many lag products per start frame times frames, the search is
 /// coarse to fine instead of exhaustive.
-const EXHAUSTIVE_WORK: usize = 40_000_000;
+const EXHAUSTIVE_WORK: usize = 4_000_000;
 /// Grid candidates refined by the finer levels.
 const CANDIDATES: usize = 3;
 /// Evaluations per grid cell at the middle level.
