@@ -89,7 +89,8 @@ pub struct GroupMeansQuery {
     pub attribute: Option<String>,
 }
 
-fn svg(body: String) -> Response {
+/// An SVG document as the answer (for the clip endpoints' `plot` option too).
+pub fn svg_response(body: String) -> Response {
     ([(header::CONTENT_TYPE, SVG)], body).into_response()
 }
 
@@ -98,7 +99,7 @@ async fn render<F>(model: Arc<GaitModel>, draw: F) -> Result<Response, ApiError>
 where
     F: FnOnce(&GaitModel) -> Result<String, PlotError> + Send + 'static,
 {
-    blocking(move || draw(&model)).await.map(svg)
+    blocking(move || draw(&model)).await.map(svg_response)
 }
 
 /// Explained variance per component.

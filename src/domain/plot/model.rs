@@ -126,7 +126,7 @@ pub fn group_mean_curves(
     let frames = model.frames;
     let k = model.pca.n_components();
     let p = model.pca.mean.len();
-    if f.separation.len() != k || p != labels.len() * frames || frames == 0 {
+    if f.separation.len() != k || p != labels.len() * frames || p == 0 {
         return Err(PlotError::BadModel {
             reason: "feature, mean or variables do not match the components".into(),
         });
