@@ -94,6 +94,16 @@ fn describe(model: &GaitModel, label: &str) {
             f.component + 1,
             top_axes(model, f.component, 6)
         );
+        let all = top_axes(model, f.component, model.variables.len());
+        let knees: f64 = all
+            .iter()
+            .filter(|(n, _)| n.starts_with("LowerLeg"))
+            .map(|(_, v)| v)
+            .sum();
+        eprintln!(
+            "[{label}]   knees (LowerLeg) carry {knees:.3} of component {}",
+            f.component + 1
+        );
     }
 }
 
@@ -290,6 +300,21 @@ fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_ind
         (all / one - 4.0).abs() < 0.2,
         "four cycles travel {all} vs one {one}"
     );
+    // No seam jump: across each cycle boundary every rotation channel steps
+    // no more than its largest step inside the cycle (plus a little).
+    for c in motionsmith::domain::motion::rotation_channels(&four.bvh) {
+        let col = &cols[c];
+        let inside = (1..t)
+            .map(|f| (col[f] - col[f - 1]).abs())
+            .fold(0.0, f64::max);
+        for k in 1..4 {
+            let seam = (col[k * t] - col[k * t - 1]).abs();
+            assert!(
+                seam <= 1.5 * inside + 0.5,
+                "channel {c}: seam step {seam}, inside {inside}"
+            );
+        }
+    }
     let fast = emphasis::emphasize(
         &model,
         Some(&held.bvh),
