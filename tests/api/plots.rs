@@ -232,7 +232,6 @@ async fn documentation_examples_are_valid_svg() {
     let mut files: Vec<(&str, String)> = Vec::new();
     for (name, query) in [
         ("scree", ""),
-        ("scores", "?x=2&y=3"),
         ("importance", "?component=2"),
         ("group-means", "?attribute=gender"),
     ] {
@@ -240,6 +239,15 @@ async fn documentation_examples_are_valid_svg() {
         assert_eq!(a.status, 200);
         files.push((name, a.text()));
     }
+    // The model does not keep each clip's label, so the coloured scores
+    // example is drawn from the labels this test trained with.
+    let (_, model) = model();
+    let gender: Vec<Option<String>> = (0..CLIPS)
+        .map(|i| Some(if i % 2 == 0 { "female" } else { "male" }.to_string()))
+        .collect();
+    let scores = plot::model::scores(model, 1, 2, Some(("gender", &gender))).expect("scores");
+    assert_eq!(read_svg(&scores).0, vec!["female", "male"]);
+    files.push(("scores", scores));
     files.extend(edit_examples());
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/plots");
     let write = std::env::var_os("WRITE_PLOTS").is_some_and(|v| v == "1");
