@@ -256,7 +256,10 @@ async function main() {
       const err = await errorText(page);
       assert(!err, `error shown: ${err}`);
       const report = await page.locator('#report').innerText();
-      assert(/method: (lagrange|spline)/.test(report) && /lagrange\s+C = /.test(report) && /spline\s+C = /.test(report), report.slice(0, 400));
+      // Both of the paper's methods are scored, and the pick is one of the scored methods.
+      const picked = /^method: (\w+)/m.exec(report);
+      assert(picked && new RegExp(`^  ${picked[1]}\\s+C = `, 'm').test(report), report.slice(0, 400));
+      assert(/lagrange\s+C = /.test(report) && /spline\s+C = /.test(report), report.slice(0, 400));
       const info = await page.locator('#clip-info').innerText();
       assert(info.includes(`${3 * PERIOD} frames`), info);
     });
