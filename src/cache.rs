@@ -7,6 +7,7 @@
 //! an `.await` (every method is synchronous and short).
 
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use lru::LruCache;
@@ -48,11 +49,26 @@ struct Inner {
     bytes: usize,
 }
 
+/// Lookup and eviction counts since the cache was built (for `/metrics`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct CacheStats {
+    /// [`ModelCache::get`] calls that found the model.
+    pub hits: u64,
+    /// [`ModelCache::get`] calls that did not.
+    pub misses: u64,
+    /// Models dropped to make room for another.
+    pub evictions: u64,
+}
+
 /// Thread-safe model cache (share it behind an `Arc`).
 pub struct ModelCache {
     max_models: usize,
     max_bytes: usize,
     inner: Mutex<Inner>,
+    // Outside the lock: read by the metrics endpoint without contention.
+    hits: AtomicU64,
+    misses: AtomicU64,
+    evictions: AtomicU64,
 }
 
 impl ModelCache {
@@ -66,6 +82,9 @@ impl ModelCache {
                 pinned: BTreeMap::new(),
                 bytes: 0,
             }),
+            hits: AtomicU64::new(0),
+            misses: AtomicU64::new(0),
+            evictions: AtomicU64::new(0),
         }
     }
 
@@ -129,6 +148,8 @@ impl ModelCache {
             }
         }
         inner.bytes += bytes;
+        self.evictions
+            .fetch_add(evicted.len() as u64, Ordering::Relaxed);
         let entry = Entry { model, bytes };
         if pinned {
             inner.pinned.insert(id.to_string(), entry);
@@ -140,11 +161,30 @@ impl ModelCache {
 
     /// The model with this id, marking it most recently used.
     pub fn get(&self, id: &str) -> Option<Arc<GaitModel>> {
-        let mut inner = self.lock();
-        if let Some(e) = inner.pinned.get(id) {
-            return Some(e.model.clone());
+        let found = {
+            let mut inner = self.lock();
+            match inner.pinned.get(id) {
+                Some(e) => Some(e.model.clone()),
+                None => inner.lru.get(id).map(|e| e.model.clone()),
+            }
+        };
+        let counter = if found.is_some() {
+            &self.hits
+        } else {
+            &self.misses
+        };
+        counter.fetch_add(1, Ordering::Relaxed);
+        found
+    }
+
+    /// Hits, misses and evictions so far (listings via `peek`, `contains`
+    /// and `list` are not lookups and are not counted).
+    pub fn stats(&self) -> CacheStats {
+        CacheStats {
+            hits: self.hits.load(Ordering::Relaxed),
+            misses: self.misses.load(Ordering::Relaxed),
+            evictions: self.evictions.load(Ordering::Relaxed),
         }
-        inner.lru.get(id).map(|e| e.model.clone())
     }
 
     /// The model with this id, leaving the LRU order alone (for listings).
@@ -290,6 +330,15 @@ mod tests {
         let evicted = cache.insert("c", m[2].clone()).expect("c");
         assert_eq!(evicted, vec!["b".to_string()]);
         assert!(cache.contains("a") && cache.contains("c") && !cache.contains("b"));
+        assert!(cache.get("b").is_none());
+        assert_eq!(
+            cache.stats(),
+            CacheStats {
+                hits: 1,
+                misses: 1,
+                evictions: 1
+            }
+        );
         let (count, bytes) = cache.usage();
         assert_eq!(count, 2);
         assert_eq!(bytes, sizes[0] + sizes[2]);

@@ -19,6 +19,7 @@ pub mod health;
 pub mod input;
 pub mod inspect;
 pub mod layers;
+pub mod metrics;
 pub mod models;
 pub mod output;
 pub mod page;
@@ -128,6 +129,7 @@ pub fn openapi() -> utoipa::openapi::OpenApi {
 /// The whole service: routes, docs, limits, timeout, tracing, request ids.
 pub fn router(state: AppState) -> Router {
     let config = state.config.clone();
+    let http_metrics = Arc::new(metrics::HttpMetrics::new());
     let (mut v1, health) = documented_routes();
     if let Some(token) = config.api_token.as_deref().filter(|t| !t.is_empty()) {
         v1 = v1.layer(axum::middleware::from_fn_with_state(
@@ -151,6 +153,7 @@ pub fn router(state: AppState) -> Router {
     let app = routes
         .merge(docs::router(api))
         .merge(page::router())
+        .merge(metrics::router(http_metrics.clone()))
         .fallback(|| async { ApiError::not_found("no such route") })
         .with_state(state)
         .layer(DefaultBodyLimit::max(config.body_limit))
@@ -167,6 +170,10 @@ pub fn router(state: AppState) -> Router {
         Some(cors) => app.layer(cors),
         None => app,
     };
+    let app = app.layer(axum::middleware::from_fn_with_state(
+        http_metrics,
+        metrics::track,
+    ));
     app.layer(
         ServiceBuilder::new()
             .layer(SetRequestIdLayer::new(request_id.clone(), MakeRequestUuid))

@@ -7,6 +7,7 @@ mod helpers;
 mod inspect;
 mod limits;
 mod malformed;
+mod metrics;
 mod openapi;
 mod plots;
 mod synth;
