@@ -12,6 +12,7 @@ const PALETTE: [&str; 8] = [
     "#0072b2", "#d55e00", "#009e73", "#cc79a7", "#e69f00", "#56b4e9", "#000000", "#f0e442",
 ];
 
+/// Height of a chart without category labels, px.
 const HEIGHT: f64 = 440.0;
 const MIN_WIDTH: f64 = 720.0;
 const MAX_WIDTH: f64 = 2400.0;
@@ -92,8 +93,9 @@ fn ticks(lo: f64, hi: f64) -> (f64, f64, Vec<f64>, usize) {
     if !(step.is_finite() && step > 0.0) {
         return (lo, hi, vec![lo, hi], 2);
     }
-    let first = (lo / step).floor();
-    let last = (hi / step).ceil();
+    // A hair of tolerance: 100.000000001 % should not add a tick at 120.
+    let first = (lo / step + 1e-9).floor();
+    let last = (hi / step - 1e-9).ceil();
     let count = ((last - first) as usize).min(50);
     let values: Vec<f64> = (0..=count).map(|k| (first + k as f64) * step).collect();
     let decimals = (-step.log10().floor()).clamp(0.0, 12.0) as usize;
@@ -154,11 +156,24 @@ pub(super) fn render(chart: &Chart) -> String {
     let has_bars = chart.series.iter().any(|s| s.kind == SeriesKind::Bars);
     let width = (LEFT + LEGEND_WIDTH + 40.0 + CATEGORY_PX * categories.len() as f64)
         .clamp(MIN_WIDTH, MAX_WIDTH);
-    let bottom = if categories.is_empty() { 64.0 } else { 130.0 };
+    // Category labels: horizontal when short, else slanted, with room for
+    // the longest (about 5.2 px of height per character at 60 degrees).
+    let longest = categories
+        .iter()
+        .map(|c| cut(c).chars().count())
+        .max()
+        .unwrap_or(0);
+    let slanted = longest > 3;
+    let bottom = if categories.is_empty() || !slanted {
+        64.0
+    } else {
+        56.0 + 5.2 * longest as f64
+    };
+    let height = HEIGHT - 64.0 + bottom;
     let plot_left = LEFT;
     let plot_right = width - LEGEND_WIDTH;
     let plot_top = TOP;
-    let plot_bottom = HEIGHT - bottom;
+    let plot_bottom = height - bottom;
 
     // Ranges over finite data, markers and (for bars) zero.
     let xs = chart
@@ -204,7 +219,7 @@ pub(super) fn render(chart: &Chart) -> String {
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" \
          font-family=\"sans-serif\" font-size=\"12\">",
         w = px(width),
-        h = px(HEIGHT)
+        h = px(height)
     );
     let _ = writeln!(o, "<title>{}</title>", escape(&chart.title));
     let _ = writeln!(
@@ -214,7 +229,7 @@ pub(super) fn render(chart: &Chart) -> String {
         px((plot_left + plot_right) / 2.0),
         escape(&chart.title),
         w = px(width),
-        h = px(HEIGHT)
+        h = px(height)
     );
 
     // Axes, grid and ticks.
@@ -257,13 +272,22 @@ pub(super) fn render(chart: &Chart) -> String {
     }
     for (k, name) in categories.iter().enumerate() {
         let x = px(sx.at(k as f64));
-        let ty = px(plot_bottom + 8.0);
-        let _ = writeln!(
-            o,
-            "<text x=\"{x}\" y=\"{ty}\" transform=\"rotate(-60 {x} {ty})\" text-anchor=\"end\" \
-             font-size=\"10\">{}</text>",
-            escape(&cut(name))
-        );
+        if slanted {
+            let ty = px(plot_bottom + 8.0);
+            let _ = writeln!(
+                o,
+                "<text x=\"{x}\" y=\"{ty}\" transform=\"rotate(-60 {x} {ty})\" text-anchor=\"end\" \
+                 font-size=\"10\">{}</text>",
+                escape(&cut(name))
+            );
+        } else {
+            let _ = writeln!(
+                o,
+                "<text x=\"{x}\" y=\"{}\" text-anchor=\"middle\">{}</text>",
+                px(plot_bottom + 18.0),
+                escape(name)
+            );
+        }
     }
     let _ = writeln!(
         o,
@@ -273,7 +297,7 @@ pub(super) fn render(chart: &Chart) -> String {
         r = px(plot_right),
         b = px(plot_bottom),
         mx = px((plot_left + plot_right) / 2.0),
-        ly = px(HEIGHT - 14.0),
+        ly = px(height - 14.0),
         label = escape(&chart.x_label)
     );
 
@@ -410,6 +434,8 @@ mod tests {
         let (_, _, t, dec) = ticks(-0.031, 0.042);
         assert_eq!(dec, 2);
         assert!(t.first().unwrap() <= &-0.031 && t.last().unwrap() >= &0.042);
+        // Rounding noise above a round number does not add a tick.
+        assert_eq!(ticks(0.0, 100.000_000_000_01).1, 100.0);
     }
 
     #[test]
