@@ -43,7 +43,9 @@ fn synthetic_text(bytes: usize) -> String {
         text.push_str("\t\tEnd Site\n\t\t{\n\t\t\tOFFSET 0 1 0\n\t\t}\n\t}\n");
     }
     text.push_str("}\nMOTION\n");
-    let phases: Vec<f64> = (0..joints * 6).map(|_| rng.uniform(0.0, 6.28)).collect();
+    let phases: Vec<f64> = (0..joints * 6)
+        .map(|_| rng.uniform(0.0, std::f64::consts::TAU))
+        .collect();
     let amps: Vec<f64> = (0..joints * 6).map(|_| rng.uniform(0.5, 170.0)).collect();
     let mut body = String::new();
     let mut frames = 0;

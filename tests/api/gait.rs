@@ -18,7 +18,7 @@ use crate::helpers::{app, app_with, get, post, post_json, send};
 /// Walker `i`: female on even i (arm shifts), old on i % 4 < 2 (spine and
 /// knee shifts), each with its own period, amplitude and noise.
 fn walker(i: usize) -> String {
-    let female = i % 2 == 0;
+    let female = i.is_multiple_of(2);
     let old = i % 4 < 2;
     let mut styles = vec![
         StyleShift::new("UpperArm_L", Axis::X, (i % 3) as f64 - 1.0),
@@ -46,7 +46,7 @@ fn walker(i: usize) -> String {
 
 fn labels(i: usize) -> Value {
     json!({
-        "gender": if i % 2 == 0 { "female" } else { "male" },
+        "gender": if i.is_multiple_of(2) { "female" } else { "male" },
         "age": if i % 4 < 2 { "old" } else { "young" },
     })
 }

@@ -258,11 +258,11 @@ impl<'a> Parser<'a> {
         let mut opened = false;
         if name == "{" {
             name = "";
-        } else if let Some(stripped) = name.strip_suffix('{') {
-            if stripped.ends_with([' ', '\t']) {
-                name = stripped.trim_end();
-                opened = true;
-            }
+        } else if let Some(stripped) = name.strip_suffix('{')
+            && stripped.ends_with([' ', '\t'])
+        {
+            name = stripped.trim_end();
+            opened = true;
         }
         if name.is_empty() {
             return Err(self.error_at(start, BvhErrorKind::MissingName));

@@ -118,7 +118,7 @@ fn push_fixed6(out: &mut Vec<u8>, k: i64) {
     n /= 1_000_000;
     if frac != 0 {
         let mut digits = 6;
-        while frac % 10 == 0 {
+        while frac.is_multiple_of(10) {
             frac /= 10;
             digits -= 1;
         }
