@@ -12,6 +12,7 @@
 
 pub mod analyze;
 pub mod docs;
+pub mod edit;
 pub mod emphasize;
 pub mod error;
 pub mod guard;
@@ -110,6 +111,7 @@ fn v1_routes() -> OpenApiRouter<AppState> {
         .merge(models::router())
         .merge(plots::router())
         .merge(emphasize::router())
+        .merge(edit::router())
 }
 
 /// Every documented route, with the OpenAPI document they describe.

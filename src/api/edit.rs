@@ -1,0 +1,557 @@
+//! `POST /v1/loop`, `/v1/connect`, `/v1/blend` and `/v1/evaluate`: the
+//! editor's operations and the C and D scores (`domain::edit`,
+//! `domain::evaluate`). Handlers parse, call the domain on the blocking
+//! pool and shape the answer.
+
+use axum::extract::State;
+use axum::response::Response;
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+use super::AppState;
+use super::error::ApiError;
+use super::input::{ClipInput, JsonBody, blocking, parse_clip};
+use super::output::{ClipResponse, FormatParam, OutputFormat, render_clip};
+use super::problems::ClipProblems;
+use crate::domain::cycle::{CycleOptions, extract_cycle};
+use crate::domain::edit::{
+    self, BlendOptions, BlendRotation, ConnectOptions, EditError, LoopOptions, MethodScore,
+    SeamMethod, SeamScores,
+};
+use crate::domain::evaluate::{self, EvaluateError, EvaluateOptions};
+
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new()
+        .routes(routes!(loop_clip))
+        .routes(routes!(connect))
+        .routes(routes!(blend))
+        .routes(routes!(evaluate_clip))
+}
+
+/// Largest `cycles`, `m`, `n`, `i`, `j` and `max_m` a request may ask for.
+const MAX_COUNT: usize = 1000;
+
+impl From<EditError> for ApiError {
+    fn from(e: EditError) -> Self {
+        match e {
+            EditError::TooManyFrames { .. } => {
+                ApiError::too_large(e.to_string()).with_type("edit/too-many-frames")
+            }
+            EditError::DifferentSkeletons { .. } => {
+                ApiError::unprocessable(e.to_string()).with_type("edit/different-skeletons")
+            }
+            _ => ApiError::unprocessable(e.to_string()).with_type("edit/unusable-input"),
+        }
+    }
+}
+
+impl From<EvaluateError> for ApiError {
+    fn from(e: EvaluateError) -> Self {
+        ApiError::unprocessable(e.to_string()).with_type("evaluate/unusable-input")
+    }
+}
+
+/// Seam repair method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    None,
+    Lagrange,
+    Spline,
+    Inertialization,
+    /// Score every method and pick one (calm seam first, then C and D).
+    #[default]
+    Auto,
+}
+
+impl From<Method> for SeamMethod {
+    fn from(m: Method) -> Self {
+        match m {
+            Method::None => SeamMethod::None,
+            Method::Lagrange => SeamMethod::Lagrange,
+            Method::Spline => SeamMethod::Spline,
+            Method::Inertialization => SeamMethod::Inertialization,
+            Method::Auto => SeamMethod::Auto,
+        }
+    }
+}
+
+impl From<SeamMethod> for Method {
+    fn from(m: SeamMethod) -> Self {
+        match m {
+            SeamMethod::None => Method::None,
+            SeamMethod::Lagrange => Method::Lagrange,
+            SeamMethod::Spline => Method::Spline,
+            SeamMethod::Inertialization => Method::Inertialization,
+            _ => Method::Auto,
+        }
+    }
+}
+
+/// Scores of one method on one seam.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct Score {
+    /// Periodicity C (lower is better); null when no channel has two amplitudes.
+    pub c: Option<f64>,
+    /// Smoothness D, degrees per frame squared (lower is better).
+    pub d: f64,
+    /// Largest velocity jump across the seam, degrees per frame.
+    pub max_velocity_jump: f64,
+    /// Mean joint rotation angle between the frames either side, degrees.
+    pub pose_distance: f64,
+    /// Share of the moving rotation channels that step calmly across the seam.
+    pub calm: f64,
+    /// Whether the root position steps calmly across the seam.
+    pub root_calm: bool,
+}
+
+impl From<&MethodScore> for Score {
+    fn from(s: &MethodScore) -> Self {
+        Score {
+            c: s.c,
+            d: s.d,
+            max_velocity_jump: s.max_velocity_jump,
+            pose_distance: s.pose_distance,
+            calm: s.calm,
+            root_calm: s.root_calm,
+        }
+    }
+}
+
+/// Every method's scores.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct Scores {
+    pub none: Score,
+    pub lagrange: Score,
+    pub spline: Score,
+    pub inertialization: Score,
+}
+
+impl From<&SeamScores> for Scores {
+    fn from(s: &SeamScores) -> Self {
+        Scores {
+            none: (&s.none).into(),
+            lagrange: (&s.lagrange).into(),
+            spline: (&s.spline).into(),
+            inertialization: (&s.inertialization).into(),
+        }
+    }
+}
+
+fn count(field: &'static str, v: Option<usize>, default: usize) -> Result<usize, ApiError> {
+    let v = v.unwrap_or(default);
+    if v > MAX_COUNT {
+        return Err(
+            ApiError::unprocessable(format!("`{field}` is {v}; at most {MAX_COUNT}"))
+                .in_field(field),
+        );
+    }
+    Ok(v)
+}
+
+/// Options of `POST /v1/loop` (JSON fields next to `bvh`, or query
+/// parameters for a raw BVH body).
+#[derive(Debug, Default, Deserialize, ToSchema)]
+pub struct LoopParams {
+    #[serde(default)]
+    pub method: Option<Method>,
+    /// Correction frames at the end (default 3).
+    #[serde(default)]
+    pub m: Option<usize>,
+    /// Correction frames at the start (default 3).
+    #[serde(default)]
+    pub n: Option<usize>,
+    /// Input points before the end correction (default 2).
+    #[serde(default)]
+    pub i: Option<usize>,
+    /// Input points after the start correction (default 2).
+    #[serde(default)]
+    pub j: Option<usize>,
+    /// Cycles written out (default 1).
+    #[serde(default)]
+    pub cycles: Option<usize>,
+    /// Extract one cycle first (default false: the clip is one cycle).
+    #[serde(default)]
+    pub extract_cycle: Option<bool>,
+}
+
+/// JSON request of `POST /v1/loop`.
+#[derive(Debug, Deserialize, ToSchema)]
+pub struct LoopRequest {
+    /// The clip as BVH text.
+    pub bvh: String,
+    #[serde(flatten)]
+    pub options: LoopParams,
+}
+
+/// What the loop did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct LoopReport {
+    /// The method applied.
+    pub method: Method,
+    /// Correction frames used at the end and start.
+    pub m: usize,
+    pub n: usize,
+    pub cycles: usize,
+    /// Frames of one cycle.
+    pub cycle_frames: usize,
+    /// First frame of the extracted cycle in the input, when extracted.
+    pub cycle_start_frame: Option<usize>,
+    /// Root displacement per cycle (x, y, z), file length unit.
+    pub displacement: [f64; 3],
+    /// Output frames that begin a new cycle.
+    pub seam_frames: Vec<usize>,
+    pub scores: Scores,
+}
+
+/// Loop a one-cycle clip.
+///
+/// Repairs the seam from the last frames back to the first (Lagrange,
+/// spline, inertialization, or `auto`, which scores all), and repeats the
+/// cycle with the root advancing.
+#[utoipa::path(
+    post,
+    path = "/v1/loop",
+    tag = "edit",
+    params(FormatParam),
+    request_body(
+        description = "JSON with `bvh` and options, or raw BVH with options in the query.",
+        content(
+            (LoopRequest = "application/json"),
+            (String = "text/plain"),
+            (String = "application/octet-stream"),
+        )
+    ),
+    responses(
+        (status = 200, description = "The looped clip and report",
+            content(
+                (ClipResponse<LoopReport> = "application/json"),
+                (String = "text/plain"),
+            )
+        ),
+        ClipProblems,
+    )
+)]
+async fn loop_clip(
+    State(state): State<AppState>,
+    format: OutputFormat,
+    ClipInput { bvh, options }: ClipInput<LoopParams>,
+) -> Result<Response, ApiError> {
+    let o = LoopOptions {
+        method: options.method.unwrap_or_default().into(),
+        m: count("m", options.m, 3)?,
+        n: count("n", options.n, 3)?,
+        i: count("i", options.i, 2)?,
+        j: count("j", options.j, 2)?,
+        cycles: count("cycles", options.cycles, 1)?,
+        max_frames: state.limits.max_frames,
+        ..LoopOptions::default()
+    };
+    let extract = options.extract_cycle.unwrap_or(false);
+    blocking(move || {
+        let (cycle, start) = if extract {
+            let (cycle, report) = extract_cycle(&bvh, &CycleOptions::default())
+                .map_err(|e| ApiError::unprocessable(e.to_string()).with_type("cycle/not-found"))?;
+            (cycle, Some(report.start_frame))
+        } else {
+            (bvh, None)
+        };
+        let (out, r) = edit::loop_clip(&cycle, &o)?;
+        let report = LoopReport {
+            method: r.method.into(),
+            m: r.m,
+            n: r.n,
+            cycles: r.cycles,
+            cycle_frames: r.cycle_frames,
+            cycle_start_frame: start,
+            displacement: r.displacement,
+            seam_frames: r.seam_frames,
+            scores: (&r.scores).into(),
+        };
+        render_clip(format, &out, &report)
+    })
+    .await
+}
+
+/// JSON request of `POST /v1/connect`.
+#[derive(Debug, Deserialize, ToSchema)]
+pub struct ConnectRequest {
+    /// Clip 1 as BVH text.
+    pub first: String,
+    /// Clip 2 as BVH text (same skeleton).
+    pub second: String,
+    #[serde(default)]
+    pub method: Option<Method>,
+    /// Input points before (clip 1) and after (clip 2) the correction (default 2).
+    #[serde(default)]
+    pub i: Option<usize>,
+    #[serde(default)]
+    pub j: Option<usize>,
+    /// Largest correction frame count searched (default 30).
+    #[serde(default)]
+    pub max_m: Option<usize>,
+    /// Turn clip 2 onto clip 1's heading (default false).
+    #[serde(default)]
+    pub match_heading: Option<bool>,
+}
+
+/// What the connect did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ConnectReport {
+    pub method: Method,
+    /// Correction frames on each side of the seam.
+    pub m: usize,
+    /// First frame of clip 2 in the output.
+    pub seam_frame: usize,
+    /// Mean correlation for each m tried: `[m, value]`.
+    pub correlation: Vec<(usize, f64)>,
+    /// Offset added to clip 2's root (x, y, z); y decays over 2 s.
+    pub root_offset: [f64; 3],
+    /// Turn applied to clip 2 about the vertical, degrees.
+    pub heading_turn_deg: f64,
+    pub scores: Scores,
+}
+
+/// Connect two clips.
+///
+/// Clip 2 continues where clip 1 ends (root carried on); the seam is
+/// repaired over m frames chosen by correlation among the calm choices.
+#[utoipa::path(
+    post,
+    path = "/v1/connect",
+    tag = "edit",
+    params(FormatParam),
+    request_body(content = ConnectRequest, content_type = "application/json"),
+    responses(
+        (status = 200, description = "The connected clip and report",
+            content(
+                (ClipResponse<ConnectReport> = "application/json"),
+                (String = "text/plain"),
+            )
+        ),
+        ClipProblems,
+    )
+)]
+async fn connect(
+    State(state): State<AppState>,
+    format: OutputFormat,
+    JsonBody(body): JsonBody<ConnectRequest>,
+) -> Result<Response, ApiError> {
+    let limits = state.limits.clone();
+    let o = ConnectOptions {
+        method: body.method.unwrap_or_default().into(),
+        i: count("i", body.i, 2)?,
+        j: count("j", body.j, 2)?,
+        max_m: count("max_m", body.max_m, 30)?.max(3),
+        match_heading: body.match_heading.unwrap_or(false),
+        max_frames: limits.max_frames,
+        ..ConnectOptions::default()
+    };
+    blocking(move || {
+        let first = parse_clip(&body.first, &limits).map_err(|e| e.in_field("first"))?;
+        let second = parse_clip(&body.second, &limits).map_err(|e| e.in_field("second"))?;
+        let (out, r) = edit::connect(&first, &second, &o)?;
+        let report = ConnectReport {
+            method: r.method.into(),
+            m: r.m,
+            seam_frame: r.seam_frame,
+            correlation: r.correlation,
+            root_offset: r.root_offset,
+            heading_turn_deg: r.heading_turn_deg,
+            scores: (&r.scores).into(),
+        };
+        render_clip(format, &out, &report)
+    })
+    .await
+}
+
+/// One clip of a blend.
+#[derive(Debug, Deserialize, ToSchema)]
+pub struct BlendInput {
+    /// The clip as BVH text.
+    pub bvh: String,
+    /// Its weight (finite, >= 0; weights are normalised).
+    pub weight: f64,
+}
+
+/// Rotation mixing of a blend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Rotation {
+    #[default]
+    Slerp,
+    Average,
+}
+
+/// JSON request of `POST /v1/blend`.
+#[derive(Debug, Deserialize, ToSchema)]
+pub struct BlendRequest {
+    /// Two or more clips of one skeleton.
+    pub motions: Vec<BlendInput>,
+    /// Common frame count (default: the weighted mean length).
+    #[serde(default)]
+    pub frames: Option<usize>,
+    #[serde(default)]
+    pub rotation: Option<Rotation>,
+}
+
+/// What the blend did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct BlendReport {
+    pub frames: usize,
+    /// Weights after normalisation.
+    pub weights: Vec<f64>,
+    /// Frames of each input.
+    pub source_frames: Vec<usize>,
+    pub rotation: Rotation,
+}
+
+/// Blend clips of one skeleton.
+///
+/// Time-normalises the clips to a common length and mixes them with
+/// weights: rotations by quaternion slerp or normalised average.
+#[utoipa::path(
+    post,
+    path = "/v1/blend",
+    tag = "edit",
+    params(FormatParam),
+    request_body(content = BlendRequest, content_type = "application/json"),
+    responses(
+        (status = 200, description = "The blended clip and report",
+            content(
+                (ClipResponse<BlendReport> = "application/json"),
+                (String = "text/plain"),
+            )
+        ),
+        ClipProblems,
+    )
+)]
+async fn blend(
+    State(state): State<AppState>,
+    format: OutputFormat,
+    JsonBody(body): JsonBody<BlendRequest>,
+) -> Result<Response, ApiError> {
+    let limits = state.limits.clone();
+    let rotation = body.rotation.unwrap_or_default();
+    let o = BlendOptions {
+        frames: body.frames,
+        rotation: match rotation {
+            Rotation::Slerp => BlendRotation::Slerp,
+            Rotation::Average => BlendRotation::Average,
+        },
+        max_frames: limits.max_frames,
+    };
+    blocking(move || {
+        let clips = body
+            .motions
+            .iter()
+            .enumerate()
+            .map(|(k, m)| {
+                parse_clip(&m.bvh, &limits)
+                    .map(|c| (c, m.weight))
+                    .map_err(|e| e.in_field(&format!("motions[{k}].bvh")))
+            })
+            .collect::<Result<Vec<_>, ApiError>>()?;
+        let refs: Vec<(&crate::domain::bvh::Bvh, f64)> =
+            clips.iter().map(|(c, w)| (c, *w)).collect();
+        let (out, r) = edit::blend(&refs, &o)?;
+        let report = BlendReport {
+            frames: r.frames,
+            weights: r.weights,
+            source_frames: r.source_frames,
+            rotation,
+        };
+        render_clip(format, &out, &report)
+    })
+    .await
+}
+
+/// Options of `POST /v1/evaluate`.
+#[derive(Debug, Default, Deserialize, ToSchema)]
+pub struct EvaluateParams {
+    /// First frame scored (default 0).
+    #[serde(default)]
+    pub start_frame: Option<usize>,
+    /// One past the last frame scored (default: the clip's end).
+    #[serde(default)]
+    pub end_frame: Option<usize>,
+}
+
+/// JSON request of `POST /v1/evaluate`.
+#[derive(Debug, Deserialize, ToSchema)]
+pub struct EvaluateRequest {
+    /// The clip as BVH text.
+    pub bvh: String,
+    #[serde(flatten)]
+    pub options: EvaluateParams,
+}
+
+/// Scores of one channel.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ChannelScore {
+    /// `Joint.Channel`.
+    pub name: String,
+    pub c: Option<f64>,
+    pub d: f64,
+}
+
+/// C and D of a clip: means over the moving rotation channels, and each.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct EvaluateResponse {
+    /// Mean periodicity C (null when no channel has two amplitudes).
+    pub c: Option<f64>,
+    /// Mean smoothness D, degrees per frame squared.
+    pub d: f64,
+    pub channels: Vec<ChannelScore>,
+}
+
+/// Score a clip with C and D.
+///
+/// The paper's periodicity and smoothness indices over a frame range, per
+/// moving rotation channel and averaged.
+#[utoipa::path(
+    post,
+    path = "/v1/evaluate",
+    tag = "edit",
+    request_body(
+        description = "JSON with `bvh` and options, or raw BVH with options in the query.",
+        content(
+            (EvaluateRequest = "application/json"),
+            (String = "text/plain"),
+            (String = "application/octet-stream"),
+        )
+    ),
+    responses(
+        (status = 200, description = "The scores", body = EvaluateResponse),
+        ClipProblems,
+    )
+)]
+async fn evaluate_clip(
+    ClipInput { bvh, options }: ClipInput<EvaluateParams>,
+) -> Result<axum::Json<EvaluateResponse>, ApiError> {
+    blocking(move || {
+        let start = options.start_frame.unwrap_or(0);
+        let end = options.end_frame.unwrap_or(bvh.frames);
+        let o = EvaluateOptions {
+            frames: Some(start..end),
+            ..EvaluateOptions::default()
+        };
+        let e = evaluate::evaluate(&bvh, &o)?;
+        Ok::<_, ApiError>(axum::Json(EvaluateResponse {
+            c: e.c,
+            d: e.d,
+            channels: e
+                .channels
+                .into_iter()
+                .map(|c| ChannelScore {
+                    name: c.name,
+                    c: c.c,
+                    d: c.d,
+                })
+                .collect(),
+        }))
+    })
+    .await
+}

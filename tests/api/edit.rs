@@ -1,0 +1,166 @@
+//! Loop, connect, blend and evaluate through the router.
+
+use axum::http::StatusCode;
+use motionsmith::api::edit::{BlendReport, ConnectReport, EvaluateResponse, LoopReport, Method};
+use motionsmith::api::output::ClipResponse;
+use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
+use motionsmith::domain::evaluate::{EvaluateOptions, evaluate};
+use motionsmith::domain::synth::{SynthMotion, WalkerParams, walker};
+use serde_json::json;
+
+use crate::helpers::{app, post_json, post_raw};
+
+fn walk(frames: usize) -> Bvh {
+    walker(&WalkerParams {
+        frames,
+        ..WalkerParams::default()
+    })
+    .unwrap()
+}
+
+fn parse(text: &str) -> Bvh {
+    bvh::parse(text, &BvhLimits::default()).unwrap()
+}
+
+#[tokio::test]
+async fn loop_repeats_the_cycle_and_reports_every_methods_scores() {
+    let cycle = walk(32);
+    let answer = post_json(
+        &app(),
+        "/v1/loop",
+        &json!({ "bvh": bvh::write(&cycle), "cycles": 3 }),
+    )
+    .await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    let body: ClipResponse<LoopReport> = answer.json();
+    assert_eq!(parse(&body.bvh).frames, 96);
+    assert_ne!(body.report.method, Method::Auto);
+    assert_eq!(body.report.seam_frames, vec![32, 64]);
+    assert!(body.report.scores.lagrange.d > 0.0);
+    assert!(
+        body.report.scores.none.max_velocity_jump >= body.report.scores.lagrange.max_velocity_jump
+    );
+}
+
+#[tokio::test]
+async fn loop_takes_raw_bvh_with_options_in_the_query_and_answers_bvh() {
+    let cycle = walk(32);
+    let answer = post_raw(
+        &app(),
+        "/v1/loop?cycles=2&method=lagrange&format=bvh",
+        bvh::write(&cycle),
+    )
+    .await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    assert!(answer.content_type().starts_with("text/plain"));
+    assert_eq!(parse(&answer.text()).frames, 64);
+}
+
+#[tokio::test]
+async fn loop_can_extract_the_cycle_first() {
+    let clip = walk(128);
+    let answer = post_json(
+        &app(),
+        "/v1/loop",
+        &json!({ "bvh": bvh::write(&clip), "extract_cycle": true }),
+    )
+    .await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    let body: ClipResponse<LoopReport> = answer.json();
+    assert_eq!(body.report.cycle_frames, 32);
+    assert!(body.report.cycle_start_frame.is_some());
+}
+
+#[tokio::test]
+async fn a_clip_too_short_to_loop_is_unprocessable() {
+    let answer = post_json(&app(), "/v1/loop", &json!({ "bvh": bvh::write(&walk(6)) })).await;
+    assert_eq!(answer.status, StatusCode::UNPROCESSABLE_ENTITY);
+    assert_eq!(answer.problem().status, 422);
+}
+
+#[tokio::test]
+async fn connect_joins_two_clips_and_reports_the_seam() {
+    let a = walk(60);
+    let b = walker(&WalkerParams {
+        motion: SynthMotion::Run,
+        frames: 50,
+        ..WalkerParams::default()
+    })
+    .unwrap();
+    let request = json!({ "first": bvh::write(&a), "second": bvh::write(&b), "method": "spline" });
+    let answer = post_json(&app(), "/v1/connect", &request).await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    let body: ClipResponse<ConnectReport> = answer.json();
+    assert_eq!(parse(&body.bvh).frames, 110);
+    assert_eq!(body.report.seam_frame, 60);
+    assert_eq!(body.report.method, Method::Spline);
+    assert!((3..=30).contains(&body.report.m));
+}
+
+#[tokio::test]
+async fn clips_of_different_skeletons_do_not_connect() {
+    let request = json!({
+        "first": bvh::write(&walk(60)),
+        "second": bvh::write(&walker(&WalkerParams::cmu()).unwrap()),
+    });
+    let answer = post_json(&app(), "/v1/connect", &request).await;
+    assert_eq!(
+        answer.status,
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "{}",
+        answer.text()
+    );
+    assert!(answer.problem().detail.contains("skeleton"));
+}
+
+#[tokio::test]
+async fn a_clip_blended_with_itself_comes_back() {
+    let clip = walk(40);
+    let text = bvh::write(&clip);
+    let request =
+        json!({ "motions": [{ "bvh": text, "weight": 1.0 }, { "bvh": text, "weight": 3.0 }] });
+    let answer = post_json(&app(), "/v1/blend", &request).await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    let body: ClipResponse<BlendReport> = answer.json();
+    assert_eq!(body.report.weights, vec![0.25, 0.75]);
+    let out = parse(&body.bvh);
+    for (a, b) in out.values.iter().zip(&clip.values) {
+        assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+    }
+}
+
+#[tokio::test]
+async fn a_blend_of_one_clip_is_unprocessable() {
+    let request = json!({ "motions": [{ "bvh": bvh::write(&walk(40)), "weight": 1.0 }] });
+    let answer = post_json(&app(), "/v1/blend", &request).await;
+    assert_eq!(answer.status, StatusCode::UNPROCESSABLE_ENTITY);
+}
+
+#[tokio::test]
+async fn evaluate_answers_the_domain_scores_and_checks_the_range() {
+    let clip = walk(128);
+    let answer = post_json(
+        &app(),
+        "/v1/evaluate",
+        &json!({ "bvh": bvh::write(&clip), "start_frame": 10 }),
+    )
+    .await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    let e: EvaluateResponse = answer.json();
+    let o = EvaluateOptions {
+        frames: Some(10..128),
+        ..EvaluateOptions::default()
+    };
+    let want = evaluate(&clip, &o).unwrap();
+    assert_eq!(e.c, want.c);
+    assert_eq!(e.d, want.d);
+    assert_eq!(e.channels.len(), want.channels.len());
+    assert!(e.d > 0.0 && e.c.is_some());
+    let bad = post_raw(
+        &app(),
+        "/v1/evaluate?start_frame=100&end_frame=50",
+        bvh::write(&clip),
+    )
+    .await;
+    assert_eq!(bad.status, StatusCode::UNPROCESSABLE_ENTITY);
+}
