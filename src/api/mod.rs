@@ -11,6 +11,7 @@
 //! errors with [`problems::ClipProblems`].
 
 pub mod analyze;
+pub mod cycle;
 pub mod docs;
 pub mod edit;
 pub mod emphasize;
@@ -106,6 +107,7 @@ struct ApiDoc;
 fn v1_routes() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
         .merge(inspect::router())
+        .merge(cycle::router())
         .merge(synth::router())
         .merge(analyze::router())
         .merge(models::router())

@@ -1,6 +1,7 @@
 //! Integration tests of the HTTP service, through the router without a
 //! socket (`tower::ServiceExt::oneshot`).
 
+mod cycle;
 mod edit;
 mod gait;
 mod health;

@@ -1,0 +1,198 @@
+//! `POST /v1/extract-cycle`: one cycle of a periodic clip (SPEC section 2),
+//! as BVH with the extraction report, or (`?format=bvh`) the BVH alone.
+
+use axum::extract::Query;
+use axum::extract::rejection::QueryRejection;
+use axum::response::Response;
+use serde::{Deserialize, Serialize};
+use utoipa::{IntoParams, ToSchema};
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+use super::AppState;
+use super::error::ApiError;
+use super::input::{ClipInput, blocking};
+use super::output::{ClipResponse, FormatParam, OutputFormat, render_clip};
+use super::problems::ClipProblems;
+use crate::domain::cycle::{self, CycleError, CycleOptions, CycleReport};
+
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new().routes(routes!(extract_cycle))
+}
+
+impl From<CycleError> for ApiError {
+    fn from(e: CycleError) -> Self {
+        let detail = e.to_string();
+        match e {
+            CycleError::TooShort { .. } => {
+                ApiError::unprocessable(detail).with_type("cycle/too-short")
+            }
+            CycleError::NotPeriodic { .. } | CycleError::NoPeak { .. } => {
+                ApiError::unprocessable(detail).with_type("cycle/not-periodic")
+            }
+            CycleError::NoMovingChannels => {
+                ApiError::unprocessable(detail).with_type("cycle/no-moving-channels")
+            }
+            CycleError::InvalidOption { field, .. } => ApiError::unprocessable(detail)
+                .with_type("cycle/invalid-option")
+                .in_field(field),
+            _ => ApiError::unprocessable(detail).with_type("cycle/unusable-input"),
+        }
+    }
+}
+
+/// Options of `POST /v1/extract-cycle` (JSON fields next to `bvh`, or query
+/// parameters for a raw BVH body). Unset fields take the domain defaults.
+#[derive(Debug, Default, Deserialize, ToSchema)]
+pub struct CycleParams {
+    /// Keep channels whose range is at least this fraction of the largest (default 0.1).
+    #[serde(default)]
+    pub epsilon: Option<f64>,
+    /// Shortest period considered, seconds (default 0.25).
+    #[serde(default)]
+    pub min_period_s: Option<f64>,
+    /// Longest period considered, seconds (default 3).
+    #[serde(default)]
+    pub max_period_s: Option<f64>,
+    /// Best first-peak height below which the clip is not periodic (default 0.5).
+    #[serde(default)]
+    pub threshold: Option<f64>,
+    /// Move the cut by a frame or two where the loop closes better (default true).
+    #[serde(default)]
+    pub refine_cut: Option<bool>,
+    /// Cut off a non-periodic ending before correlating (default true).
+    #[serde(default)]
+    pub trim_end: Option<bool>,
+    /// Rank starts by peak height times the cycle-to-cycle spread ratio (default true).
+    #[serde(default)]
+    pub balanced_start: Option<bool>,
+    /// Add A(tau) at the chosen start to the report (default false).
+    #[serde(default)]
+    pub curve: Option<bool>,
+}
+
+impl CycleParams {
+    fn options(&self, curve: bool) -> CycleOptions {
+        let d = CycleOptions::default();
+        CycleOptions {
+            epsilon: self.epsilon.unwrap_or(d.epsilon),
+            min_period_s: self.min_period_s.unwrap_or(d.min_period_s),
+            max_period_s: self.max_period_s.unwrap_or(d.max_period_s),
+            threshold: self.threshold.unwrap_or(d.threshold),
+            refine_cut: self.refine_cut.unwrap_or(d.refine_cut),
+            trim_end: self.trim_end.unwrap_or(d.trim_end),
+            balanced_start: self.balanced_start.unwrap_or(d.balanced_start),
+            include_curve: curve || self.curve.unwrap_or(false),
+            ..d
+        }
+    }
+}
+
+/// `?curve=true` also works with a JSON body.
+#[derive(Debug, Default, Deserialize, IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct CurveParam {
+    /// Add A(tau) at the chosen start to the report.
+    #[serde(default)]
+    pub curve: Option<bool>,
+}
+
+/// JSON request of `POST /v1/extract-cycle`.
+#[derive(Debug, Deserialize, ToSchema)]
+pub struct CycleRequest {
+    /// The clip as BVH text.
+    pub bvh: String,
+    #[serde(flatten)]
+    pub options: CycleParams,
+}
+
+/// What the extraction found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct CycleReportBody {
+    /// First frame of the cycle in the input (0-based).
+    pub start_frame: usize,
+    /// End (exclusive) of the stretch that was correlated.
+    pub end_frame: usize,
+    /// Frames in the cut cycle.
+    pub period_frames: usize,
+    /// Sub-frame period from a parabola at the peak, frames.
+    pub period_frames_refined: f64,
+    /// The refined period in seconds.
+    pub period_s: f64,
+    /// Mean autocorrelation at the cut, in [-1, 1].
+    pub score: f64,
+    /// Channels used (`Joint.Channel`).
+    pub channels_used: Vec<String>,
+    /// Step from the cycle's last frame back to its first over the median
+    /// frame-to-frame step (median over the channels used).
+    pub seam_ratio: f64,
+    /// Start and length the search found before the cut adjustment.
+    pub search_start_frame: usize,
+    pub search_period_frames: usize,
+    pub search_seam_ratio: f64,
+    /// A(tau) for tau = 0, 1, ... frames, with `curve=true`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub curve: Option<Vec<f64>>,
+}
+
+impl From<CycleReport> for CycleReportBody {
+    fn from(r: CycleReport) -> Self {
+        CycleReportBody {
+            start_frame: r.start_frame,
+            end_frame: r.end_frame,
+            period_frames: r.period_frames,
+            period_frames_refined: r.period_frames_refined,
+            period_s: r.period_s,
+            score: r.score,
+            channels_used: r.channels_used,
+            seam_ratio: r.seam_ratio,
+            search_start_frame: r.search_start_frame,
+            search_period_frames: r.search_period_frames,
+            search_seam_ratio: r.search_seam_ratio,
+            curve: r.curve,
+        }
+    }
+}
+
+/// Extract one cycle.
+///
+/// Finds the start frame and period by autocorrelation of the clip's
+/// rotation channels (paper section 4.2) and cuts frames
+/// `[start_frame, start_frame + period_frames)`. A clip with no periodic
+/// motion, too short for two cycles, or with nothing moving is a 422.
+#[utoipa::path(
+    post,
+    path = "/v1/extract-cycle",
+    tag = "clips",
+    params(FormatParam, CurveParam),
+    request_body(
+        description = "JSON with `bvh` and options, or raw BVH with options in the query.",
+        content(
+            (CycleRequest = "application/json"),
+            (String = "text/plain"),
+            (String = "application/octet-stream"),
+        )
+    ),
+    responses(
+        (status = 200, description = "The one-cycle clip and the report, or the clip alone",
+            content(
+                (ClipResponse<CycleReportBody> = "application/json"),
+                (String = "text/plain"),
+            )
+        ),
+        ClipProblems,
+    )
+)]
+async fn extract_cycle(
+    format: OutputFormat,
+    query: Result<Query<CurveParam>, QueryRejection>,
+    ClipInput { bvh, options }: ClipInput<CycleParams>,
+) -> Result<Response, ApiError> {
+    let Query(query) = query?;
+    let opts = options.options(query.curve.unwrap_or(false));
+    blocking(move || {
+        let (clip, report) = cycle::extract_cycle(&bvh, &opts)?;
+        render_clip(format, &clip, &CycleReportBody::from(report))
+    })
+    .await
+}
