@@ -87,8 +87,8 @@ async fn the_docs_page_and_its_scripts_are_served_from_the_binary() {
                 !url.contains("://"),
                 "the docs page loads {url} from elsewhere"
             );
-            if url.starts_with("./") {
-                let asset = get(&app, &format!("/docs/{}", &url[2..])).await;
+            if let Some(file) = url.strip_prefix("./") {
+                let asset = get(&app, &format!("/docs/{file}")).await;
                 assert_eq!(asset.status, StatusCode::OK, "{url}");
                 assert!(!asset.body.is_empty());
             }
