@@ -247,7 +247,9 @@ fn main() {
         println!("{}", acc.row(name));
     }
     println!("{}", loop_all.row("**all loops**"));
-    header("Connect (extracted cycles of the same style and take; m by correlation among the calm m from 3 to 30)");
+    header(
+        "Connect (extracted cycles of the same style and take; m by correlation among the calm m from 3 to 30)",
+    );
     for (name, acc) in &connects {
         println!("{}", acc.row(name));
     }
