@@ -209,7 +209,18 @@ pub fn analyse_attribute(
             per_component[c].0
         }
     };
+    // Components with numerically zero variance (rank-deficient training
+    // sets) separate groups by rounding noise alone: never name them.
+    let variance: Vec<f64> = (0..k)
+        .map(|c| {
+            let n = scores.len().max(1) as f64;
+            let mean = scores.iter().map(|s| s[c]).sum::<f64>() / n;
+            scores.iter().map(|s| (s[c] - mean).powi(2)).sum::<f64>() / n
+        })
+        .collect();
+    let top_variance = variance.iter().copied().fold(0.0, f64::max);
     let component = (0..k)
+        .filter(|&c| variance[c] > 1e-12 * top_variance)
         .max_by(|&a, &b| {
             // AUC ties (often at 1.0) go to the larger eta^2, then the earlier component.
             strength(a)
@@ -533,6 +544,19 @@ mod tests {
         assert!(f.separation[2].eta2 > 0.7);
         assert!(f.separation[2].group_means["b"] > f.separation[2].group_means["a"]);
         assert_eq!(f.groups["a"], 20);
+    }
+
+    #[test]
+    fn a_component_with_numerically_zero_variance_is_never_named() {
+        // Component 2 is rounding noise whose sign happens to follow the
+        // groups perfectly; component 1 separates well but not perfectly.
+        let (mut scores, labels) = planted(40, &[1.0, 1.0], &[1.5, 0.0], 6);
+        for (i, s) in scores.iter_mut().enumerate() {
+            s[1] = if i % 2 == 1 { 1e-16 } else { -1e-16 };
+        }
+        let f = analyse_attribute(&scores, &labels, &FeatureParams::default()).unwrap();
+        assert_eq!(f.separation[1].auc, Some(1.0));
+        assert_eq!(f.component, 0);
     }
 
     #[test]
