@@ -1,0 +1,147 @@
+//! Server time of the operation endpoints for one typical clip: the whole
+//! handler path through the router (body parsing, BVH parse, domain work,
+//! BVH write, JSON), without a socket. `cargo bench --bench endpoints`
+//!
+//! The typical clip is a 300-frame (10 s at 30 fps) synthetic walk with the
+//! real walks' skeleton; the gait model is trained from 12 labelled walkers.
+
+use axum::Router;
+use axum::body::Body;
+use axum::http::{Request, StatusCode, header};
+use criterion::{Criterion, criterion_group, criterion_main};
+use http_body_util::BodyExt;
+use motionsmith::api::{self, AppState};
+use motionsmith::config::Config;
+use motionsmith::domain::bvh::{self, Axis};
+use motionsmith::domain::synth::{self, StyleShift, WalkerParams};
+use serde_json::{Value, json};
+use tower::ServiceExt;
+
+fn walk(frames: usize, seed: u64, styles: Vec<StyleShift>) -> String {
+    let params = WalkerParams {
+        frames,
+        lead_in_frames: 20,
+        noise_deg: 0.3,
+        seed,
+        styles,
+        ..WalkerParams::default()
+    };
+    bvh::write(&synth::walker(&params).expect("walker parameters are valid"))
+}
+
+fn request(path: &str, content_type: &str, body: String) -> Request<Body> {
+    Request::post(path)
+        .header(header::CONTENT_TYPE, content_type)
+        .body(Body::from(body))
+        .expect("request")
+}
+
+async fn send(app: &Router, req: Request<Body>) -> (StatusCode, Vec<u8>) {
+    let response = app.clone().oneshot(req).await.expect("infallible");
+    let status = response.status();
+    let body = response
+        .into_body()
+        .collect()
+        .await
+        .expect("body")
+        .to_bytes();
+    (status, body.to_vec())
+}
+
+fn endpoints(c: &mut Criterion) {
+    let runtime = tokio::runtime::Runtime::new().expect("runtime");
+    let app = api::router(AppState::new(Config::default()));
+    let clip = walk(300, 1, Vec::new());
+    let second = walk(300, 2, Vec::new());
+
+    let motions: Vec<Value> = (0..12)
+        .map(|i| {
+            let female = i % 2 == 0;
+            let shift = if female { 8.0 } else { -8.0 };
+            json!({
+                "name": format!("w{i}"),
+                "bvh": walk(200, 100 + i, vec![StyleShift::new("UpperArm_L", Axis::Z, shift)]),
+                "labels": {"gender": if female { "female" } else { "male" }},
+            })
+        })
+        .collect();
+    let analyze = json!({ "motions": motions }).to_string();
+    let (status, body) = runtime.block_on(send(
+        &app,
+        request("/v1/analyze", "application/json", analyze.clone()),
+    ));
+    assert_eq!(status, StatusCode::OK, "{}", String::from_utf8_lossy(&body));
+    let model: Value = serde_json::from_slice(&body).expect("analyze JSON");
+    let model_id = model["model_id"].as_str().expect("model_id").to_string();
+
+    let raw = "text/plain";
+    let cases: Vec<(&str, String, &str, String)> = vec![
+        ("inspect", "/v1/inspect".into(), raw, clip.clone()),
+        (
+            "extract-cycle",
+            "/v1/extract-cycle".into(),
+            raw,
+            clip.clone(),
+        ),
+        (
+            "loop (extract_cycle, 3 cycles)",
+            "/v1/loop?extract_cycle=true&cycles=3".into(),
+            raw,
+            clip.clone(),
+        ),
+        (
+            "connect",
+            "/v1/connect".into(),
+            "application/json",
+            json!({"first": clip, "second": second}).to_string(),
+        ),
+        ("evaluate", "/v1/evaluate".into(), raw, clip.clone()),
+        (
+            "emphasize (+2 female, 2 cycles)",
+            "/v1/emphasize".into(),
+            "application/json",
+            json!({"model_id": model_id, "bvh": clip, "cycles": 2,
+                   "features": [{"attribute": "gender", "toward": "female", "amount": 2}]})
+            .to_string(),
+        ),
+        (
+            "score",
+            "/v1/score".into(),
+            "application/json",
+            json!({"model_id": model_id, "bvh": clip}).to_string(),
+        ),
+    ];
+
+    let mut group = c.benchmark_group("endpoint/300-frame-walk");
+    group.sample_size(20);
+    for (name, path, content_type, body) in &cases {
+        let (status, answer) =
+            runtime.block_on(send(&app, request(path, content_type, body.clone())));
+        assert_eq!(
+            status,
+            StatusCode::OK,
+            "{name}: {}",
+            String::from_utf8_lossy(&answer)
+        );
+        group.bench_function(*name, |b| {
+            b.iter(|| runtime.block_on(send(&app, request(path, content_type, body.clone()))))
+        });
+    }
+    group.finish();
+
+    let mut group = c.benchmark_group("endpoint/training");
+    group.sample_size(10);
+    group.bench_function("analyze 12 walkers (fresh router, no cache hit)", |b| {
+        b.iter(|| {
+            let fresh = api::router(AppState::new(Config::default()));
+            runtime.block_on(send(
+                &fresh,
+                request("/v1/analyze", "application/json", analyze.clone()),
+            ))
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, endpoints);
+criterion_main!(benches);
