@@ -6,6 +6,7 @@
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
+use std::sync::OnceLock;
 
 use motionsmith::domain::bvh::{self, BvhLimits};
 use motionsmith::domain::emphasis::{self, EmphasisRequest, FeatureShift};
@@ -45,6 +46,23 @@ fn walks(root: &std::path::Path) -> Vec<TrainingClip> {
             }
         })
         .collect()
+}
+
+/// The walks and the model trained on all of them with default options,
+/// trained once for the tests that share it (training 175 walks is the
+/// slow part of this file).
+fn default_model(root: &std::path::Path) -> &'static (Vec<TrainingClip>, GaitModel) {
+    static MODEL: OnceLock<(Vec<TrainingClip>, GaitModel)> = OnceLock::new();
+    MODEL.get_or_init(|| {
+        let clips = walks(root);
+        let model = training::train(
+            &clips,
+            &TrainingOptions::default(),
+            &FeatureParams::default(),
+        )
+        .expect("train");
+        (clips, model)
+    })
 }
 
 fn top_axes(model: &GaitModel, c: usize, n: usize) -> Vec<(String, f64)> {
@@ -174,13 +192,7 @@ fn exact_and_randomized_pca_agree_on_the_real_walks() {
         eprintln!("skipped: MOTIONSMITH_DATA not set");
         return;
     };
-    let clips = walks(&root);
-    let model = training::train(
-        &clips,
-        &TrainingOptions::default(),
-        &FeatureParams::default(),
-    )
-    .expect("train");
+    let (clips, model) = default_model(&root);
     let rows: Vec<Vec<f64>> = clips
         .iter()
         .map(|c| {
@@ -334,13 +346,7 @@ fn an_old_plus_two_walk_comes_back_without_an_input_clip() {
         eprintln!("skipped: MOTIONSMITH_DATA not set");
         return;
     };
-    let clips = walks(&root);
-    let model = training::train(
-        &clips,
-        &TrainingOptions::default(),
-        &FeatureParams::default(),
-    )
-    .expect("train");
+    let (_, model) = default_model(&root);
     let req = EmphasisRequest {
         features: vec![FeatureShift {
             attribute: "age".into(),
@@ -350,7 +356,7 @@ fn an_old_plus_two_walk_comes_back_without_an_input_clip() {
         cycles: 2,
         ..EmphasisRequest::default()
     };
-    let out = emphasis::emphasize(&model, None, &req).expect("emphasize");
+    let out = emphasis::emphasize(model, None, &req).expect("emphasize");
     let age = &out.after.features["age"];
     let value = if age.toward == "old" {
         age.value
