@@ -9,6 +9,7 @@ pub mod emphasis;
 pub mod evaluate;
 pub mod features;
 pub mod interpolate;
+pub mod interrupt;
 pub mod motion;
 pub mod pca;
 pub mod plot;
