@@ -284,6 +284,10 @@ pub fn model_bytes(m: &GaitModel) -> usize {
         .sum();
     let texts: usize = m.reference_bvh.len()
         + m.clip_names.iter().map(|n| n.len() + 24).sum::<usize>()
+        + m.clip_labels
+            .iter()
+            .flat_map(|l| l.iter().map(|(k, v)| k.len() + v.len() + 64))
+            .sum::<usize>()
         + m.variables
             .iter()
             .map(|v| v.joint.len() + v.axis.len() + 48)

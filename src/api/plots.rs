@@ -129,7 +129,10 @@ async fn scree(
 /// Training-clip scores on two components, coloured by a label.
 ///
 /// The paper's figs. 1-2: each training clip is a point at its scores on
-/// components `x` and `y` (degrees), one colour per group of `attribute`.
+/// components `x` and `y` (degrees), one colour (series, legend entry) per
+/// group of `attribute`, groups in sorted order and clips without a label
+/// last as `(unlabelled)`. A model exported before clip labels were stored
+/// answers 422 `plots/no-clip-labels` to `attribute`.
 #[utoipa::path(
     get,
     path = "/v1/models/{id}/plots/scores.svg",
@@ -162,9 +165,9 @@ async fn scores(
 
 /// Each training clip's group for `attribute`, in the model's clip order.
 ///
-/// The model keeps the attribute's groups and per-component group means,
-/// but not (yet) each clip's label; until it does, a scores plot cannot be
-/// coloured truthfully and the request is refused rather than guessed.
+/// Models exported before the clips' labels were stored do not know them;
+/// their scores plot cannot be coloured truthfully and the request is
+/// refused rather than guessed.
 fn clip_groups(model: &GaitModel, attribute: &str) -> Result<Vec<Option<String>>, ApiError> {
     if !model.features.iter().any(|f| f.attribute == attribute) {
         let known: Vec<&str> = model
@@ -182,11 +185,13 @@ fn clip_groups(model: &GaitModel, attribute: &str) -> Result<Vec<Option<String>>
         }
         .into());
     }
-    Err(ApiError::unprocessable(format!(
-        "this model does not store the training clips' `{attribute}` labels, so the scores \
-         cannot be coloured by them; leave out `attribute`"
-    ))
-    .with_type("plots/no-clip-labels"))
+    model.clip_groups(attribute).ok_or_else(|| {
+        ApiError::unprocessable(format!(
+            "this model was exported without its training clips' labels, so the scores \
+             cannot be coloured by `{attribute}`; retrain it, or leave out `attribute`"
+        ))
+        .with_type("plots/no-clip-labels")
+    })
 }
 
 /// Per joint-axis importance of one component.

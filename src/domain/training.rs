@@ -120,6 +120,11 @@ pub struct GaitModel {
     pub features: Vec<AttributeFeature>,
     pub speed: SpeedStats,
     pub clip_names: Vec<String>,
+    /// Each training clip's labels (`attribute -> group`, empty groups left
+    /// out), in `clip_names` order. Models exported before this field
+    /// existed import with it empty: their clips' groups are unknown.
+    #[serde(default)]
+    pub clip_labels: Vec<BTreeMap<String, String>>,
     /// BVH text of one cycle of the most average training clip: the
     /// skeleton and the non-feature channels used when no input is given.
     pub reference_bvh: String,
@@ -423,6 +428,21 @@ impl GaitModel {
         Some(imp.chunks(self.frames).map(|ch| ch.iter().sum()).collect())
     }
 
+    /// Each training clip's group for `attribute` (in `clip_names` order,
+    /// `None` for a clip without that label); `None` when the model does
+    /// not store its clips' labels (exported before it did).
+    pub fn clip_groups(&self, attribute: &str) -> Option<Vec<Option<String>>> {
+        if self.clip_labels.len() != self.clip_names.len() || self.clip_names.is_empty() {
+            return None;
+        }
+        Some(
+            self.clip_labels
+                .iter()
+                .map(|labels| labels.get(attribute).cloned())
+                .collect(),
+        )
+    }
+
     /// Checks the internal consistency of an imported model.
     pub fn validate(&self) -> Result<(), TrainingError> {
         let bad = |reason: &str| {
@@ -456,6 +476,9 @@ impl GaitModel {
             {
                 return bad("feature axes do not match the components");
             }
+        }
+        if !self.clip_labels.is_empty() && self.clip_labels.len() != self.clip_names.len() {
+            return bad("clip labels do not match the clips");
         }
         if !self.speed.mean_s.is_finite() || self.speed.mean_s <= 0.0 {
             return bad("speed statistics");
@@ -679,6 +702,16 @@ pub fn train(
             sd_s,
         },
         clip_names: clips.iter().map(|c| c.name.clone()).collect(),
+        clip_labels: clips
+            .iter()
+            .map(|c| {
+                c.labels
+                    .iter()
+                    .filter(|(_, v)| !v.is_empty())
+                    .map(|(k, v)| (k.clone(), v.clone()))
+                    .collect()
+            })
+            .collect(),
         reference_bvh: bvh::write(&cycles[typical].1.bvh),
     })
 }
@@ -1069,6 +1102,45 @@ pub(crate) mod tests {
         let back: GaitModel = serde_json::from_str(&text).expect("parse");
         assert_eq!(back, model);
         assert_eq!(serde_json::to_string(&back).expect("json"), text);
+    }
+
+    #[test]
+    fn the_model_keeps_each_clips_labels_and_old_exports_still_import() {
+        let mut clips = synthetic_set();
+        clips.truncate(12);
+        clips[3].labels.insert("gender".into(), String::new());
+        let model = train(
+            &clips,
+            &TrainingOptions::default(),
+            &FeatureParams::default(),
+        )
+        .expect("train");
+        let groups = model.clip_groups("gender").expect("labels are stored");
+        let expected: Vec<Option<String>> = clips
+            .iter()
+            .map(|c| c.labels.get("gender").filter(|g| !g.is_empty()).cloned())
+            .collect();
+        assert_eq!(groups, expected);
+        assert_eq!(groups[3], None);
+        assert_eq!(
+            model.clip_groups("shoe-size"),
+            Some(vec![None; clips.len()])
+        );
+        // An export from before the field existed: it imports, is valid,
+        // and says its clips' groups are unknown.
+        let mut value = serde_json::to_value(&model).expect("json");
+        value
+            .as_object_mut()
+            .expect("object")
+            .remove("clip_labels")
+            .expect("the field is exported");
+        let old: GaitModel = serde_json::from_value(value).expect("old export imports");
+        old.validate().expect("valid");
+        assert!(old.clip_labels.is_empty());
+        assert_eq!(old.clip_groups("gender"), None);
+        let mut short = model.clone();
+        short.clip_labels.pop();
+        assert!(short.validate().is_err());
     }
 
     #[test]

@@ -135,6 +135,92 @@ async fn scores_plot_has_one_point_per_training_clip() {
     );
 }
 
+/// Legend entries (text next to each swatch) of an SVG answer.
+fn legend(text: &str) -> Vec<String> {
+    let doc = roxmltree::Document::parse(text).expect("the answer is XML");
+    doc.descendants()
+        .filter(|n| n.has_tag_name("g") && n.attribute("class") == Some("legend"))
+        .flat_map(|g| g.children().filter(|n| n.has_tag_name("text")))
+        .map(|n| n.text().unwrap_or("").to_string())
+        .collect()
+}
+
+/// Points drawn in each series, by series name.
+fn points_per_series(text: &str) -> BTreeMap<String, usize> {
+    let doc = roxmltree::Document::parse(text).expect("the answer is XML");
+    doc.descendants()
+        .filter(|n| {
+            n.has_tag_name("g")
+                && n.attribute("class")
+                    .is_some_and(|c| c.starts_with("series"))
+        })
+        .map(|g| {
+            let name = g.attribute("data-name").unwrap_or("").to_string();
+            (
+                name,
+                g.children().filter(|n| n.has_tag_name("circle")).count(),
+            )
+        })
+        .collect()
+}
+
+#[tokio::test]
+async fn scores_plot_is_coloured_by_the_stored_clip_labels() {
+    let (app, id, _) = app_with_model();
+    let a = get(
+        &app,
+        &format!("/v1/models/{id}/plots/scores.svg?attribute=gender"),
+    )
+    .await;
+    assert_eq!(a.status, 200, "{}", a.text());
+    let text = a.text();
+    let (series, _) = read_svg(&text);
+    assert_eq!(series, vec!["female", "male"]);
+    assert_eq!(legend(&text), vec!["female", "male"]);
+    // Even-numbered walkers are female: half the clips in each group.
+    let counts = points_per_series(&text);
+    assert_eq!(counts["female"], CLIPS / 2);
+    assert_eq!(counts["male"], CLIPS / 2);
+    // The same chart drawn from the labels this test trained with: the
+    // stored labels follow the clips, not just their count.
+    let (_, model) = model();
+    let gender: Vec<Option<String>> = (0..CLIPS)
+        .map(|i| Some(if i % 2 == 0 { "female" } else { "male" }.to_string()))
+        .collect();
+    let expected = plot::model::scores(model, 1, 2, Some(("gender", &gender))).expect("scores");
+    assert_eq!(text, expected);
+}
+
+#[tokio::test]
+async fn scores_plot_puts_clips_without_the_label_last_and_old_models_refuse() {
+    let (_, model) = model();
+    // Clip 0 loses its gender label: a third, unlabelled series.
+    let mut partly = (**model).clone();
+    partly.clip_labels[0].remove("gender");
+    let mut old = (**model).clone();
+    old.clip_labels.clear();
+    let state = AppState::new(Config::default());
+    state
+        .models
+        .insert("partly", Arc::new(partly))
+        .expect("fits");
+    state.models.insert("old", Arc::new(old)).expect("fits");
+    let app = api::router(state);
+    let a = get(&app, "/v1/models/partly/plots/scores.svg?attribute=gender").await;
+    assert_eq!(a.status, 200, "{}", a.text());
+    let text = a.text();
+    assert_eq!(legend(&text), vec!["female", "male", plot::UNLABELLED]);
+    let counts = points_per_series(&text);
+    assert_eq!(counts["female"], CLIPS / 2 - 1);
+    assert_eq!(counts[plot::UNLABELLED], 1);
+    let a = get(&app, "/v1/models/old/plots/scores.svg?attribute=gender").await;
+    assert_eq!(a.status, 422);
+    assert_eq!(a.problem().type_, "/problems/plots/no-clip-labels");
+    // Without `attribute` the old model still plots.
+    let a = get(&app, "/v1/models/old/plots/scores.svg").await;
+    assert_eq!(a.status, 200);
+}
+
 #[tokio::test]
 async fn importance_plot_has_one_bar_per_joint_axis() {
     let (app, id, model) = app_with_model();
@@ -224,8 +310,8 @@ async fn parameters_the_model_cannot_satisfy_are_422_and_malformed_ones_400() {
 }
 
 /// Writes one example of each plot kind under `docs/plots/` (for the
-/// README) when `WRITE_PLOTS=1`; otherwise checks the committed ones are
-/// valid SVG with series.
+/// README) when `WRITE_PLOTS=1`; otherwise checks that the committed ones
+/// are exactly what the code draws now.
 #[tokio::test]
 async fn documentation_examples_are_valid_svg() {
     let (app, id, _) = app_with_model();
@@ -234,20 +320,12 @@ async fn documentation_examples_are_valid_svg() {
         ("scree", ""),
         ("importance", "?component=2"),
         ("group-means", "?attribute=gender"),
+        ("scores", "?attribute=gender"),
     ] {
         let a = get(&app, &format!("/v1/models/{id}/plots/{name}.svg{query}")).await;
         assert_eq!(a.status, 200);
         files.push((name, a.text()));
     }
-    // The model does not keep each clip's label, so the coloured scores
-    // example is drawn from the labels this test trained with.
-    let (_, model) = model();
-    let gender: Vec<Option<String>> = (0..CLIPS)
-        .map(|i| Some(if i % 2 == 0 { "female" } else { "male" }.to_string()))
-        .collect();
-    let scores = plot::model::scores(model, 1, 2, Some(("gender", &gender))).expect("scores");
-    assert_eq!(read_svg(&scores).0, vec!["female", "male"]);
-    files.push(("scores", scores));
     files.extend(edit_examples());
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/plots");
     let write = std::env::var_os("WRITE_PLOTS").is_some_and(|v| v == "1");
@@ -260,6 +338,11 @@ async fn documentation_examples_are_valid_svg() {
         let committed = std::fs::read_to_string(&path)
             .unwrap_or_else(|_| panic!("{} is missing: run with WRITE_PLOTS=1", path.display()));
         assert!(!read_svg(&committed).0.is_empty(), "{name} has no series");
+        assert!(
+            committed == *text,
+            "{} is out of date: rerun with WRITE_PLOTS=1",
+            path.display()
+        );
     }
 }
 
