@@ -110,6 +110,13 @@ pub struct Config {
     #[arg(long, env = "MOTIONSMITH_REQUEST_TIMEOUT_SECS", default_value_t = 60)]
     pub request_timeout_secs: u64,
 
+    /// Time one heavy computation (analyze's training, a cycle extraction)
+    /// may run before it is stopped and answered with 503, in seconds
+    /// (fractions allowed); 0 means no budget (the request timeout still
+    /// applies).
+    #[arg(long, env = "MOTIONSMITH_CPU_BUDGET_SECS", default_value_t = 30.0)]
+    pub cpu_budget_secs: f64,
+
     /// Most trained models kept in the in-memory cache.
     #[arg(long, env = "MOTIONSMITH_CACHE_MODELS", default_value_t = 64)]
     pub cache_models: usize,
@@ -159,6 +166,7 @@ impl Default for Config {
             max_depth: limits.max_depth,
             max_token_bytes: limits.max_token_len,
             request_timeout_secs: 60,
+            cpu_budget_secs: 30.0,
             cache_models: 64,
             cache_bytes: 256 * 1024 * 1024,
             cors_origins: Vec::new(),
@@ -185,6 +193,13 @@ impl Config {
     /// The request timeout as a [`Duration`].
     pub fn request_timeout(&self) -> Duration {
         Duration::from_secs(self.request_timeout_secs)
+    }
+
+    /// The compute budget of one heavy computation; `None` when unlimited.
+    pub fn cpu_budget(&self) -> Option<Duration> {
+        Duration::try_from_secs_f64(self.cpu_budget_secs)
+            .ok()
+            .filter(|d| !d.is_zero())
     }
 
     /// The shutdown grace period as a [`Duration`].

@@ -19,7 +19,7 @@ use utoipa_axum::routes;
 
 use super::AppState;
 use super::error::ApiError;
-use super::input::{BodyKind, blocking, body_bytes, parse_clip};
+use super::input::{BodyKind, Budget, blocking, body_bytes, parse_clip};
 use super::models::ModelProblems;
 use crate::domain::bvh::BvhLimits;
 use crate::domain::features::FeatureParams;
@@ -405,7 +405,11 @@ async fn read_multipart(req: Request, state: &AppState) -> Result<Vec<MotionInpu
     ),
     responses((status = 200, description = "The analysis and the model id", body = AnalyzeResponse), ModelProblems)
 )]
-async fn analyze(State(state): State<AppState>, req: Request) -> Result<Response, ApiError> {
+async fn analyze(
+    State(state): State<AppState>,
+    budget: Budget,
+    req: Request,
+) -> Result<Response, ApiError> {
     let content_type = req
         .headers()
         .get(axum::http::header::CONTENT_TYPE)
@@ -430,22 +434,24 @@ async fn analyze(State(state): State<AppState>, req: Request) -> Result<Response
     let options = options.training()?;
     let limits = state.limits.clone();
     let cache = state.models.clone();
-    blocking(move || {
-        let clips = parse_motions(motions, &limits)?;
-        let id = training::model_id(&clips, &options);
-        let model = match cache.get(&id) {
-            Some(m) => m,
-            None => {
-                let m = Arc::new(training::train(
-                    &clips,
-                    &options,
-                    &FeatureParams::default(),
-                )?);
-                cache.insert(&id, m.clone())?;
-                m
-            }
-        };
-        Ok::<_, ApiError>(Json(AnalyzeResponse::from_model(&id, &model)).into_response())
-    })
-    .await
+    budget
+        .run(move |stop| {
+            let clips = parse_motions(motions, &limits)?;
+            let id = training::model_id(&clips, &options);
+            let model = match cache.get(&id) {
+                Some(m) => m,
+                None => {
+                    let m = Arc::new(training::train_with(
+                        &clips,
+                        &options,
+                        &FeatureParams::default(),
+                        stop,
+                    )?);
+                    cache.insert(&id, m.clone())?;
+                    m
+                }
+            };
+            Ok::<_, ApiError>(Json(AnalyzeResponse::from_model(&id, &model)).into_response())
+        })
+        .await
 }

@@ -11,7 +11,7 @@ use utoipa_axum::routes;
 
 use super::AppState;
 use super::error::ApiError;
-use super::input::{ClipInput, blocking};
+use super::input::{Budget, ClipInput};
 use super::output::{ClipResponse, FormatParam, OutputFormat, render_clip};
 use super::problems::ClipProblems;
 use crate::domain::cycle::{self, CycleError, CycleOptions, CycleReport};
@@ -184,15 +184,19 @@ impl From<CycleReport> for CycleReportBody {
     )
 )]
 async fn extract_cycle(
+    budget: Budget,
     format: OutputFormat,
     query: Result<Query<CurveParam>, QueryRejection>,
     ClipInput { bvh, options }: ClipInput<CycleParams>,
 ) -> Result<Response, ApiError> {
     let Query(query) = query?;
     let opts = options.options(query.curve.unwrap_or(false));
-    blocking(move || {
-        let (clip, report) = cycle::extract_cycle(&bvh, &opts)?;
-        render_clip(format, &clip, &CycleReportBody::from(report))
-    })
-    .await
+    // Until the cycle search takes an interrupt, the budget stops nothing
+    // here; a dropped request still frees the answer.
+    budget
+        .run(move |_stop| {
+            let (clip, report) = cycle::extract_cycle(&bvh, &opts)?;
+            render_clip(format, &clip, &CycleReportBody::from(report))
+        })
+        .await
 }

@@ -1,5 +1,7 @@
 //! Request bodies: the one-clip extractor [`ClipInput`], the JSON extractor
-//! [`JsonBody`] for multi-clip requests, and [`blocking`] for CPU work.
+//! [`JsonBody`] for multi-clip requests, [`blocking`] for CPU work, and
+//! [`Budget`] for heavy CPU work that must stop when it runs over its time
+//! budget or when nobody waits for its answer any more.
 //!
 //! A one-clip endpoint takes either
 //! - JSON `{"bvh": "<BVH text>", ...options}` (`application/json`), or
@@ -24,15 +26,22 @@
 //! }
 //! ```
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
-use axum::extract::{FromRequest, Query, Request};
+use axum::extract::{FromRequest, FromRequestParts, Query, Request};
+use axum::http::request::Parts;
 use axum::http::{HeaderMap, StatusCode, header};
 use serde::de::DeserializeOwned;
 
 use super::AppState;
 use super::error::ApiError;
+use super::guard::RETRY_AFTER_SECS;
 use crate::domain::bvh::{self, Bvh, BvhLimits};
+use crate::domain::interrupt::{Interrupt, Interrupted};
 
 /// Media types accepted as a raw BVH body (besides a missing content type).
 pub const RAW_BVH_TYPES: [&str; 3] = [
@@ -206,6 +215,127 @@ where
     }
 }
 
+/// The compute budget of one request (`--cpu-budget-secs`), taken as an
+/// extractor by the handlers of heavy endpoints:
+///
+/// ```ignore
+/// async fn extract(budget: Budget, ClipInput { bvh, options }: ClipInput<CycleParams>)
+///     -> Result<Response, ApiError>
+/// {
+///     budget.run(move |stop| cycle::extract_cycle_with(&bvh, &options, stop)).await
+/// }
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct Budget {
+    limit: Option<Duration>,
+}
+
+impl Budget {
+    /// A budget of `limit` (`None`: only a dropped request stops the work).
+    pub fn new(limit: Option<Duration>) -> Self {
+        Budget { limit }
+    }
+
+    /// Runs `work` on the blocking pool with an [`Interrupt`] that fires
+    /// once the work has run for the budget (counted from when it starts on
+    /// its thread, so time queued for a thread is not charged) or once this
+    /// future is dropped: axum drops a request's future when its client
+    /// disconnects, and the timeout layer drops it when the request timeout
+    /// passes, so no thread keeps computing an answer nobody will read.
+    ///
+    /// Work that stops on the budget is answered 503 with `Retry-After`
+    /// (type `/problems/cpu-budget`), whatever error it returned.
+    pub async fn run<T, E, F>(self, work: F) -> Result<T, ApiError>
+    where
+        F: FnOnce(&dyn Interrupt) -> Result<T, E> + Send + 'static,
+        T: Send + 'static,
+        E: Into<ApiError> + Send + 'static,
+    {
+        let cancelled = Arc::new(AtomicBool::new(false));
+        let _cancel_on_drop = CancelOnDrop(cancelled.clone());
+        let limit = self.limit;
+        let outcome = blocking(move || {
+            let stop = Deadline {
+                until: limit.and_then(|l| Instant::now().checked_add(l)),
+                cancelled,
+                expired: AtomicBool::new(false),
+            };
+            let result = work(&stop).map_err(Into::into);
+            Ok::<_, ApiError>((result, stop.expired.load(Ordering::Relaxed)))
+        })
+        .await?;
+        match outcome {
+            (Err(_), true) => Err(over_budget(limit.unwrap_or_default())),
+            (result, _) => result,
+        }
+    }
+}
+
+impl FromRequestParts<AppState> for Budget {
+    type Rejection = std::convert::Infallible;
+
+    async fn from_request_parts(_: &mut Parts, state: &AppState) -> Result<Self, Self::Rejection> {
+        Ok(Budget::new(state.config.cpu_budget()))
+    }
+}
+
+/// The answer to work stopped by its budget. 503 rather than 504: this
+/// service is the origin, not a gateway waiting on one, and it chose to stop;
+/// the same budget is a wall-clock time, so a retry on a less busy replica
+/// can succeed (hence `Retry-After`, as for load shedding).
+fn over_budget(limit: Duration) -> ApiError {
+    ApiError::unavailable(
+        format!(
+            "the computation ran over its time budget of {} s and was stopped",
+            limit.as_secs_f64()
+        ),
+        RETRY_AFTER_SECS,
+    )
+    .with_type("cpu-budget")
+}
+
+/// A domain computation stopped by its [`Interrupt`]. [`Budget::run`]
+/// replaces this with [`over_budget`] when the budget ran out; otherwise
+/// the request was dropped and nobody reads the answer.
+impl From<Interrupted> for ApiError {
+    fn from(_: Interrupted) -> Self {
+        ApiError::unavailable("the computation was stopped", RETRY_AFTER_SECS)
+            .with_type("cpu-budget")
+    }
+}
+
+/// What [`Budget::run`] hands the work: stop once past `until` or once the
+/// request's future is gone.
+struct Deadline {
+    until: Option<Instant>,
+    cancelled: Arc<AtomicBool>,
+    /// Set the first time the deadline is seen passed.
+    expired: AtomicBool,
+}
+
+impl Interrupt for Deadline {
+    fn interrupted(&self) -> bool {
+        if self.cancelled.load(Ordering::Relaxed) {
+            return true;
+        }
+        let late = self.until.is_some_and(|u| Instant::now() >= u);
+        if late {
+            self.expired.store(true, Ordering::Relaxed);
+        }
+        late
+    }
+}
+
+/// Sets the flag when dropped: with the request's future, on disconnect or
+/// timeout (and harmlessly after the work is done).
+struct CancelOnDrop(Arc<AtomicBool>);
+
+impl Drop for CancelOnDrop {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -301,5 +431,67 @@ mod tests {
         let (status, body) = call("/pair", "application/json", "{\"first\": 1}".into()).await;
         assert_eq!(status, 422, "{body}");
         assert_eq!(call("/pair", "application/json", "{".into()).await.0, 400);
+    }
+
+    /// Work that spins until it is interrupted (at most 20 s, so a broken
+    /// interrupt fails the test instead of hanging it), reporting whether it
+    /// was stopped.
+    fn spin(stop: &dyn Interrupt) -> Result<Duration, Interrupted> {
+        let started = Instant::now();
+        while started.elapsed() < Duration::from_secs(20) {
+            crate::domain::interrupt::check(stop)?;
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        Ok(started.elapsed())
+    }
+
+    #[tokio::test]
+    async fn work_over_its_budget_is_stopped_and_answered_503() {
+        let err = Budget::new(Some(Duration::from_millis(50)))
+            .run(spin)
+            .await
+            .expect_err("the budget stops the work");
+        let p = err.problem();
+        assert_eq!(p.status, 503);
+        assert_eq!(p.type_, "/problems/cpu-budget");
+        assert!(p.detail.contains("0.05 s"), "{}", p.detail);
+        let response = axum::response::IntoResponse::into_response(err);
+        assert_eq!(response.headers()[header::RETRY_AFTER], "1");
+    }
+
+    #[tokio::test]
+    async fn work_within_its_budget_keeps_its_answer_and_its_own_errors() {
+        let ok = Budget::new(Some(Duration::from_secs(20)))
+            .run(|_| Ok::<_, ApiError>(42))
+            .await;
+        assert_eq!(ok.expect("within budget"), 42);
+        let own = Budget::new(None)
+            .run(|_| Err::<(), _>(ApiError::unprocessable("not periodic")))
+            .await
+            .expect_err("the work's own error");
+        assert_eq!(own.problem().status, 422);
+    }
+
+    #[tokio::test]
+    async fn dropping_the_request_future_stops_the_work_at_its_next_check() {
+        let (started_tx, started_rx) = tokio::sync::oneshot::channel();
+        let (ended_tx, ended_rx) = std::sync::mpsc::channel();
+        // No budget: only the drop can stop it.
+        let request = tokio::spawn(Budget::new(None).run(move |stop| {
+            let _ = started_tx.send(());
+            let outcome = spin(stop);
+            let _ = ended_tx.send(outcome);
+            outcome
+        }));
+        started_rx.await.expect("the work starts");
+        // What axum does when the client disconnects, or the timeout layer
+        // when the request timeout passes: drop the handler's future.
+        request.abort();
+        let outcome =
+            tokio::task::spawn_blocking(move || ended_rx.recv_timeout(Duration::from_secs(10)))
+                .await
+                .unwrap()
+                .expect("the work ends soon after the drop");
+        assert_eq!(outcome, Err(Interrupted));
     }
 }

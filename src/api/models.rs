@@ -60,6 +60,9 @@ impl IntoResponses for ModelProblems {
 
 impl From<TrainingError> for ApiError {
     fn from(e: TrainingError) -> Self {
+        if let TrainingError::Interrupted(stopped) = e {
+            return stopped.into();
+        }
         let slug = match &e {
             TrainingError::Cycle { .. } => "analyze/no-cycle",
             TrainingError::BadModel { .. } => "models/invalid",

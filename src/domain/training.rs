@@ -21,6 +21,7 @@ use sha2::{Digest, Sha256};
 use crate::domain::bvh::{self, Bvh};
 use crate::domain::cycle::{self, CycleError, CycleOptions};
 use crate::domain::features::{self, AttributeFeature, FeatureError, FeatureParams, LabelColumn};
+use crate::domain::interrupt::{Interrupt, Interrupted, Never, check};
 use crate::domain::motion::rotation::{
     EulerOrder, euler_to_quat, joint_rotation_order, nearest_equivalent, quat_to_euler,
 };
@@ -163,6 +164,9 @@ pub enum TrainingError {
     Pca(#[from] PcaError),
     #[error(transparent)]
     Feature(#[from] FeatureError),
+    /// Stopped by the caller's [`Interrupt`] (see [`train_with`]).
+    #[error(transparent)]
+    Interrupted(#[from] Interrupted),
 }
 
 /// Joints used by default: every joint with three rotation channels except
@@ -597,6 +601,19 @@ pub fn train(
     options: &TrainingOptions,
     feature_params: &FeatureParams,
 ) -> Result<GaitModel, TrainingError> {
+    train_with(clips, options, feature_params, &Never)
+}
+
+/// [`train`] that asks `interrupt` before each clip's cycle extraction and
+/// between the later stages, and stops with [`TrainingError::Interrupted`]
+/// when told to. A run that is not interrupted gives exactly the model of
+/// [`train`].
+pub fn train_with(
+    clips: &[TrainingClip],
+    options: &TrainingOptions,
+    feature_params: &FeatureParams,
+    interrupt: &dyn Interrupt,
+) -> Result<GaitModel, TrainingError> {
     if clips.len() < 3 {
         return Err(TrainingError::TooFewClips {
             needed: 3,
@@ -604,10 +621,12 @@ pub fn train(
         });
     }
     let cycles: Vec<(String, CycleClip)> = parallel_map(clips, |c| {
+        check(interrupt)?;
         cycle_of(&c.name, &c.bvh, options.cycle).map(|cy| (c.name.clone(), cy))
     })
     .into_iter()
     .collect::<Result<_, _>>()?;
+    check(interrupt)?;
     let names = match &options.joints {
         Some(j) => j.clone(),
         None => default_joints(&clips[0].bvh),
@@ -616,6 +635,7 @@ pub fn train(
         return Err(TrainingError::NoJoints);
     }
     let joints = joint_bases(&cycles, &names)?;
+    check(interrupt)?;
     let mean_len =
         cycles.iter().map(|(_, c)| c.bvh.frames as f64).sum::<f64>() / cycles.len() as f64;
     let frames = options.frames.unwrap_or(mean_len.round() as usize);
@@ -629,6 +649,7 @@ pub fn train(
     let raw: Vec<Vec<f64>> = cycles
         .iter()
         .map(|(name, c)| {
+            check(interrupt)?;
             coordinates(&c.bvh, name, &joints, options.representation)
                 .map(|co| flatten(&co, frames))
         })
@@ -640,7 +661,9 @@ pub fn train(
             .collect()
     };
     let first_pass = align(&raw[0]);
+    check(interrupt)?;
     let rows = align(&column_mean(&first_pass));
+    check(interrupt)?;
     let n = rows.len();
     let p = rows[0].len();
     let data = DMatrix::from_fn(n, p, |i, j| rows[i][j]);
@@ -649,6 +672,7 @@ pub fn train(
         .centering(options.centering)
         .fit(&data)?;
     let mean_vector: Vec<f64> = data.column_iter().map(|c| c.mean()).collect();
+    check(interrupt)?;
     let features = label_columns(clips)
         .iter()
         .filter_map(
@@ -1188,5 +1212,54 @@ pub(crate) mod tests {
             train(&clips[..4], &options, &FeatureParams::default()),
             Err(TrainingError::MissingJoint { .. })
         ));
+    }
+
+    /// Fires from its `fire_at`-th question on (counting from 0).
+    struct FireAt {
+        fire_at: usize,
+        asked: std::sync::atomic::AtomicUsize,
+    }
+
+    impl FireAt {
+        fn new(fire_at: usize) -> Self {
+            FireAt {
+                fire_at,
+                asked: std::sync::atomic::AtomicUsize::new(0),
+            }
+        }
+        fn asked(&self) -> usize {
+            self.asked.load(std::sync::atomic::Ordering::SeqCst)
+        }
+    }
+
+    impl Interrupt for FireAt {
+        fn interrupted(&self) -> bool {
+            self.asked.fetch_add(1, std::sync::atomic::Ordering::SeqCst) >= self.fire_at
+        }
+    }
+
+    #[test]
+    fn training_stops_at_any_check_and_an_interrupt_that_never_fires_changes_nothing() {
+        let clips = &synthetic_set()[..6];
+        let options = TrainingOptions::default();
+        let params = FeatureParams::default();
+        let silent = FireAt::new(usize::MAX);
+        let model = train_with(clips, &options, &params, &silent).expect("trains");
+        assert_eq!(model, train(clips, &options, &params).expect("trains"));
+        // One question per clip before its cycle search, one per clip before
+        // its vector, and one between each pair of later stages.
+        let checks = silent.asked();
+        assert_eq!(checks, 2 * clips.len() + 5);
+
+        for fire_at in [0, clips.len() - 1, clips.len(), checks - 1] {
+            let stop = FireAt::new(fire_at);
+            assert_eq!(
+                train_with(clips, &options, &params, &stop),
+                Err(TrainingError::Interrupted(Interrupted)),
+                "fired at question {fire_at}"
+            );
+            // Parallel workers may each ask once more before they see it.
+            assert!(stop.asked() <= fire_at + clips.len(), "{fire_at}");
+        }
     }
 }

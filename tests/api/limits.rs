@@ -147,3 +147,41 @@ async fn no_cors_headers_unless_origins_are_configured() {
         "http://ui.test"
     );
 }
+
+fn analyze_six_walkers() -> serde_json::Value {
+    let motions: Vec<serde_json::Value> = (0..6)
+        .map(|i| {
+            let params = motionsmith::domain::synth::WalkerParams {
+                frames: 130,
+                period_frames: 30.0 + i as f64,
+                seed: 70 + i,
+                ..Default::default()
+            };
+            let clip = motionsmith::domain::synth::walker(&params).expect("walker");
+            json!({ "name": format!("w{i}.bvh"), "bvh": bvh::write(&clip) })
+        })
+        .collect();
+    json!({ "motions": motions })
+}
+
+#[tokio::test]
+async fn training_over_the_cpu_budget_is_stopped_with_a_503_problem() {
+    // Training six walkers takes tens of milliseconds; a millisecond budget
+    // runs out at one of the checks between clips and stages.
+    let tight = app_with(config_with(|c| c.cpu_budget_secs = 0.001));
+    let answer = post_json(&tight, "/v1/analyze", &analyze_six_walkers()).await;
+    assert_eq!(
+        answer.status,
+        StatusCode::SERVICE_UNAVAILABLE,
+        "{}",
+        answer.text()
+    );
+    assert_eq!(answer.headers[header::RETRY_AFTER], "1");
+    let p = answer.problem();
+    assert_eq!(p.type_, "/problems/cpu-budget");
+    assert!(p.detail.contains("0.001 s"), "{}", p.detail);
+
+    let roomy = app_with(config_with(|c| c.cpu_budget_secs = 120.0));
+    let answer = post_json(&roomy, "/v1/analyze", &analyze_six_walkers()).await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+}
