@@ -12,9 +12,11 @@ use utoipa_axum::routes;
 use super::AppState;
 use super::error::ApiError;
 use super::input::{Budget, ClipInput};
-use super::output::{ClipResponse, FormatParam, OutputFormat, render_clip};
+use super::output::{ClipResponse, FormatParam, OutputFormat, render_clip_with_plot};
+use super::plots::plot_requested;
 use super::problems::ClipProblems;
 use crate::domain::cycle::{self, CycleError, CycleOptions, CycleReport};
+use crate::domain::plot;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new().routes(routes!(extract_cycle))
@@ -69,6 +71,10 @@ pub struct CycleParams {
     /// Add A(tau) at the chosen start to the report (default false).
     #[serde(default)]
     pub curve: Option<bool>,
+    /// Add `plot` to the JSON answer: SVG of A(tau) over the lag (frames)
+    /// with the period marked (paper fig. 6). Default false.
+    #[serde(default)]
+    pub plot: Option<bool>,
 }
 
 impl CycleParams {
@@ -190,13 +196,23 @@ async fn extract_cycle(
     ClipInput { bvh, options }: ClipInput<CycleParams>,
 ) -> Result<Response, ApiError> {
     let Query(query) = query?;
-    let opts = options.options(query.curve.unwrap_or(false));
+    let curve = query.curve.unwrap_or(false) || options.curve.unwrap_or(false);
+    let plot = plot_requested(options.plot, format)?;
+    let opts = options.options(curve || plot);
     // Until the cycle search takes an interrupt, the budget stops nothing
     // here; a dropped request still frees the answer.
     budget
         .run(move |_stop| {
             let (clip, report) = cycle::extract_cycle(&bvh, &opts)?;
-            render_clip(format, &clip, &CycleReportBody::from(report))
+            let svg = plot
+                .then(|| plot::cycle_plot(&report, bvh.frame_time))
+                .flatten();
+            let mut body = CycleReportBody::from(report);
+            if !curve {
+                // Computed for the plot only.
+                body.curve = None;
+            }
+            render_clip_with_plot(format, &clip, &body, svg)
         })
         .await
 }

@@ -13,7 +13,8 @@ use utoipa_axum::routes;
 use super::AppState;
 use super::error::ApiError;
 use super::input::{ClipInput, JsonBody, blocking, parse_clip};
-use super::output::{ClipResponse, FormatParam, OutputFormat, render_clip};
+use super::output::{ClipResponse, FormatParam, OutputFormat, render_clip, render_clip_with_plot};
+use super::plots::plot_requested;
 use super::problems::ClipProblems;
 use crate::domain::cycle::{CycleOptions, extract_cycle};
 use crate::domain::edit::{
@@ -21,6 +22,7 @@ use crate::domain::edit::{
     SeamMethod, SeamScores,
 };
 use crate::domain::evaluate::{self, EvaluateError, EvaluateOptions};
+use crate::domain::plot;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
@@ -175,6 +177,15 @@ pub struct LoopParams {
     /// Extract one cycle first (default false: the clip is one cycle).
     #[serde(default)]
     pub extract_cycle: Option<bool>,
+    /// Add `plot` to the JSON answer: SVG of one channel (degrees) over the
+    /// output frames, the cycle repeated as is ("before") against the
+    /// looped clip ("after"), seams marked (paper figs. 9, 11). Default false.
+    #[serde(default)]
+    pub plot: Option<bool>,
+    /// Channel of the plot as `Joint.Channel` (e.g. `Spine.Xrotation`);
+    /// default: the rotation channel, off the root, that moves most.
+    #[serde(default)]
+    pub plot_channel: Option<String>,
 }
 
 /// JSON request of `POST /v1/loop`.
@@ -250,6 +261,7 @@ async fn loop_clip(
         ..LoopOptions::default()
     };
     let extract = options.extract_cycle.unwrap_or(false);
+    let plot = plot_requested(options.plot, format)?;
     blocking(move || {
         let (cycle, start) = if extract {
             let (cycle, report) = extract_cycle(&bvh, &CycleOptions::default())
@@ -259,6 +271,12 @@ async fn loop_clip(
             (bvh, None)
         };
         let (out, r) = edit::loop_clip(&cycle, &o)?;
+        let svg = plot
+            .then(|| {
+                let channel = options.plot_channel.as_deref();
+                plot::loop_plot(&cycle, &out, &r.seam_frames, r.method.name(), channel)
+            })
+            .transpose()?;
         let report = LoopReport {
             method: r.method.into(),
             m: r.m,
@@ -270,7 +288,7 @@ async fn loop_clip(
             seam_frames: r.seam_frames,
             scores: (&r.scores).into(),
         };
-        render_clip(format, &out, &report)
+        render_clip_with_plot(format, &out, &report, svg)
     })
     .await
 }
@@ -295,6 +313,15 @@ pub struct ConnectRequest {
     /// Turn clip 2 onto clip 1's heading (default false).
     #[serde(default)]
     pub match_heading: Option<bool>,
+    /// Add `plot` to the JSON answer: SVG of one channel (degrees) over the
+    /// output frames, the clips simply concatenated ("before") against the
+    /// connected clip ("after"), the seam marked (paper fig. 13). Default false.
+    #[serde(default)]
+    pub plot: Option<bool>,
+    /// Channel of the plot as `Joint.Channel` (e.g. `Spine.Xrotation`);
+    /// default: the rotation channel, off the root, that moves most.
+    #[serde(default)]
+    pub plot_channel: Option<String>,
 }
 
 /// What the connect did.
@@ -349,10 +376,24 @@ async fn connect(
         max_frames: limits.max_frames,
         ..ConnectOptions::default()
     };
+    let plot = plot_requested(body.plot, format)?;
     blocking(move || {
         let first = parse_clip(&body.first, &limits).map_err(|e| e.in_field("first"))?;
         let second = parse_clip(&body.second, &limits).map_err(|e| e.in_field("second"))?;
         let (out, r) = edit::connect(&first, &second, &o)?;
+        let svg = plot
+            .then(|| {
+                let channel = body.plot_channel.as_deref();
+                plot::connect_plot(
+                    &first,
+                    &second,
+                    &out,
+                    r.seam_frame,
+                    r.method.name(),
+                    channel,
+                )
+            })
+            .transpose()?;
         let report = ConnectReport {
             method: r.method.into(),
             m: r.m,
@@ -362,7 +403,7 @@ async fn connect(
             heading_turn_deg: r.heading_turn_deg,
             scores: (&r.scores).into(),
         };
-        render_clip(format, &out, &report)
+        render_clip_with_plot(format, &out, &report, svg)
     })
     .await
 }

@@ -104,6 +104,10 @@ pub struct ClipResponse<R> {
     pub bvh: String,
     /// What the operation did.
     pub report: R,
+    /// SVG chart of the operation, only when the request set `plot` (on
+    /// extract-cycle, loop and connect): see those operations.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plot: Option<String>,
 }
 
 /// Renders a clip and its report in the asked format. Writing a long clip is
@@ -114,12 +118,27 @@ pub fn render_clip<R: Serialize>(
     clip: &Bvh,
     report: &R,
 ) -> Result<Response, ApiError> {
+    render_clip_with_plot(format, clip, report, None)
+}
+
+/// [`render_clip`] with an optional SVG chart in the JSON answer's `plot`
+/// field (the handler has refused `plot` with the BVH format already).
+pub fn render_clip_with_plot<R: Serialize>(
+    format: OutputFormat,
+    clip: &Bvh,
+    report: &R,
+    plot: Option<String>,
+) -> Result<Response, ApiError> {
     let text = bvh::write(clip);
     match format.0 {
         ClipFormat::Bvh => Ok(bvh_text(text)),
         ClipFormat::Json => {
-            let body = serde_json::to_vec(&ClipResponse { bvh: text, report })
-                .map_err(ApiError::internal)?;
+            let body = serde_json::to_vec(&ClipResponse {
+                bvh: text,
+                report,
+                plot,
+            })
+            .map_err(ApiError::internal)?;
             Ok(json_bytes(body))
         }
     }

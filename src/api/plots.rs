@@ -21,6 +21,7 @@ use super::AppState;
 use super::error::ApiError;
 use super::input::blocking;
 use super::models::{ModelProblems, resolve};
+use super::output::{ClipFormat, OutputFormat};
 use crate::domain::plot::{self, PlotError};
 use crate::domain::training::GaitModel;
 
@@ -89,7 +90,25 @@ pub struct GroupMeansQuery {
     pub attribute: Option<String>,
 }
 
-/// An SVG document as the answer (for the clip endpoints' `plot` option too).
+/// The `plot` option of extract-cycle, loop and connect: whether to draw.
+///
+/// The chart travels as the `plot` string of the JSON answer, beside the
+/// clip and the report, so one request gives a front end all three (and
+/// the edit is not computed twice); the BVH-only answer has no room for
+/// it, so asking for both is refused.
+pub fn plot_requested(plot: Option<bool>, format: OutputFormat) -> Result<bool, ApiError> {
+    let plot = plot.unwrap_or(false);
+    if plot && format.0 == ClipFormat::Bvh {
+        return Err(ApiError::bad_request(
+            "`plot` adds an SVG string to the JSON answer; it cannot be combined with \
+             `format=bvh` (or an `Accept` preferring text/plain)",
+        )
+        .with_type("plots/needs-json"));
+    }
+    Ok(plot)
+}
+
+/// An SVG document as the answer.
 pub fn svg_response(body: String) -> Response {
     ([(header::CONTENT_TYPE, SVG)], body).into_response()
 }

@@ -1,8 +1,10 @@
-//! `GET /v1/models/{id}/plots/*.svg` through the router: valid SVG with the
-//! expected series and labelled axes for a model trained on synthetic
-//! walkers, 404 for unknown models and plot kinds, 422 for parameters the
-//! model cannot satisfy. With `WRITE_PLOTS=1` the examples under
-//! `docs/plots/` are rewritten from the same model.
+//! `GET /v1/models/{id}/plots/*.svg` and the `plot` option of
+//! extract-cycle, loop and connect through the router: valid SVG with the
+//! expected series, markers and labelled axes (for a model trained on
+//! synthetic walkers, and for synthetic clips), 404 for unknown models and
+//! plot kinds, 4xx for parameters that cannot be satisfied. With
+//! `WRITE_PLOTS=1` the examples under `docs/plots/` are rewritten; without,
+//! the committed ones must be exactly what the code draws.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -404,4 +406,236 @@ fn edit_examples() -> Vec<(&'static str, String)> {
         ("loop", loop_svg),
         ("connect", connect_svg),
     ]
+}
+
+/// Markers (seams, the period) of an SVG chart.
+fn markers(text: &str) -> usize {
+    let doc = roxmltree::Document::parse(text).expect("the answer is XML");
+    doc.descendants()
+        .filter(|n| n.has_tag_name("line") && n.attribute("class") == Some("marker"))
+        .count()
+}
+
+/// Vertices of each line series, by name.
+fn vertices_per_series(text: &str) -> BTreeMap<String, usize> {
+    let doc = roxmltree::Document::parse(text).expect("the answer is XML");
+    doc.descendants()
+        .filter(|n| {
+            n.has_tag_name("g")
+                && n.attribute("class")
+                    .is_some_and(|c| c.starts_with("series"))
+        })
+        .map(|g| {
+            let name = g.attribute("data-name").unwrap_or("").to_string();
+            let d = g
+                .children()
+                .find(|n| n.has_tag_name("path"))
+                .and_then(|p| p.attribute("d"))
+                .unwrap_or("");
+            (name, d.matches(['M', 'L']).count())
+        })
+        .collect()
+}
+
+fn one_cycle() -> motionsmith::domain::bvh::Bvh {
+    synth::walker(&WalkerParams {
+        frames: 32,
+        phase: 0.1,
+        ..WalkerParams::default()
+    })
+    .expect("walker")
+}
+
+/// The clip as the endpoint reads it (written and parsed back), so that a
+/// domain call in the test sees exactly the endpoint's input.
+fn as_sent(clip: &motionsmith::domain::bvh::Bvh) -> (String, motionsmith::domain::bvh::Bvh) {
+    use motionsmith::domain::bvh::{self, BvhLimits};
+    let text = bvh::write(clip);
+    let back = bvh::parse(&text, &BvhLimits::default()).expect("round trip");
+    (text, back)
+}
+
+#[tokio::test]
+async fn loop_plot_shows_before_and_after_with_every_seam() {
+    let (text, cycle) = as_sent(&one_cycle());
+    let app = crate::helpers::app();
+    let answer = crate::helpers::post_json(
+        &app,
+        "/v1/loop",
+        &serde_json::json!({
+            "bvh": text, "cycles": 3, "method": "lagrange",
+            "plot": true, "plot_channel": "Spine.Xrotation"
+        }),
+    )
+    .await;
+    assert_eq!(answer.status, 200, "{}", answer.text());
+    let body: serde_json::Value = answer.json();
+    let svg = body["plot"].as_str().expect("a plot string");
+    let (series, axes) = read_svg(svg);
+    assert_eq!(series, vec!["before", "after"]);
+    assert_eq!(axes, vec!["Spine.Xrotation (degrees)", "frame"]);
+    assert_eq!(markers(svg), 2, "seams at frames 32 and 64");
+    let vertices = vertices_per_series(svg);
+    assert_eq!((vertices["before"], vertices["after"]), (96, 96));
+    // Exactly the domain's chart of the same loop.
+    let options = LoopOptions {
+        cycles: 3,
+        method: motionsmith::domain::edit::SeamMethod::Lagrange,
+        ..LoopOptions::default()
+    };
+    let (looped, r) = loop_clip(&cycle, &options).expect("loop");
+    let expected = plot::loop_plot(
+        &cycle,
+        &looped,
+        &r.seam_frames,
+        r.method.name(),
+        Some("Spine.Xrotation"),
+    )
+    .expect("plot");
+    assert_eq!(svg, expected);
+
+    // Raw BVH with the options in the query; the default channel.
+    let answer = crate::helpers::post_raw(&app, "/v1/loop?cycles=2&plot=true", text.clone()).await;
+    assert_eq!(answer.status, 200, "{}", answer.text());
+    let body: serde_json::Value = answer.json();
+    let svg = body["plot"].as_str().expect("a plot string");
+    assert_eq!(markers(svg), 1);
+    assert!(read_svg(svg).1[0].ends_with("(degrees)"));
+    // Without `plot` there is no field.
+    let answer = crate::helpers::post_raw(&app, "/v1/loop?cycles=2", text).await;
+    let body: serde_json::Value = answer.json();
+    assert!(body.get("plot").is_none());
+}
+
+#[tokio::test]
+async fn connect_plot_marks_the_seam_between_the_concatenated_clips() {
+    let (first_text, first) = as_sent(
+        &synth::walker(&WalkerParams {
+            motion: SynthMotion::Run,
+            period_frames: 20.0,
+            frames: 60,
+            phase: 0.4,
+            ..WalkerParams::default()
+        })
+        .expect("run"),
+    );
+    let (second_text, second) = as_sent(
+        &synth::walker(&WalkerParams {
+            frames: 50,
+            phase: 0.6,
+            ..WalkerParams::default()
+        })
+        .expect("walk"),
+    );
+    let answer = crate::helpers::post_json(
+        &crate::helpers::app(),
+        "/v1/connect",
+        &serde_json::json!({
+            "first": first_text, "second": second_text,
+            "plot": true, "plot_channel": "UpperLeg_L.Xrotation"
+        }),
+    )
+    .await;
+    assert_eq!(answer.status, 200, "{}", answer.text());
+    let body: serde_json::Value = answer.json();
+    let svg = body["plot"].as_str().expect("a plot string");
+    let (series, axes) = read_svg(svg);
+    assert_eq!(series, vec!["before", "after"]);
+    assert_eq!(axes, vec!["UpperLeg_L.Xrotation (degrees)", "frame"]);
+    assert_eq!(markers(svg), 1);
+    let frames = body["report"]["seam_frame"].as_u64().expect("seam") as usize;
+    assert_eq!(frames, 60);
+    let (joined, c) = connect(&first, &second, &ConnectOptions::default()).expect("connect");
+    let expected = plot::connect_plot(
+        &first,
+        &second,
+        &joined,
+        c.seam_frame,
+        c.method.name(),
+        Some("UpperLeg_L.Xrotation"),
+    )
+    .expect("plot");
+    assert_eq!(svg, expected);
+}
+
+#[tokio::test]
+async fn extract_cycle_plot_is_the_autocorrelation_with_the_period_marked() {
+    let walk = synth::walker(&WalkerParams {
+        frames: 240,
+        lead_in_frames: 40,
+        noise_deg: 0.3,
+        ..WalkerParams::default()
+    })
+    .expect("walker");
+    let (text, walk) = as_sent(&walk);
+    let app = crate::helpers::app();
+    let answer = crate::helpers::post_raw(&app, "/v1/extract-cycle?plot=true", text.clone()).await;
+    assert_eq!(answer.status, 200, "{}", answer.text());
+    let body: serde_json::Value = answer.json();
+    let svg = body["plot"].as_str().expect("a plot string");
+    let (series, axes) = read_svg(svg);
+    assert_eq!(series, vec!["A(tau)"]);
+    assert_eq!(axes, vec!["autocorrelation", "lag (frames)"]);
+    assert_eq!(markers(svg), 1);
+    // The curve was computed for the plot, not asked for in the report.
+    assert!(body["report"].get("curve").is_none());
+    let (_, report) = cycle::extract_cycle(
+        &walk,
+        &CycleOptions {
+            include_curve: true,
+            ..CycleOptions::default()
+        },
+    )
+    .expect("a cycle");
+    let curve = report.curve.as_ref().expect("curve");
+    assert_eq!(vertices_per_series(svg)["A(tau)"], curve.len());
+    assert_eq!(
+        svg,
+        plot::cycle_plot(&report, walk.frame_time).expect("curve")
+    );
+    // Both: the curve in the report and the plot.
+    let answer = crate::helpers::post_json(
+        &app,
+        "/v1/extract-cycle",
+        &serde_json::json!({ "bvh": text, "plot": true, "curve": true }),
+    )
+    .await;
+    let body: serde_json::Value = answer.json();
+    assert_eq!(
+        body["report"]["curve"].as_array().map(Vec::len),
+        Some(curve.len())
+    );
+    assert!(body["plot"].is_string());
+}
+
+#[tokio::test]
+async fn plot_with_a_bvh_answer_or_an_unknown_channel_is_refused() {
+    let (text, _) = as_sent(&one_cycle());
+    let app = crate::helpers::app();
+    for uri in [
+        "/v1/loop?plot=true&format=bvh",
+        "/v1/extract-cycle?plot=true&format=bvh",
+    ] {
+        let a = crate::helpers::post_raw(&app, uri, text.clone()).await;
+        assert_eq!(a.status, 400, "{uri}: {}", a.text());
+        assert_eq!(a.problem().type_, "/problems/plots/needs-json", "{uri}");
+    }
+    let a = crate::helpers::post_json(
+        &app,
+        "/v1/connect?format=bvh",
+        &serde_json::json!({ "first": text, "second": text, "plot": true }),
+    )
+    .await;
+    assert_eq!(a.status, 400, "{}", a.text());
+    assert_eq!(a.problem().type_, "/problems/plots/needs-json");
+    let a = crate::helpers::post_raw(
+        &app,
+        "/v1/loop?plot=true&plot_channel=Nose.Xrotation",
+        text.clone(),
+    )
+    .await;
+    assert_eq!(a.status, 422, "{}", a.text());
+    assert_eq!(a.problem().type_, "/problems/plots/no-channel");
+    let a = crate::helpers::post_raw(&app, "/v1/loop?plot=maybe", text).await;
+    assert_eq!(a.status, 400, "{}", a.text());
 }
