@@ -94,13 +94,16 @@ impl CycleParams {
     }
 }
 
-/// `?curve=true` also works with a JSON body.
+/// `?curve=true` and `?plot=true` also work with a JSON body.
 #[derive(Debug, Default, Deserialize, IntoParams)]
 #[into_params(parameter_in = Query)]
 pub struct CurveParam {
     /// Add A(tau) at the chosen start to the report.
     #[serde(default)]
     pub curve: Option<bool>,
+    /// Add `plot`, an SVG chart of A(tau), to the JSON answer.
+    #[serde(default)]
+    pub plot: Option<bool>,
 }
 
 /// JSON request of `POST /v1/extract-cycle`.
@@ -197,7 +200,7 @@ async fn extract_cycle(
 ) -> Result<Response, ApiError> {
     let Query(query) = query?;
     let curve = query.curve.unwrap_or(false) || options.curve.unwrap_or(false);
-    let plot = plot_requested(options.plot, format)?;
+    let plot = plot_requested(options.plot, query.plot, format)?;
     let opts = options.options(curve || plot);
     // Until the cycle search takes an interrupt, the budget stops nothing
     // here; a dropped request still frees the answer.

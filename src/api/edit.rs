@@ -14,7 +14,7 @@ use super::AppState;
 use super::error::ApiError;
 use super::input::{ClipInput, JsonBody, blocking, parse_clip};
 use super::output::{ClipResponse, FormatParam, OutputFormat, render_clip, render_clip_with_plot};
-use super::plots::plot_requested;
+use super::plots::{PlotParam, plot_requested};
 use super::problems::ClipProblems;
 use crate::domain::cycle::{CycleOptions, extract_cycle};
 use crate::domain::edit::{
@@ -226,7 +226,7 @@ pub struct LoopReport {
     post,
     path = "/v1/loop",
     tag = "edit",
-    params(FormatParam),
+    params(FormatParam, PlotParam),
     request_body(
         description = "JSON with `bvh` and options, or raw BVH with options in the query.",
         content(
@@ -248,6 +248,7 @@ pub struct LoopReport {
 async fn loop_clip(
     State(state): State<AppState>,
     format: OutputFormat,
+    query: PlotParam,
     ClipInput { bvh, options }: ClipInput<LoopParams>,
 ) -> Result<Response, ApiError> {
     let o = LoopOptions {
@@ -261,7 +262,8 @@ async fn loop_clip(
         ..LoopOptions::default()
     };
     let extract = options.extract_cycle.unwrap_or(false);
-    let plot = plot_requested(options.plot, format)?;
+    let plot = plot_requested(options.plot, query.plot, format)?;
+    let channel = options.plot_channel.or(query.plot_channel);
     blocking(move || {
         let (cycle, start) = if extract {
             let (cycle, report) = extract_cycle(&bvh, &CycleOptions::default())
@@ -273,8 +275,8 @@ async fn loop_clip(
         let (out, r) = edit::loop_clip(&cycle, &o)?;
         let svg = plot
             .then(|| {
-                let channel = options.plot_channel.as_deref();
-                plot::loop_plot(&cycle, &out, &r.seam_frames, r.method.name(), channel)
+                let name = r.method.name();
+                plot::loop_plot(&cycle, &out, &r.seam_frames, name, channel.as_deref())
             })
             .transpose()?;
         let report = LoopReport {
@@ -349,7 +351,7 @@ pub struct ConnectReport {
     post,
     path = "/v1/connect",
     tag = "edit",
-    params(FormatParam),
+    params(FormatParam, PlotParam),
     request_body(content = ConnectRequest, content_type = "application/json"),
     responses(
         (status = 200, description = "The connected clip and report",
@@ -364,6 +366,7 @@ pub struct ConnectReport {
 async fn connect(
     State(state): State<AppState>,
     format: OutputFormat,
+    query: PlotParam,
     JsonBody(body): JsonBody<ConnectRequest>,
 ) -> Result<Response, ApiError> {
     let limits = state.limits.clone();
@@ -376,21 +379,21 @@ async fn connect(
         max_frames: limits.max_frames,
         ..ConnectOptions::default()
     };
-    let plot = plot_requested(body.plot, format)?;
+    let plot = plot_requested(body.plot, query.plot, format)?;
+    let channel = body.plot_channel.clone().or(query.plot_channel);
     blocking(move || {
         let first = parse_clip(&body.first, &limits).map_err(|e| e.in_field("first"))?;
         let second = parse_clip(&body.second, &limits).map_err(|e| e.in_field("second"))?;
         let (out, r) = edit::connect(&first, &second, &o)?;
         let svg = plot
             .then(|| {
-                let channel = body.plot_channel.as_deref();
                 plot::connect_plot(
                     &first,
                     &second,
                     &out,
                     r.seam_frame,
                     r.method.name(),
-                    channel,
+                    channel.as_deref(),
                 )
             })
             .transpose()?;

@@ -9,8 +9,9 @@
 use std::sync::Arc;
 
 use axum::extract::rejection::QueryRejection;
-use axum::extract::{Path, Query, State};
+use axum::extract::{FromRequestParts, Path, Query, State};
 use axum::http::header;
+use axum::http::request::Parts;
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
 use utoipa::IntoParams;
@@ -96,8 +97,14 @@ pub struct GroupMeansQuery {
 /// clip and the report, so one request gives a front end all three (and
 /// the edit is not computed twice); the BVH-only answer has no room for
 /// it, so asking for both is refused.
-pub fn plot_requested(plot: Option<bool>, format: OutputFormat) -> Result<bool, ApiError> {
-    let plot = plot.unwrap_or(false);
+/// `plot` may come in the body's options or in the query string (so that
+/// `?plot=true` works with a JSON body too); either asks for it.
+pub fn plot_requested(
+    body: Option<bool>,
+    query: Option<bool>,
+    format: OutputFormat,
+) -> Result<bool, ApiError> {
+    let plot = body.unwrap_or(false) || query.unwrap_or(false);
     if plot && format.0 == ClipFormat::Bvh {
         return Err(ApiError::bad_request(
             "`plot` adds an SVG string to the JSON answer; it cannot be combined with \
@@ -106,6 +113,28 @@ pub fn plot_requested(plot: Option<bool>, format: OutputFormat) -> Result<bool, 
         .with_type("plots/needs-json"));
     }
     Ok(plot)
+}
+
+/// `plot` and `plot_channel` of loop and connect in the query string,
+/// whatever the body (they may also be fields of a JSON body).
+#[derive(Debug, Clone, Default, Deserialize, IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct PlotParam {
+    /// Add `plot`, an SVG chart of the edit, to the JSON answer.
+    pub plot: Option<bool>,
+    /// Channel of the chart as `Joint.Channel` (e.g. `Spine.Xrotation`).
+    pub plot_channel: Option<String>,
+}
+
+impl<S: Send + Sync> FromRequestParts<S> for PlotParam {
+    type Rejection = ApiError;
+
+    async fn from_request_parts(parts: &mut Parts, _state: &S) -> Result<Self, Self::Rejection> {
+        let Query(param) = Query::<PlotParam>::try_from_uri(&parts.uri).map_err(|_| {
+            ApiError::bad_request("`plot` must be `true` or `false`").with_type("query")
+        })?;
+        Ok(param)
+    }
 }
 
 /// An SVG document as the answer.

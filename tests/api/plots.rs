@@ -493,6 +493,15 @@ async fn loop_plot_shows_before_and_after_with_every_seam() {
     )
     .expect("plot");
     assert_eq!(svg, expected);
+    // The same with `plot` in the query beside a JSON body.
+    let answer = crate::helpers::post_json(
+        &app,
+        "/v1/loop?plot=true&plot_channel=Spine.Xrotation",
+        &serde_json::json!({ "bvh": text, "cycles": 3, "method": "lagrange" }),
+    )
+    .await;
+    let body: serde_json::Value = answer.json();
+    assert_eq!(body["plot"].as_str(), Some(expected.as_str()));
 
     // Raw BVH with the options in the query; the default channel.
     let answer = crate::helpers::post_raw(&app, "/v1/loop?cycles=2&plot=true", text.clone()).await;
@@ -556,6 +565,14 @@ async fn connect_plot_marks_the_seam_between_the_concatenated_clips() {
     )
     .expect("plot");
     assert_eq!(svg, expected);
+    let answer = crate::helpers::post_json(
+        &crate::helpers::app(),
+        "/v1/connect?plot=true&plot_channel=UpperLeg_L.Xrotation",
+        &serde_json::json!({ "first": first_text, "second": second_text }),
+    )
+    .await;
+    let body: serde_json::Value = answer.json();
+    assert_eq!(body["plot"].as_str(), Some(expected.as_str()));
 }
 
 #[tokio::test]
@@ -593,11 +610,12 @@ async fn extract_cycle_plot_is_the_autocorrelation_with_the_period_marked() {
         svg,
         plot::cycle_plot(&report, walk.frame_time).expect("curve")
     );
-    // Both: the curve in the report and the plot.
+    // Both: the curve in the report and the plot (here asked in the query
+    // beside a JSON body).
     let answer = crate::helpers::post_json(
         &app,
-        "/v1/extract-cycle",
-        &serde_json::json!({ "bvh": text, "plot": true, "curve": true }),
+        "/v1/extract-cycle?plot=true",
+        &serde_json::json!({ "bvh": text, "curve": true }),
     )
     .await;
     let body: serde_json::Value = answer.json();
