@@ -18,12 +18,16 @@ struct Running {
 }
 
 async fn start(config: Config) -> Running {
+    start_with(AppState::new(config)).await
+}
+
+async fn start_with(state: AppState) -> Running {
     let listener = TcpListener::bind("127.0.0.1:0")
         .await
         .expect("bind loopback");
     let addr = listener.local_addr().unwrap();
     let (stop, stopped) = oneshot::channel::<()>();
-    let task = tokio::spawn(server::serve(listener, AppState::new(config), async move {
+    let task = tokio::spawn(server::serve(listener, state, async move {
         let _ = stopped.await;
     }));
     Running {
@@ -273,4 +277,152 @@ async fn a_request_over_the_timeout_gets_a_503_problem_with_retry_after() {
     let problem: serde_json::Value = serde_json::from_str(&reply.body).unwrap();
     assert_eq!(problem["type"], "/problems/timeout");
     assert_eq!(problem["status"], 503);
+}
+
+fn inspect_request(body: &str) -> Vec<u8> {
+    let head = request_head(
+        "POST",
+        "/v1/inspect",
+        &format!(
+            "Content-Type: text/plain\r\nContent-Length: {}\r\n",
+            body.len()
+        ),
+    );
+    format!("{head}{body}").into_bytes()
+}
+
+fn assert_shed(reply: &Reply) {
+    assert_eq!(reply.status, 503, "{}", reply.body);
+    assert_eq!(reply.header("retry-after"), Some("1"));
+    assert_eq!(
+        reply.header("content-type"),
+        Some("application/problem+json")
+    );
+    let problem: serde_json::Value = serde_json::from_str(&reply.body).unwrap();
+    assert_eq!(problem["type"], "/problems/overloaded");
+}
+
+#[tokio::test]
+async fn with_a_limit_of_four_sixty_four_clients_get_four_admitted_and_sixty_shed() {
+    let config = Config {
+        concurrency_limit: 4,
+        ..Config::default()
+    };
+    let server = start(config).await;
+    let body = clip();
+    // Four clients admitted and kept in flight (half their body sent).
+    let mut held = Vec::new();
+    for _ in 0..4 {
+        held.push(begin(server.addr, &body, 100).await);
+    }
+    // Sixty more at once: every one is shed, none waits.
+    let request = inspect_request(&body);
+    let shed: Vec<_> = (0..60)
+        .map(|_| {
+            let request = request.clone();
+            tokio::spawn(async move { exchange(server.addr, &request).await })
+        })
+        .collect();
+    for reply in shed {
+        assert_shed(&reply.await.unwrap());
+    }
+    // The admitted four still get their full answers.
+    for stream in held {
+        let reply = finish(stream, &body, 100).await;
+        assert_eq!(reply.status, 200, "{}", reply.body);
+        let report: serde_json::Value = serde_json::from_str(&reply.body).unwrap();
+        assert_eq!(report["frames"], 30, "{}", reply.body);
+    }
+}
+
+#[tokio::test]
+async fn sixty_four_clients_at_once_on_a_limit_of_four_get_only_200_or_503() {
+    let config = Config {
+        concurrency_limit: 4,
+        ..Config::default()
+    };
+    let server = start(config).await;
+    let request = inspect_request(&clip());
+    let replies: Vec<_> = (0..64)
+        .map(|_| {
+            let request = request.clone();
+            tokio::spawn(async move { exchange(server.addr, &request).await })
+        })
+        .collect();
+    let mut admitted = 0;
+    for reply in replies {
+        let reply = reply.await.unwrap();
+        if reply.status == 200 {
+            let report: serde_json::Value = serde_json::from_str(&reply.body).unwrap();
+            assert_eq!(report["frames"], 30, "{}", reply.body);
+            admitted += 1;
+        } else {
+            assert_shed(&reply);
+        }
+    }
+    // The first four to arrive find free permits.
+    assert!(admitted >= 4, "{admitted} admitted");
+}
+
+/// An analyze request of `n` synthetic walkers of `frames` frames each.
+fn analyze_request(n: usize, frames: usize) -> Vec<u8> {
+    let motions: Vec<serde_json::Value> = (0..n)
+        .map(|i| {
+            let params = motionsmith::domain::synth::WalkerParams {
+                frames,
+                period_frames: 30.0 + (i % 7) as f64,
+                seed: 300 + i as u64,
+                ..Default::default()
+            };
+            let clip = motionsmith::domain::synth::walker(&params).unwrap();
+            serde_json::json!({
+                "name": format!("w{i}.bvh"),
+                "bvh": motionsmith::domain::bvh::write(&clip),
+            })
+        })
+        .collect();
+    let body = serde_json::json!({ "motions": motions }).to_string();
+    let head = request_head(
+        "POST",
+        "/v1/analyze",
+        &format!(
+            "Content-Type: application/json\r\nContent-Length: {}\r\n",
+            body.len()
+        ),
+    );
+    format!("{head}{body}").into_bytes()
+}
+
+/// Polls `condition` every 10 ms for at most `limit`.
+async fn wait_for(limit: Duration, condition: impl Fn() -> bool) -> bool {
+    let started = std::time::Instant::now();
+    while started.elapsed() < limit {
+        if condition() {
+            return true;
+        }
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    condition()
+}
+
+#[tokio::test]
+async fn a_client_that_disconnects_mid_training_stops_the_training() {
+    let state = AppState::new(Config {
+        cpu_budget_secs: 0.0,
+        ..Config::default()
+    });
+    let computations = state.computations.clone();
+    let server = start_with(state).await;
+    let mut stream = TcpStream::connect(server.addr).await.unwrap();
+    stream.write_all(&analyze_request(64, 600)).await.unwrap();
+    assert!(
+        wait_for(Duration::from_secs(20), || computations.running() == 1).await,
+        "the training starts"
+    );
+    drop(stream);
+    assert!(
+        wait_for(Duration::from_secs(20), || computations.running() == 0).await,
+        "the training ends"
+    );
+    assert_eq!(computations.stopped(), 1, "it ended by being stopped");
 }

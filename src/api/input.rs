@@ -27,7 +27,7 @@
 //! ```
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use axum::body::Bytes;
@@ -225,15 +225,53 @@ where
 ///     budget.run(move |stop| cycle::extract_cycle_with(&bvh, &options, stop)).await
 /// }
 /// ```
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct Budget {
     limit: Option<Duration>,
+    counts: Arc<Computations>,
+}
+
+/// Heavy computations of one service: how many run now, and how many were
+/// stopped by their interrupt (budget, disconnect, timeout).
+#[derive(Debug, Default)]
+pub struct Computations {
+    running: AtomicUsize,
+    stopped: AtomicU64,
+}
+
+impl Computations {
+    /// Computations running on the blocking pool now.
+    pub fn running(&self) -> usize {
+        self.running.load(Ordering::SeqCst)
+    }
+
+    /// Computations that ended because their interrupt fired.
+    pub fn stopped(&self) -> u64 {
+        self.stopped.load(Ordering::SeqCst)
+    }
+}
+
+/// Counts a computation as running while alive.
+struct Running<'a>(&'a Computations);
+
+impl<'a> Running<'a> {
+    fn start(counts: &'a Computations) -> Self {
+        counts.running.fetch_add(1, Ordering::SeqCst);
+        Running(counts)
+    }
+}
+
+impl Drop for Running<'_> {
+    fn drop(&mut self) {
+        self.0.running.fetch_sub(1, Ordering::SeqCst);
+    }
 }
 
 impl Budget {
-    /// A budget of `limit` (`None`: only a dropped request stops the work).
-    pub fn new(limit: Option<Duration>) -> Self {
-        Budget { limit }
+    /// A budget of `limit` (`None`: only a dropped request stops the work),
+    /// counted in `counts`.
+    pub fn new(limit: Option<Duration>, counts: Arc<Computations>) -> Self {
+        Budget { limit, counts }
     }
 
     /// Runs `work` on the blocking pool with an [`Interrupt`] that fires
@@ -253,14 +291,19 @@ impl Budget {
     {
         let cancelled = Arc::new(AtomicBool::new(false));
         let _cancel_on_drop = CancelOnDrop(cancelled.clone());
-        let limit = self.limit;
+        let Budget { limit, counts } = self;
         let outcome = blocking(move || {
+            let _running = Running::start(&counts);
             let stop = Deadline {
                 until: limit.and_then(|l| Instant::now().checked_add(l)),
                 cancelled,
                 expired: AtomicBool::new(false),
+                fired: AtomicBool::new(false),
             };
             let result = work(&stop).map_err(Into::into);
+            if result.is_err() && stop.fired.load(Ordering::Relaxed) {
+                counts.stopped.fetch_add(1, Ordering::SeqCst);
+            }
             Ok::<_, ApiError>((result, stop.expired.load(Ordering::Relaxed)))
         })
         .await?;
@@ -275,7 +318,10 @@ impl FromRequestParts<AppState> for Budget {
     type Rejection = std::convert::Infallible;
 
     async fn from_request_parts(_: &mut Parts, state: &AppState) -> Result<Self, Self::Rejection> {
-        Ok(Budget::new(state.config.cpu_budget()))
+        Ok(Budget::new(
+            state.config.cpu_budget(),
+            state.computations.clone(),
+        ))
     }
 }
 
@@ -311,18 +357,21 @@ struct Deadline {
     cancelled: Arc<AtomicBool>,
     /// Set the first time the deadline is seen passed.
     expired: AtomicBool,
+    /// Set the first time any answer is "stop".
+    fired: AtomicBool,
 }
 
 impl Interrupt for Deadline {
     fn interrupted(&self) -> bool {
-        if self.cancelled.load(Ordering::Relaxed) {
-            return true;
-        }
         let late = self.until.is_some_and(|u| Instant::now() >= u);
         if late {
             self.expired.store(true, Ordering::Relaxed);
         }
-        late
+        let stop = late || self.cancelled.load(Ordering::Relaxed);
+        if stop {
+            self.fired.store(true, Ordering::Relaxed);
+        }
+        stop
     }
 }
 
@@ -447,7 +496,7 @@ mod tests {
 
     #[tokio::test]
     async fn work_over_its_budget_is_stopped_and_answered_503() {
-        let err = Budget::new(Some(Duration::from_millis(50)))
+        let err = Budget::new(Some(Duration::from_millis(50)), Default::default())
             .run(spin)
             .await
             .expect_err("the budget stops the work");
@@ -461,11 +510,11 @@ mod tests {
 
     #[tokio::test]
     async fn work_within_its_budget_keeps_its_answer_and_its_own_errors() {
-        let ok = Budget::new(Some(Duration::from_secs(20)))
+        let ok = Budget::new(Some(Duration::from_secs(20)), Default::default())
             .run(|_| Ok::<_, ApiError>(42))
             .await;
         assert_eq!(ok.expect("within budget"), 42);
-        let own = Budget::new(None)
+        let own = Budget::new(None, Default::default())
             .run(|_| Err::<(), _>(ApiError::unprocessable("not periodic")))
             .await
             .expect_err("the work's own error");
@@ -477,7 +526,8 @@ mod tests {
         let (started_tx, started_rx) = tokio::sync::oneshot::channel();
         let (ended_tx, ended_rx) = std::sync::mpsc::channel();
         // No budget: only the drop can stop it.
-        let request = tokio::spawn(Budget::new(None).run(move |stop| {
+        let counts = Arc::new(Computations::default());
+        let request = tokio::spawn(Budget::new(None, counts.clone()).run(move |stop| {
             let _ = started_tx.send(());
             let outcome = spin(stop);
             let _ = ended_tx.send(outcome);
@@ -493,5 +543,11 @@ mod tests {
                 .unwrap()
                 .expect("the work ends soon after the drop");
         assert_eq!(outcome, Err(Interrupted));
+        // The counts are updated once the closure has returned.
+        let started = Instant::now();
+        while counts.running() > 0 && started.elapsed() < Duration::from_secs(10) {
+            tokio::time::sleep(Duration::from_millis(5)).await;
+        }
+        assert_eq!((counts.running(), counts.stopped()), (0, 1));
     }
 }

@@ -68,6 +68,8 @@ pub struct AppState {
     /// Trained gait models (sized by `config.cache_models` and
     /// `config.cache_bytes`, with the `--preload` model pinned).
     pub models: Arc<crate::cache::ModelCache>,
+    /// Heavy computations running and stopped (see [`input::Budget`]).
+    pub computations: Arc<input::Computations>,
 }
 
 impl AppState {
@@ -77,6 +79,7 @@ impl AppState {
             models: Arc::new(models::cache_from_config(&config)),
             config: Arc::new(config),
             shutting_down: Arc::new(AtomicBool::new(false)),
+            computations: Arc::default(),
         }
     }
 }
