@@ -29,7 +29,9 @@ async fn serve(config: Config) -> std::process::ExitCode {
             return std::process::ExitCode::FAILURE;
         }
     };
-    tracing::info!(addr = %config.addr, "motionsmith listening");
+    // The bound address: with port 0 the system picks one (tests read it).
+    let addr = listener.local_addr().unwrap_or(config.addr);
+    tracing::info!(addr = %addr, "motionsmith listening");
     let state = AppState::new(config);
     match api::server::serve(listener, state, api::server::shutdown_signal()).await {
         Ok(()) => std::process::ExitCode::SUCCESS,
