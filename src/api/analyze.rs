@@ -21,8 +21,10 @@ use super::AppState;
 use super::error::ApiError;
 use super::input::{BodyKind, Budget, blocking, body_bytes, parse_clip};
 use super::models::ModelProblems;
+use crate::cache::ModelCache;
 use crate::domain::bvh::BvhLimits;
 use crate::domain::features::FeatureParams;
+use crate::domain::interrupt::Interrupt;
 use crate::domain::pca::Centering;
 use crate::domain::training::{
     self, CycleMode, GaitModel, Representation, TrainingClip, TrainingOptions,
@@ -99,7 +101,8 @@ fn comma_list<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Vec<Strin
 }
 
 impl AnalyzeOptions {
-    fn training(&self) -> Result<TrainingOptions, ApiError> {
+    /// The domain's training options; 422 for an out-of-range `components`.
+    pub fn training(&self) -> Result<TrainingOptions, ApiError> {
         if let Some(c) = self.components
             && (c == 0 || c > MAX_COMPONENTS)
         {
@@ -306,8 +309,36 @@ impl AnalyzeResponse {
     }
 }
 
+/// The operation behind `POST /v1/analyze` (and `motionsmith analyze`):
+/// parses the clips, then answers the model cached under their content id
+/// in `cache`, or trains it (checking `stop` between clips and stages) and
+/// caches it when a cache is given.
+pub fn train_model(
+    motions: Vec<MotionInput>,
+    options: &TrainingOptions,
+    limits: &BvhLimits,
+    cache: Option<&ModelCache>,
+    stop: &dyn Interrupt,
+) -> Result<(String, Arc<GaitModel>), ApiError> {
+    let clips = parse_motions(motions, limits)?;
+    let id = training::model_id(&clips, options);
+    if let Some(model) = cache.and_then(|c| c.get(&id)) {
+        return Ok((id, model));
+    }
+    let model = Arc::new(training::train_with(
+        &clips,
+        options,
+        &FeatureParams::default(),
+        stop,
+    )?);
+    if let Some(cache) = cache {
+        cache.insert(&id, model.clone())?;
+    }
+    Ok((id, model))
+}
+
 /// Parses the clips of a request (on the blocking pool).
-fn parse_motions(
+pub fn parse_motions(
     motions: Vec<MotionInput>,
     limits: &BvhLimits,
 ) -> Result<Vec<TrainingClip>, ApiError> {
@@ -366,23 +397,29 @@ async fn read_multipart(req: Request, state: &AppState) -> Result<Vec<MotionInpu
         }
     }
     if let Some(text) = labels_text {
-        let table: BTreeMap<String, BTreeMap<String, String>> =
-            if text.trim_start().starts_with('{') {
-                serde_json::from_str(&text).map_err(|e| {
-                    ApiError::bad_request(format!("labels JSON: {e}")).in_field("labels")
-                })?
-            } else {
-                training::parse_labels_csv(&text).map_err(|e| {
-                    ApiError::bad_request(format!("labels CSV: {e}")).in_field("labels")
-                })?
-            };
-        for m in &mut motions {
-            if let Some(l) = training::labels_for(&table, &m.name) {
-                m.labels = l.clone();
-            }
-        }
+        apply_labels(&mut motions, &text)?;
     }
     Ok(motions)
+}
+
+/// Gives each motion its row of a labels table: CSV like
+/// `bandai-namco-2/labels.csv` (rows matched by file name, with or without
+/// folders) or JSON `{file: {attribute: group}}`. Motions without a row keep
+/// their labels.
+pub fn apply_labels(motions: &mut [MotionInput], text: &str) -> Result<(), ApiError> {
+    let table: BTreeMap<String, BTreeMap<String, String>> = if text.trim_start().starts_with('{') {
+        serde_json::from_str(text)
+            .map_err(|e| ApiError::bad_request(format!("labels JSON: {e}")).in_field("labels"))?
+    } else {
+        training::parse_labels_csv(text)
+            .map_err(|e| ApiError::bad_request(format!("labels CSV: {e}")).in_field("labels"))?
+    };
+    for m in motions {
+        if let Some(l) = training::labels_for(&table, &m.name) {
+            m.labels = l.clone();
+        }
+    }
+    Ok(())
 }
 
 /// Train a gait model from labelled clips and report its features.
@@ -436,21 +473,7 @@ async fn analyze(
     let cache = state.models.clone();
     budget
         .run(move |stop| {
-            let clips = parse_motions(motions, &limits)?;
-            let id = training::model_id(&clips, &options);
-            let model = match cache.get(&id) {
-                Some(m) => m,
-                None => {
-                    let m = Arc::new(training::train_with(
-                        &clips,
-                        &options,
-                        &FeatureParams::default(),
-                        stop,
-                    )?);
-                    cache.insert(&id, m.clone())?;
-                    m
-                }
-            };
+            let (id, model) = train_model(motions, &options, &limits, Some(&cache), stop)?;
             Ok::<_, ApiError>(Json(AnalyzeResponse::from_model(&id, &model)).into_response())
         })
         .await

@@ -12,9 +12,10 @@ use utoipa_axum::routes;
 use super::AppState;
 use super::error::ApiError;
 use super::input::{Budget, ClipInput};
-use super::output::{ClipResponse, FormatParam, OutputFormat, render_clip_with_plot};
+use super::output::{ClipAnswer, ClipResponse, FormatParam, OutputFormat};
 use super::plots::plot_requested;
 use super::problems::ClipProblems;
+use crate::domain::bvh::Bvh;
 use crate::domain::cycle::{self, CycleError, CycleOptions, CycleReport};
 use crate::domain::plot;
 
@@ -78,7 +79,9 @@ pub struct CycleParams {
 }
 
 impl CycleParams {
-    fn options(&self, curve: bool) -> CycleOptions {
+    /// The domain options: unset fields take the domain defaults; `curve`
+    /// adds the curve even when the field is unset.
+    pub fn options(&self, curve: bool) -> CycleOptions {
         let d = CycleOptions::default();
         CycleOptions {
             epsilon: self.epsilon.unwrap_or(d.epsilon),
@@ -91,6 +94,31 @@ impl CycleParams {
             include_curve: curve || self.curve.unwrap_or(false),
             ..d
         }
+    }
+
+    /// The operation behind `POST /v1/extract-cycle` (and `motionsmith
+    /// extract-cycle`). `curve_query` is the query's `?curve=true`.
+    pub fn extract(
+        &self,
+        clip: &Bvh,
+        curve_query: bool,
+    ) -> Result<ClipAnswer<CycleReportBody>, ApiError> {
+        let curve = curve_query || self.curve.unwrap_or(false);
+        let plot = self.plot.unwrap_or(false);
+        let (cycle, report) = cycle::extract_cycle(clip, &self.options(curve || plot))?;
+        let svg = plot
+            .then(|| plot::cycle_plot(&report, clip.frame_time))
+            .flatten();
+        let mut body = CycleReportBody::from(report);
+        if !curve {
+            // Computed for the plot only.
+            body.curve = None;
+        }
+        Ok(ClipAnswer {
+            clip: cycle,
+            report: body,
+            plot: svg,
+        })
     }
 }
 
@@ -196,26 +224,14 @@ async fn extract_cycle(
     budget: Budget,
     format: OutputFormat,
     query: Result<Query<CurveParam>, QueryRejection>,
-    ClipInput { bvh, options }: ClipInput<CycleParams>,
+    ClipInput { bvh, mut options }: ClipInput<CycleParams>,
 ) -> Result<Response, ApiError> {
     let Query(query) = query?;
-    let curve = query.curve.unwrap_or(false) || options.curve.unwrap_or(false);
-    let plot = plot_requested(options.plot, query.plot, format)?;
-    let opts = options.options(curve || plot);
+    let curve_query = query.curve.unwrap_or(false);
+    options.plot = Some(plot_requested(options.plot, query.plot, format)?);
     // Until the cycle search takes an interrupt, the budget stops nothing
     // here; a dropped request still frees the answer.
     budget
-        .run(move |_stop| {
-            let (clip, report) = cycle::extract_cycle(&bvh, &opts)?;
-            let svg = plot
-                .then(|| plot::cycle_plot(&report, bvh.frame_time))
-                .flatten();
-            let mut body = CycleReportBody::from(report);
-            if !curve {
-                // Computed for the plot only.
-                body.curve = None;
-            }
-            render_clip_with_plot(format, &clip, &body, svg)
-        })
+        .run(move |_stop| options.extract(&bvh, curve_query)?.render(format))
         .await
 }

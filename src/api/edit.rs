@@ -13,9 +13,10 @@ use utoipa_axum::routes;
 use super::AppState;
 use super::error::ApiError;
 use super::input::{ClipInput, JsonBody, blocking, parse_clip};
-use super::output::{ClipResponse, FormatParam, OutputFormat, render_clip, render_clip_with_plot};
+use super::output::{ClipAnswer, ClipResponse, FormatParam, OutputFormat};
 use super::plots::{PlotParam, plot_requested};
 use super::problems::ClipProblems;
+use crate::domain::bvh::{Bvh, BvhLimits};
 use crate::domain::cycle::{CycleOptions, extract_cycle};
 use crate::domain::edit::{
     self, BlendOptions, BlendRotation, ConnectOptions, EditError, LoopOptions, MethodScore,
@@ -188,6 +189,59 @@ pub struct LoopParams {
     pub plot_channel: Option<String>,
 }
 
+impl LoopParams {
+    /// The operation behind `POST /v1/loop` (and `motionsmith loop`).
+    /// `limits.max_frames` bounds the output.
+    pub fn loop_clip(
+        &self,
+        clip: Bvh,
+        limits: &BvhLimits,
+    ) -> Result<ClipAnswer<LoopReport>, ApiError> {
+        let o = LoopOptions {
+            method: self.method.unwrap_or_default().into(),
+            m: count("m", self.m, 3)?,
+            n: count("n", self.n, 3)?,
+            i: count("i", self.i, 2)?,
+            j: count("j", self.j, 2)?,
+            cycles: count("cycles", self.cycles, 1)?,
+            max_frames: limits.max_frames,
+            ..LoopOptions::default()
+        };
+        let (cycle, start) = if self.extract_cycle.unwrap_or(false) {
+            let (cycle, report) = extract_cycle(&clip, &CycleOptions::default())
+                .map_err(|e| ApiError::unprocessable(e.to_string()).with_type("cycle/not-found"))?;
+            (cycle, Some(report.start_frame))
+        } else {
+            (clip, None)
+        };
+        let (out, r) = edit::loop_clip(&cycle, &o)?;
+        let svg = self
+            .plot
+            .unwrap_or(false)
+            .then(|| {
+                let channel = self.plot_channel.as_deref();
+                plot::loop_plot(&cycle, &out, &r.seam_frames, r.method.name(), channel)
+            })
+            .transpose()?;
+        let report = LoopReport {
+            method: r.method.into(),
+            m: r.m,
+            n: r.n,
+            cycles: r.cycles,
+            cycle_frames: r.cycle_frames,
+            cycle_start_frame: start,
+            displacement: r.displacement,
+            seam_frames: r.seam_frames,
+            scores: (&r.scores).into(),
+        };
+        Ok(ClipAnswer {
+            clip: out,
+            report,
+            plot: svg,
+        })
+    }
+}
+
 /// JSON request of `POST /v1/loop`.
 #[derive(Debug, Deserialize, ToSchema)]
 pub struct LoopRequest {
@@ -249,50 +303,11 @@ async fn loop_clip(
     State(state): State<AppState>,
     format: OutputFormat,
     query: PlotParam,
-    ClipInput { bvh, options }: ClipInput<LoopParams>,
+    ClipInput { bvh, mut options }: ClipInput<LoopParams>,
 ) -> Result<Response, ApiError> {
-    let o = LoopOptions {
-        method: options.method.unwrap_or_default().into(),
-        m: count("m", options.m, 3)?,
-        n: count("n", options.n, 3)?,
-        i: count("i", options.i, 2)?,
-        j: count("j", options.j, 2)?,
-        cycles: count("cycles", options.cycles, 1)?,
-        max_frames: state.limits.max_frames,
-        ..LoopOptions::default()
-    };
-    let extract = options.extract_cycle.unwrap_or(false);
-    let plot = plot_requested(options.plot, query.plot, format)?;
-    let channel = options.plot_channel.or(query.plot_channel);
-    blocking(move || {
-        let (cycle, start) = if extract {
-            let (cycle, report) = extract_cycle(&bvh, &CycleOptions::default())
-                .map_err(|e| ApiError::unprocessable(e.to_string()).with_type("cycle/not-found"))?;
-            (cycle, Some(report.start_frame))
-        } else {
-            (bvh, None)
-        };
-        let (out, r) = edit::loop_clip(&cycle, &o)?;
-        let svg = plot
-            .then(|| {
-                let name = r.method.name();
-                plot::loop_plot(&cycle, &out, &r.seam_frames, name, channel.as_deref())
-            })
-            .transpose()?;
-        let report = LoopReport {
-            method: r.method.into(),
-            m: r.m,
-            n: r.n,
-            cycles: r.cycles,
-            cycle_frames: r.cycle_frames,
-            cycle_start_frame: start,
-            displacement: r.displacement,
-            seam_frames: r.seam_frames,
-            scores: (&r.scores).into(),
-        };
-        render_clip_with_plot(format, &out, &report, svg)
-    })
-    .await
+    options.plot = Some(plot_requested(options.plot, query.plot, format)?);
+    options.plot_channel = options.plot_channel.or(query.plot_channel);
+    blocking(move || options.loop_clip(bvh, &state.limits)?.render(format)).await
 }
 
 /// JSON request of `POST /v1/connect`.
@@ -324,6 +339,54 @@ pub struct ConnectRequest {
     /// default: the rotation channel, off the root, that moves most.
     #[serde(default)]
     pub plot_channel: Option<String>,
+}
+
+impl ConnectRequest {
+    /// The operation behind `POST /v1/connect` (and `motionsmith connect`):
+    /// parses both clips and connects them.
+    pub fn connect(&self, limits: &BvhLimits) -> Result<ClipAnswer<ConnectReport>, ApiError> {
+        let o = ConnectOptions {
+            method: self.method.unwrap_or_default().into(),
+            i: count("i", self.i, 2)?,
+            j: count("j", self.j, 2)?,
+            max_m: count("max_m", self.max_m, 30)?.max(3),
+            match_heading: self.match_heading.unwrap_or(false),
+            max_frames: limits.max_frames,
+            ..ConnectOptions::default()
+        };
+        let first = parse_clip(&self.first, limits).map_err(|e| e.in_field("first"))?;
+        let second = parse_clip(&self.second, limits).map_err(|e| e.in_field("second"))?;
+        let (out, r) = edit::connect(&first, &second, &o)?;
+        let svg = self
+            .plot
+            .unwrap_or(false)
+            .then(|| {
+                let channel = self.plot_channel.as_deref();
+                plot::connect_plot(
+                    &first,
+                    &second,
+                    &out,
+                    r.seam_frame,
+                    r.method.name(),
+                    channel,
+                )
+            })
+            .transpose()?;
+        let report = ConnectReport {
+            method: r.method.into(),
+            m: r.m,
+            seam_frame: r.seam_frame,
+            correlation: r.correlation,
+            root_offset: r.root_offset,
+            heading_turn_deg: r.heading_turn_deg,
+            scores: (&r.scores).into(),
+        };
+        Ok(ClipAnswer {
+            clip: out,
+            report,
+            plot: svg,
+        })
+    }
 }
 
 /// What the connect did.
@@ -367,48 +430,11 @@ async fn connect(
     State(state): State<AppState>,
     format: OutputFormat,
     query: PlotParam,
-    JsonBody(body): JsonBody<ConnectRequest>,
+    JsonBody(mut body): JsonBody<ConnectRequest>,
 ) -> Result<Response, ApiError> {
-    let limits = state.limits.clone();
-    let o = ConnectOptions {
-        method: body.method.unwrap_or_default().into(),
-        i: count("i", body.i, 2)?,
-        j: count("j", body.j, 2)?,
-        max_m: count("max_m", body.max_m, 30)?.max(3),
-        match_heading: body.match_heading.unwrap_or(false),
-        max_frames: limits.max_frames,
-        ..ConnectOptions::default()
-    };
-    let plot = plot_requested(body.plot, query.plot, format)?;
-    let channel = body.plot_channel.clone().or(query.plot_channel);
-    blocking(move || {
-        let first = parse_clip(&body.first, &limits).map_err(|e| e.in_field("first"))?;
-        let second = parse_clip(&body.second, &limits).map_err(|e| e.in_field("second"))?;
-        let (out, r) = edit::connect(&first, &second, &o)?;
-        let svg = plot
-            .then(|| {
-                plot::connect_plot(
-                    &first,
-                    &second,
-                    &out,
-                    r.seam_frame,
-                    r.method.name(),
-                    channel.as_deref(),
-                )
-            })
-            .transpose()?;
-        let report = ConnectReport {
-            method: r.method.into(),
-            m: r.m,
-            seam_frame: r.seam_frame,
-            correlation: r.correlation,
-            root_offset: r.root_offset,
-            heading_turn_deg: r.heading_turn_deg,
-            scores: (&r.scores).into(),
-        };
-        render_clip_with_plot(format, &out, &report, svg)
-    })
-    .await
+    body.plot = Some(plot_requested(body.plot, query.plot, format)?);
+    body.plot_channel = body.plot_channel.or(query.plot_channel);
+    blocking(move || body.connect(&state.limits)?.render(format)).await
 }
 
 /// One clip of a blend.
@@ -452,6 +478,45 @@ pub struct BlendReport {
     pub rotation: Rotation,
 }
 
+impl BlendRequest {
+    /// The operation behind `POST /v1/blend` (and `motionsmith blend`):
+    /// parses the clips and blends them.
+    pub fn blend(&self, limits: &BvhLimits) -> Result<ClipAnswer<BlendReport>, ApiError> {
+        let rotation = self.rotation.unwrap_or_default();
+        let o = BlendOptions {
+            frames: self.frames,
+            rotation: match rotation {
+                Rotation::Slerp => BlendRotation::Slerp,
+                Rotation::Average => BlendRotation::Average,
+            },
+            max_frames: limits.max_frames,
+        };
+        let clips = self
+            .motions
+            .iter()
+            .enumerate()
+            .map(|(k, m)| {
+                parse_clip(&m.bvh, limits)
+                    .map(|c| (c, m.weight))
+                    .map_err(|e| e.in_field(&format!("motions[{k}].bvh")))
+            })
+            .collect::<Result<Vec<_>, ApiError>>()?;
+        let refs: Vec<(&Bvh, f64)> = clips.iter().map(|(c, w)| (c, *w)).collect();
+        let (out, r) = edit::blend(&refs, &o)?;
+        let report = BlendReport {
+            frames: r.frames,
+            weights: r.weights,
+            source_frames: r.source_frames,
+            rotation,
+        };
+        Ok(ClipAnswer {
+            clip: out,
+            report,
+            plot: None,
+        })
+    }
+}
+
 /// Blend clips of one skeleton.
 ///
 /// Time-normalises the clips to a common length and mixes them with
@@ -477,39 +542,7 @@ async fn blend(
     format: OutputFormat,
     JsonBody(body): JsonBody<BlendRequest>,
 ) -> Result<Response, ApiError> {
-    let limits = state.limits.clone();
-    let rotation = body.rotation.unwrap_or_default();
-    let o = BlendOptions {
-        frames: body.frames,
-        rotation: match rotation {
-            Rotation::Slerp => BlendRotation::Slerp,
-            Rotation::Average => BlendRotation::Average,
-        },
-        max_frames: limits.max_frames,
-    };
-    blocking(move || {
-        let clips = body
-            .motions
-            .iter()
-            .enumerate()
-            .map(|(k, m)| {
-                parse_clip(&m.bvh, &limits)
-                    .map(|c| (c, m.weight))
-                    .map_err(|e| e.in_field(&format!("motions[{k}].bvh")))
-            })
-            .collect::<Result<Vec<_>, ApiError>>()?;
-        let refs: Vec<(&crate::domain::bvh::Bvh, f64)> =
-            clips.iter().map(|(c, w)| (c, *w)).collect();
-        let (out, r) = edit::blend(&refs, &o)?;
-        let report = BlendReport {
-            frames: r.frames,
-            weights: r.weights,
-            source_frames: r.source_frames,
-            rotation,
-        };
-        render_clip(format, &out, &report)
-    })
-    .await
+    blocking(move || body.blend(&state.limits)?.render(format)).await
 }
 
 /// Options of `POST /v1/evaluate`.
@@ -551,6 +584,32 @@ pub struct EvaluateResponse {
     pub channels: Vec<ChannelScore>,
 }
 
+impl EvaluateParams {
+    /// The operation behind `POST /v1/evaluate` (and `motionsmith evaluate`).
+    pub fn evaluate(&self, clip: &Bvh) -> Result<EvaluateResponse, ApiError> {
+        let start = self.start_frame.unwrap_or(0);
+        let end = self.end_frame.unwrap_or(clip.frames);
+        let o = EvaluateOptions {
+            frames: Some(start..end),
+            ..EvaluateOptions::default()
+        };
+        let e = evaluate::evaluate(clip, &o)?;
+        Ok(EvaluateResponse {
+            c: e.c,
+            d: e.d,
+            channels: e
+                .channels
+                .into_iter()
+                .map(|c| ChannelScore {
+                    name: c.name,
+                    c: c.c,
+                    d: c.d,
+                })
+                .collect(),
+        })
+    }
+}
+
 /// Score a clip with C and D.
 ///
 /// The paper's periodicity and smoothness indices over a frame range, per
@@ -575,27 +634,5 @@ pub struct EvaluateResponse {
 async fn evaluate_clip(
     ClipInput { bvh, options }: ClipInput<EvaluateParams>,
 ) -> Result<axum::Json<EvaluateResponse>, ApiError> {
-    blocking(move || {
-        let start = options.start_frame.unwrap_or(0);
-        let end = options.end_frame.unwrap_or(bvh.frames);
-        let o = EvaluateOptions {
-            frames: Some(start..end),
-            ..EvaluateOptions::default()
-        };
-        let e = evaluate::evaluate(&bvh, &o)?;
-        Ok::<_, ApiError>(axum::Json(EvaluateResponse {
-            c: e.c,
-            d: e.d,
-            channels: e
-                .channels
-                .into_iter()
-                .map(|c| ChannelScore {
-                    name: c.name,
-                    c: c.c,
-                    d: c.d,
-                })
-                .collect(),
-        }))
-    })
-    .await
+    blocking(move || options.evaluate(&bvh).map(axum::Json)).await
 }

@@ -16,7 +16,8 @@ use super::AppState;
 use super::error::ApiError;
 use super::input::{JsonBody, blocking, parse_clip};
 use super::models::{ModelProblems, resolve};
-use super::output::{FormatParam, OutputFormat, render_clip};
+use super::output::{ClipAnswer, FormatParam, OutputFormat};
+use crate::domain::bvh::BvhLimits;
 use crate::domain::emphasis::{
     self, ComponentShift, EmphasisMode, EmphasisRequest, FeatureScore, FeatureShift,
 };
@@ -148,6 +149,78 @@ pub struct ScoreResponse {
     pub residual_norm: f64,
 }
 
+impl EmphasizeBody {
+    /// The operation behind `POST /v1/emphasize` (and `motionsmith
+    /// emphasize`) once the model is resolved: parses `bvh` if given and
+    /// emphasises it (or the model's mean walk).
+    pub fn emphasize(
+        &self,
+        model: &GaitModel,
+        limits: &BvhLimits,
+    ) -> Result<ClipAnswer<EmphasizeReport>, ApiError> {
+        let input = match &self.bvh {
+            Some(text) => Some(parse_clip(text, limits).map_err(|e| e.in_field("bvh"))?),
+            None => None,
+        };
+        let req = EmphasisRequest {
+            features: self
+                .features
+                .iter()
+                .map(|f| FeatureShift {
+                    attribute: f.attribute.clone(),
+                    toward: f.toward.clone(),
+                    amount: f.amount,
+                })
+                .collect(),
+            components: self
+                .components
+                .iter()
+                .map(|c| ComponentShift {
+                    index: c.index,
+                    amount: c.amount,
+                })
+                .collect(),
+            speed: self.speed.unwrap_or(1.0),
+            mode: self.mode.unwrap_or_default(),
+            cycles: self.cycles.unwrap_or(1),
+            cycle: self.cycle,
+        };
+        let out = emphasis::emphasize(model, input.as_ref(), &req)?;
+        let report = EmphasizeReport {
+            features_before: values(&out.before.features),
+            features_after: values(&out.after.features),
+            scores_before: out.before.scores,
+            scores_after: out.after.scores,
+            input_cycle_frames: out.input_cycle_frames,
+            output_cycle_frames: out.output_cycle_frames,
+            cycles: req.cycles,
+        };
+        Ok(ClipAnswer {
+            clip: out.bvh,
+            report,
+            plot: None,
+        })
+    }
+}
+
+impl ScoreBody {
+    /// The operation behind `POST /v1/score` (and `motionsmith score`) once
+    /// the model is resolved.
+    pub fn score(&self, model: &GaitModel, limits: &BvhLimits) -> Result<ScoreResponse, ApiError> {
+        let clip = parse_clip(&self.bvh, limits).map_err(|e| e.in_field("bvh"))?;
+        let s = emphasis::score(model, &clip, self.cycle)?;
+        Ok(ScoreResponse {
+            features: values(&s.features),
+            scores: s.scores,
+            speed: SpeedValue {
+                duration_s: s.duration_s,
+                value: s.speed_value,
+            },
+            residual_norm: s.residual_norm,
+        })
+    }
+}
+
 fn values(m: &BTreeMap<String, FeatureScore>) -> BTreeMap<String, FeatureValue> {
     m.iter().map(|(k, v)| (k.clone(), v.into())).collect()
 }
@@ -175,51 +248,10 @@ fn values(m: &BTreeMap<String, FeatureScore>) -> BTreeMap<String, FeatureValue> 
 async fn emphasize(
     State(state): State<AppState>,
     format: OutputFormat,
-    JsonBody(body): JsonBody<EmphasizeBody>,
+    JsonBody(mut body): JsonBody<EmphasizeBody>,
 ) -> Result<Response, ApiError> {
-    let model = resolve(&state, body.model_id.as_deref(), body.model)?;
-    let limits = state.limits.clone();
-    blocking(move || {
-        let input = match &body.bvh {
-            Some(text) => Some(parse_clip(text, &limits).map_err(|e| e.in_field("bvh"))?),
-            None => None,
-        };
-        let req = EmphasisRequest {
-            features: body
-                .features
-                .iter()
-                .map(|f| FeatureShift {
-                    attribute: f.attribute.clone(),
-                    toward: f.toward.clone(),
-                    amount: f.amount,
-                })
-                .collect(),
-            components: body
-                .components
-                .iter()
-                .map(|c| ComponentShift {
-                    index: c.index,
-                    amount: c.amount,
-                })
-                .collect(),
-            speed: body.speed.unwrap_or(1.0),
-            mode: body.mode.unwrap_or_default(),
-            cycles: body.cycles.unwrap_or(1),
-            cycle: body.cycle,
-        };
-        let out = emphasis::emphasize(&model, input.as_ref(), &req)?;
-        let report = EmphasizeReport {
-            features_before: values(&out.before.features),
-            features_after: values(&out.after.features),
-            scores_before: out.before.scores,
-            scores_after: out.after.scores,
-            input_cycle_frames: out.input_cycle_frames,
-            output_cycle_frames: out.output_cycle_frames,
-            cycles: req.cycles,
-        };
-        render_clip(format, &out.bvh, &report)
-    })
-    .await
+    let model = resolve(&state, body.model_id.as_deref(), body.model.take())?;
+    blocking(move || body.emphasize(&model, &state.limits)?.render(format)).await
 }
 
 /// Score a clip: its component scores and where it sits on each feature axis.
@@ -232,25 +264,12 @@ async fn emphasize(
 )]
 async fn score(
     State(state): State<AppState>,
-    JsonBody(body): JsonBody<ScoreBody>,
+    JsonBody(mut body): JsonBody<ScoreBody>,
 ) -> Result<Response, ApiError> {
-    let model = resolve(&state, body.model_id.as_deref(), body.model)?;
-    let limits = state.limits.clone();
+    let model = resolve(&state, body.model_id.as_deref(), body.model.take())?;
     blocking(move || {
-        let clip = parse_clip(&body.bvh, &limits).map_err(|e| e.in_field("bvh"))?;
-        let s = emphasis::score(&model, &clip, body.cycle)?;
-        Ok::<_, ApiError>(
-            axum::Json(ScoreResponse {
-                features: values(&s.features),
-                scores: s.scores,
-                speed: SpeedValue {
-                    duration_s: s.duration_s,
-                    value: s.speed_value,
-                },
-                residual_norm: s.residual_norm,
-            })
-            .into_response(),
-        )
+        let answer = body.score(&model, &state.limits)?;
+        Ok::<_, ApiError>(axum::Json(answer).into_response())
     })
     .await
 }

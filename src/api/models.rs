@@ -165,15 +165,24 @@ pub fn resolve(
     inline: Option<GaitModel>,
 ) -> Result<Arc<GaitModel>, ApiError> {
     match (model_id, inline) {
-        (_, Some(model)) => {
-            model.validate()?;
-            Ok(Arc::new(model))
-        }
+        (_, Some(model)) => validated(model),
         (Some(id), None) => state.models.get(id).ok_or_else(|| unknown(id)),
         (None, None) => Err(
             ApiError::bad_request("give `model_id` or an exported `model`").in_field("model_id"),
         ),
     }
+}
+
+/// An exported model given inline (or read from a file by the CLI), checked
+/// for consistency.
+pub fn validated(model: GaitModel) -> Result<Arc<GaitModel>, ApiError> {
+    model.validate()?;
+    Ok(Arc::new(model))
+}
+
+/// The bytes of `GET /v1/models/{id}/export` (and of `motionsmith analyze`).
+pub fn export_bytes(model: &GaitModel) -> Result<Vec<u8>, ApiError> {
+    serde_json::to_vec(model).map_err(ApiError::internal)
 }
 
 fn unknown(id: &str) -> ApiError {
@@ -302,11 +311,7 @@ async fn export_model(
     UrlPath(id): UrlPath<String>,
 ) -> Result<Response, ApiError> {
     let model = state.models.get(&id).ok_or_else(|| unknown(&id))?;
-    blocking(move || {
-        let body = serde_json::to_vec(&*model).map_err(ApiError::internal)?;
-        Ok::<_, ApiError>(super::output::json_bytes(body))
-    })
-    .await
+    blocking(move || export_bytes(&model).map(super::output::json_bytes)).await
 }
 
 /// Load an exported model into this replica's cache.

@@ -121,6 +121,44 @@ pub fn render_clip<R: Serialize>(
     render_clip_with_plot(format, clip, report, None)
 }
 
+/// What a clip-producing operation made: the clip, its report and, when the
+/// request set `plot`, an SVG chart. The shared operations (e.g.
+/// [`super::edit::LoopParams::loop_clip`]) return it; handlers render it,
+/// the CLI writes it.
+#[derive(Debug, Clone)]
+pub struct ClipAnswer<R> {
+    pub clip: Bvh,
+    pub report: R,
+    pub plot: Option<String>,
+}
+
+impl<R: Serialize> ClipAnswer<R> {
+    /// The answer in the asked format (CPU work: call it in a blocking
+    /// closure).
+    pub fn render(self, format: OutputFormat) -> Result<Response, ApiError> {
+        render_clip_with_plot(format, &self.clip, &self.report, self.plot)
+    }
+
+    /// The bytes of the JSON answer `{"bvh", "report", "plot"?}`.
+    pub fn json(&self) -> Result<Vec<u8>, ApiError> {
+        clip_json(bvh::write(&self.clip), &self.report, self.plot.clone())
+    }
+}
+
+/// The bytes of the JSON answer of a clip-producing endpoint.
+pub fn clip_json<R: Serialize>(
+    text: String,
+    report: &R,
+    plot: Option<String>,
+) -> Result<Vec<u8>, ApiError> {
+    serde_json::to_vec(&ClipResponse {
+        bvh: text,
+        report,
+        plot,
+    })
+    .map_err(ApiError::internal)
+}
+
 /// [`render_clip`] with an optional SVG chart in the JSON answer's `plot`
 /// field (the handler has refused `plot` with the BVH format already).
 pub fn render_clip_with_plot<R: Serialize>(
@@ -132,15 +170,7 @@ pub fn render_clip_with_plot<R: Serialize>(
     let text = bvh::write(clip);
     match format.0 {
         ClipFormat::Bvh => Ok(bvh_text(text)),
-        ClipFormat::Json => {
-            let body = serde_json::to_vec(&ClipResponse {
-                bvh: text,
-                report,
-                plot,
-            })
-            .map_err(ApiError::internal)?;
-            Ok(json_bytes(body))
-        }
+        ClipFormat::Json => Ok(json_bytes(clip_json(text, report, plot)?)),
     }
 }
 
