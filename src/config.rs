@@ -2,8 +2,9 @@
 //! `MOTIONSMITH_*` environment variable (the flag wins when both are given).
 //!
 //! The binary's command line is [`Cli`]: `motionsmith` alone or
-//! `motionsmith serve [FLAGS]` runs the server. Offline subcommands (issue 7)
-//! are added as further [`Command`] variants.
+//! `motionsmith serve [FLAGS]` runs the server; `motionsmith loop ...` and
+//! the other offline operations ([`crate::cli::Operation`]) run one
+//! endpoint's work on files.
 //!
 //! ```
 //! use motionsmith::config::Config;
@@ -29,7 +30,7 @@ pub const DEFAULT_BODY_LIMIT: usize = 64 * 1024 * 1024;
 #[command(
     name = "motionsmith",
     version,
-    about = "HTTP service that analyses and edits motion capture clips (BVH)",
+    about = "Analyse and edit motion capture clips (BVH): an HTTP service, or one operation offline",
     args_conflicts_with_subcommands = true
 )]
 pub struct Cli {
@@ -48,6 +49,9 @@ pub enum Command {
     /// Exit 0 when the server at `--addr` answers `GET /healthz` with 200
     /// (for container health checks; images need no curl).
     Healthcheck(HealthcheckArgs),
+    /// The offline operations: `inspect`, `extract-cycle`, `loop`, ...
+    #[command(flatten)]
+    Offline(crate::cli::Operation),
 }
 
 /// Arguments of `motionsmith healthcheck`.

@@ -1,32 +1,45 @@
-//! The `motionsmith` binary: parse the command line, set up logging, serve.
+//! The `motionsmith` binary: parse the command line, then serve, probe, or
+//! run one operation offline.
 
 use clap::Parser;
 use motionsmith::api::{self, AppState};
 use motionsmith::config::{Cli, Command, Config, LogFormat};
+use std::process::ExitCode;
 use tracing_subscriber::EnvFilter;
 
-#[tokio::main]
-async fn main() -> std::process::ExitCode {
+fn main() -> ExitCode {
     match Cli::parse().into_command() {
-        Command::Serve(config) => serve(config).await,
+        Command::Serve(config) => on_runtime(serve(config)),
         Command::Healthcheck(args) => {
             let timeout = std::time::Duration::from_secs(args.timeout_secs);
-            if api::server::probe(args.addr, timeout).await {
-                std::process::ExitCode::SUCCESS
+            if on_runtime(api::server::probe(args.addr, timeout)) {
+                ExitCode::SUCCESS
             } else {
-                std::process::ExitCode::FAILURE
+                ExitCode::FAILURE
             }
         }
+        // Offline work is synchronous: no runtime needed.
+        Command::Offline(operation) => motionsmith::cli::run(operation),
     }
 }
 
-async fn serve(config: Config) -> std::process::ExitCode {
+/// Runs `work` on a multi-threaded tokio runtime (what `#[tokio::main]`
+/// would build).
+fn on_runtime<T>(work: impl Future<Output = T>) -> T {
+    tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .expect("the tokio runtime starts")
+        .block_on(work)
+}
+
+async fn serve(config: Config) -> ExitCode {
     init_tracing(config.log_format);
     let listener = match tokio::net::TcpListener::bind(config.addr).await {
         Ok(l) => l,
         Err(e) => {
             tracing::error!(addr = %config.addr, error = %e, "cannot listen");
-            return std::process::ExitCode::FAILURE;
+            return ExitCode::FAILURE;
         }
     };
     // The bound address: with port 0 the system picks one (tests read it).
@@ -34,10 +47,10 @@ async fn serve(config: Config) -> std::process::ExitCode {
     tracing::info!(addr = %addr, "motionsmith listening");
     let state = AppState::new(config);
     match api::server::serve(listener, state, api::server::shutdown_signal()).await {
-        Ok(()) => std::process::ExitCode::SUCCESS,
+        Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             tracing::error!(error = %e, "server stopped");
-            std::process::ExitCode::FAILURE
+            ExitCode::FAILURE
         }
     }
 }

@@ -1,0 +1,386 @@
+//! The offline subcommands' flags. Each option flag is the JSON option of
+//! the matching endpoint in kebab case (`max_m` is `--max-m`), with the same
+//! meaning and default (an unset flag leaves the field unset, so the
+//! endpoint's code picks the default); the conversion to the endpoint's
+//! request type is in [`super`].
+
+use std::path::PathBuf;
+
+use clap::{Args, Subcommand};
+use serde::de::DeserializeOwned;
+
+use crate::api::edit::{Method, Rotation};
+use crate::api::emphasize::{ComponentShiftIn, FeatureShiftIn};
+use crate::domain::bvh::BvhLimits;
+use crate::domain::emphasis::EmphasisMode;
+use crate::domain::pca::Centering;
+use crate::domain::training::{CycleMode, Representation};
+
+/// The operations the binary runs without a server.
+#[derive(Debug, Subcommand)]
+pub enum Operation {
+    /// A clip's skeleton and timing as JSON (POST /v1/inspect), or with
+    /// `--bvh` the clip written back.
+    Inspect(InspectArgs),
+    /// One cycle of a periodic clip (POST /v1/extract-cycle).
+    ExtractCycle(ExtractCycleArgs),
+    /// Loop a one-cycle clip with seam repair (POST /v1/loop).
+    Loop(LoopArgs),
+    /// Connect two clips of one skeleton (POST /v1/connect).
+    Connect(ConnectArgs),
+    /// Blend clips of one skeleton with weights (POST /v1/blend).
+    Blend(BlendArgs),
+    /// Periodicity C and smoothness D of a clip as JSON (POST /v1/evaluate).
+    Evaluate(EvaluateArgs),
+    /// Train a gait model from labelled clips and write the exported model
+    /// JSON (POST /v1/analyze, then GET /v1/models/{id}/export).
+    Analyze(AnalyzeArgs),
+    /// Emphasise a clip's gait features with an exported model
+    /// (POST /v1/emphasize).
+    Emphasize(EmphasizeArgs),
+    /// A clip's scores in an exported model as JSON (POST /v1/score).
+    Score(ScoreArgs),
+}
+
+/// Parses a flag value as the JSON string the endpoint takes, so the CLI
+/// accepts exactly the API's spellings (`spline`, `whole`, `rotvec`, ...).
+fn api_value<T: DeserializeOwned>(text: &str) -> Result<T, String> {
+    serde_json::from_value(serde_json::Value::String(text.to_string())).map_err(|e| e.to_string())
+}
+
+/// `ATTRIBUTE:TOWARD:AMOUNT`, e.g. `gender:female:3`.
+fn feature_shift(text: &str) -> Result<FeatureShiftIn, String> {
+    let shape = || format!("`{text}`: expected ATTRIBUTE:TOWARD:AMOUNT, e.g. gender:female:3");
+    let (rest, amount) = text.rsplit_once(':').ok_or_else(shape)?;
+    let (attribute, toward) = rest.split_once(':').ok_or_else(shape)?;
+    if attribute.is_empty() || toward.is_empty() {
+        return Err(shape());
+    }
+    Ok(FeatureShiftIn {
+        attribute: attribute.to_string(),
+        toward: toward.to_string(),
+        amount: amount.trim().parse().map_err(|_| shape())?,
+    })
+}
+
+/// `INDEX:AMOUNT`, e.g. `2:1.5` (components are numbered from 1).
+fn component_shift(text: &str) -> Result<ComponentShiftIn, String> {
+    let shape = || format!("`{text}`: expected INDEX:AMOUNT, e.g. 2:1.5");
+    let (index, amount) = text.split_once(':').ok_or_else(shape)?;
+    Ok(ComponentShiftIn {
+        index: index.trim().parse().map_err(|_| shape())?,
+        amount: amount.trim().parse().map_err(|_| shape())?,
+    })
+}
+
+/// Parser limits, the same flags, environment variables and defaults as
+/// `motionsmith serve`.
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct LimitArgs {
+    /// Most frames in one clip (and in an output clip).
+    #[arg(long, env = "MOTIONSMITH_MAX_FRAMES", default_value_t = BvhLimits::default().max_frames)]
+    pub max_frames: usize,
+    /// Most joints in one skeleton, End Sites not counted.
+    #[arg(long, env = "MOTIONSMITH_MAX_JOINTS", default_value_t = BvhLimits::default().max_joints)]
+    pub max_joints: usize,
+    /// Deepest joint nesting; the root has depth 1.
+    #[arg(long, env = "MOTIONSMITH_MAX_DEPTH", default_value_t = BvhLimits::default().max_depth)]
+    pub max_depth: usize,
+    /// Longest token (name, keyword, number) in a BVH file, in bytes.
+    #[arg(long, env = "MOTIONSMITH_MAX_TOKEN_BYTES", default_value_t = BvhLimits::default().max_token_len)]
+    pub max_token_bytes: usize,
+}
+
+impl LimitArgs {
+    pub fn limits(&self) -> BvhLimits {
+        BvhLimits {
+            max_frames: self.max_frames,
+            max_joints: self.max_joints,
+            max_depth: self.max_depth,
+            max_token_len: self.max_token_bytes,
+        }
+    }
+}
+
+/// Where a clip-producing subcommand writes.
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct ClipOutput {
+    /// Write the endpoint's JSON answer `{"bvh": ..., "report": ...}`
+    /// instead of the BVH alone.
+    #[arg(long)]
+    pub json: bool,
+    /// Write to this file instead of stdout.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+/// Where a JSON-producing subcommand writes.
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct JsonOutput {
+    /// Write to this file instead of stdout.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+/// `motionsmith inspect`.
+#[derive(Debug, Clone, Args)]
+pub struct InspectArgs {
+    /// The BVH file (`-` for stdin).
+    pub input: PathBuf,
+    /// Write the clip back (the service's lossless writer) instead of the
+    /// JSON summary.
+    #[arg(long)]
+    pub bvh: bool,
+    #[command(flatten)]
+    pub out: JsonOutput,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// `motionsmith extract-cycle`.
+#[derive(Debug, Clone, Args)]
+pub struct ExtractCycleArgs {
+    /// The BVH file (`-` for stdin).
+    pub input: PathBuf,
+    /// Keep channels whose range is at least this fraction of the largest (default 0.1).
+    #[arg(long)]
+    pub epsilon: Option<f64>,
+    /// Shortest period considered, seconds (default 0.25).
+    #[arg(long)]
+    pub min_period_s: Option<f64>,
+    /// Longest period considered, seconds (default 3).
+    #[arg(long)]
+    pub max_period_s: Option<f64>,
+    /// Best first-peak height below which the clip is not periodic (default 0.5).
+    #[arg(long)]
+    pub threshold: Option<f64>,
+    /// Move the cut by a frame or two where the loop closes better (default
+    /// true; `--refine-cut=false` to turn off).
+    #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    pub refine_cut: Option<bool>,
+    /// Cut off a non-periodic ending before correlating (default true).
+    #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    pub trim_end: Option<bool>,
+    /// Rank starts by peak height times the cycle-to-cycle spread ratio (default true).
+    #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    pub balanced_start: Option<bool>,
+    /// Add A(tau) at the chosen start to the report (with `--json`).
+    #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    pub curve: Option<bool>,
+    /// Also draw A(tau) over the lag with the period marked (the endpoint's
+    /// `plot`) and write the SVG to this file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub out: ClipOutput,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// `motionsmith loop`.
+#[derive(Debug, Clone, Args)]
+pub struct LoopArgs {
+    /// The BVH file (`-` for stdin): one cycle, or any periodic clip with
+    /// `--extract-cycle`.
+    pub input: PathBuf,
+    /// Seam repair: none, lagrange, spline, inertialization or auto (default).
+    #[arg(long, value_parser = api_value::<Method>)]
+    pub method: Option<Method>,
+    /// Correction frames at the end (default 3).
+    #[arg(short, long)]
+    pub m: Option<usize>,
+    /// Correction frames at the start (default 3).
+    #[arg(short, long)]
+    pub n: Option<usize>,
+    /// Input points before the end correction (default 2).
+    #[arg(short, long)]
+    pub i: Option<usize>,
+    /// Input points after the start correction (default 2).
+    #[arg(short, long)]
+    pub j: Option<usize>,
+    /// Cycles written out (default 1).
+    #[arg(long)]
+    pub cycles: Option<usize>,
+    /// Extract one cycle first (default false: the clip is one cycle).
+    #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    pub extract_cycle: Option<bool>,
+    /// Also draw one channel before and after with the seams marked (the
+    /// endpoint's `plot`) and write the SVG to this file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Channel of the plot as `Joint.Channel` (e.g. `Spine.Xrotation`);
+    /// default: the rotation channel, off the root, that moves most.
+    #[arg(long, value_name = "JOINT.CHANNEL")]
+    pub plot_channel: Option<String>,
+    #[command(flatten)]
+    pub out: ClipOutput,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// `motionsmith connect`.
+#[derive(Debug, Clone, Args)]
+pub struct ConnectArgs {
+    /// Clip 1 (`-` for stdin).
+    pub first: PathBuf,
+    /// Clip 2, same skeleton (`-` for stdin).
+    pub second: PathBuf,
+    /// Seam repair: none, lagrange, spline, inertialization or auto (default).
+    #[arg(long, value_parser = api_value::<Method>)]
+    pub method: Option<Method>,
+    /// Input points before the correction, in clip 1 (default 2).
+    #[arg(short, long)]
+    pub i: Option<usize>,
+    /// Input points after the correction, in clip 2 (default 2).
+    #[arg(short, long)]
+    pub j: Option<usize>,
+    /// Largest correction frame count searched (default 30).
+    #[arg(long)]
+    pub max_m: Option<usize>,
+    /// Turn clip 2 onto clip 1's heading (default false).
+    #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    pub match_heading: Option<bool>,
+    /// Also draw one channel before and after with the seam marked (the
+    /// endpoint's `plot`) and write the SVG to this file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Channel of the plot as `Joint.Channel` (e.g. `Spine.Xrotation`);
+    /// default: the rotation channel, off the root, that moves most.
+    #[arg(long, value_name = "JOINT.CHANNEL")]
+    pub plot_channel: Option<String>,
+    #[command(flatten)]
+    pub out: ClipOutput,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// `motionsmith blend`.
+#[derive(Debug, Clone, Args)]
+pub struct BlendArgs {
+    /// Two or more BVH files of one skeleton (one of them may be `-`).
+    #[arg(required = true, num_args = 2..)]
+    pub inputs: Vec<PathBuf>,
+    /// The clips' weights in order, comma separated (finite, >= 0;
+    /// normalised). Default: equal weights.
+    #[arg(long, value_delimiter = ',')]
+    pub weights: Vec<f64>,
+    /// Common frame count (default: the weighted mean length).
+    #[arg(long)]
+    pub frames: Option<usize>,
+    /// Rotation mixing: slerp (default) or average.
+    #[arg(long, value_parser = api_value::<Rotation>)]
+    pub rotation: Option<Rotation>,
+    #[command(flatten)]
+    pub out: ClipOutput,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// `motionsmith evaluate`.
+#[derive(Debug, Clone, Args)]
+pub struct EvaluateArgs {
+    /// The BVH file (`-` for stdin).
+    pub input: PathBuf,
+    /// First frame scored (default 0).
+    #[arg(long)]
+    pub start_frame: Option<usize>,
+    /// One past the last frame scored (default: the clip's end).
+    #[arg(long)]
+    pub end_frame: Option<usize>,
+    #[command(flatten)]
+    pub out: JsonOutput,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// `motionsmith analyze`.
+#[derive(Debug, Clone, Args)]
+pub struct AnalyzeArgs {
+    /// BVH files, or folders (every `.bvh` directly inside, in name order,
+    /// labelled by the folder's `labels.csv` unless `--labels` is given).
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// Labels table: CSV like `bandai-namco-2/labels.csv` (a `file` column,
+    /// then one column per attribute) or JSON `{file: {attribute: group}}`;
+    /// rows match the clips by file name.
+    #[arg(long, value_name = "FILE")]
+    pub labels: Option<PathBuf>,
+    /// Frames per normalised cycle (default: the set's mean cycle length).
+    #[arg(long)]
+    pub frames: Option<usize>,
+    /// mean (default) or none (the paper's formulation).
+    #[arg(long, value_parser = api_value::<Centering>)]
+    pub centering: Option<Centering>,
+    /// Components kept (default 16, at most 200).
+    #[arg(long)]
+    pub components: Option<usize>,
+    /// Joints to use, comma separated (default: all but the roots, toes and fingers).
+    #[arg(long, value_delimiter = ',')]
+    pub joints: Option<Vec<String>>,
+    /// auto (default: extract one cycle per clip) or whole.
+    #[arg(long, value_parser = api_value::<CycleMode>)]
+    pub cycle: Option<CycleMode>,
+    /// rotvec (default) or euler.
+    #[arg(long, value_parser = api_value::<Representation>)]
+    pub representation: Option<Representation>,
+    /// Also write the analysis (the JSON answer of POST /v1/analyze) to
+    /// this file.
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<PathBuf>,
+    #[command(flatten)]
+    pub out: JsonOutput,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// `motionsmith emphasize`.
+#[derive(Debug, Clone, Args)]
+pub struct EmphasizeArgs {
+    /// The clip to emphasise (`-` for stdin); without it, the model's mean walk.
+    pub input: Option<PathBuf>,
+    /// The exported model (from `motionsmith analyze` or GET
+    /// /v1/models/{id}/export).
+    #[arg(long, value_name = "FILE")]
+    pub model: PathBuf,
+    /// Move toward a group, in standard deviations: ATTRIBUTE:TOWARD:AMOUNT
+    /// (repeatable), e.g. `gender:female:3`.
+    #[arg(long = "features", visible_alias = "feature", value_name = "ATTRIBUTE:TOWARD:AMOUNT", value_parser = feature_shift)]
+    pub features: Vec<FeatureShiftIn>,
+    /// Move along (shift) or multiply (scale) a component numbered from 1:
+    /// INDEX:AMOUNT (repeatable).
+    #[arg(long = "components", visible_alias = "component", value_name = "INDEX:AMOUNT", value_parser = component_shift)]
+    pub components: Vec<ComponentShiftIn>,
+    /// Cycle duration factor (default 1): 1.25 plays the cycle in 1/1.25 of its time.
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// shift (default: standard deviations along an axis) or scale.
+    #[arg(long, value_parser = api_value::<EmphasisMode>)]
+    pub mode: Option<EmphasisMode>,
+    /// Looped cycles in the output (default 1), the body advancing.
+    #[arg(long)]
+    pub cycles: Option<usize>,
+    /// How to cut the input: auto or whole (default: the model's training setting).
+    #[arg(long, value_parser = api_value::<CycleMode>)]
+    pub cycle: Option<CycleMode>,
+    #[command(flatten)]
+    pub out: ClipOutput,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// `motionsmith score`.
+#[derive(Debug, Clone, Args)]
+pub struct ScoreArgs {
+    /// The clip (`-` for stdin).
+    pub input: PathBuf,
+    /// The exported model.
+    #[arg(long, value_name = "FILE")]
+    pub model: PathBuf,
+    /// How to cut the input: auto or whole (default: the model's training setting).
+    #[arg(long, value_parser = api_value::<CycleMode>)]
+    pub cycle: Option<CycleMode>,
+    #[command(flatten)]
+    pub out: JsonOutput,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}

@@ -1,0 +1,518 @@
+//! The offline subcommands, run as the built binary, against the endpoints
+//! through the router: the same input and options give the same bytes.
+
+#[allow(dead_code)]
+#[path = "api/helpers.rs"]
+mod helpers;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+use axum::http::StatusCode;
+use clap::CommandFactory;
+use motionsmith::domain::bvh::{self, Axis};
+use motionsmith::domain::synth::{self, StyleShift, WalkerParams};
+use serde_json::{Value, json};
+
+use helpers::{app, get, post, post_json, post_raw};
+
+const WALK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/walk.bvh");
+
+/// Runs `motionsmith ARGS` with `stdin` as its input, without any
+/// `MOTIONSMITH_*` settings from the environment.
+fn run_with_stdin(args: &[&str], stdin: &[u8]) -> Output {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_motionsmith"));
+    command
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    for (key, _) in std::env::vars() {
+        if key.starts_with("MOTIONSMITH_") {
+            command.env_remove(key);
+        }
+    }
+    let mut child = command.spawn().expect("the binary starts");
+    let mut pipe = child.stdin.take().expect("stdin is piped");
+    // The child may exit before reading everything (a usage error): ignore
+    // a broken pipe here, the exit status tells.
+    let _ = pipe.write_all(stdin);
+    drop(pipe);
+    child.wait_with_output().expect("the binary finishes")
+}
+
+fn run(args: &[&str]) -> Output {
+    run_with_stdin(args, b"")
+}
+
+/// The stdout of a successful run.
+fn ok(args: &[&str]) -> Vec<u8> {
+    let out = run(args);
+    assert!(
+        out.status.success(),
+        "motionsmith {args:?} failed with {:?}: {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
+/// A fresh folder for one test's files.
+fn scratch(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("motionsmith-cli-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp folder");
+    dir
+}
+
+fn path_str(p: &Path) -> &str {
+    p.to_str().expect("UTF-8 temp path")
+}
+
+fn walk_text() -> String {
+    std::fs::read_to_string(WALK).expect("fixture")
+}
+
+/// Walker `i` with planted gender (arms) and age (spine, knee) shifts, as in
+/// the gait endpoint tests.
+fn walker(i: usize) -> String {
+    let female = i.is_multiple_of(2);
+    let old = i % 4 < 2;
+    let mut styles = vec![StyleShift::new("Head", Axis::Y, (i % 5) as f64 * 0.5 - 1.0)];
+    if female {
+        styles.push(StyleShift::new("UpperArm_L", Axis::Z, 8.0));
+        styles.push(StyleShift::new("UpperArm_R", Axis::Z, -8.0));
+    }
+    if old {
+        styles.push(StyleShift::new("Spine", Axis::X, 7.0));
+        styles.push(StyleShift::new("LowerLeg_R", Axis::X, 6.0));
+    }
+    let params = WalkerParams {
+        period_frames: 30.0 + (i % 5) as f64,
+        frames: 130,
+        amplitude_scale: 0.92 + 0.02 * (i % 7) as f64,
+        noise_deg: 0.2,
+        seed: 700 + i as u64,
+        styles,
+        ..WalkerParams::default()
+    };
+    bvh::write(&synth::walker(&params).expect("walker"))
+}
+
+fn gender(i: usize) -> &'static str {
+    if i.is_multiple_of(2) {
+        "female"
+    } else {
+        "male"
+    }
+}
+
+fn age(i: usize) -> &'static str {
+    if i % 4 < 2 { "old" } else { "young" }
+}
+
+#[tokio::test]
+async fn loop_with_extract_cycle_is_byte_identical_to_the_endpoint() {
+    let cli = ok(&[
+        "loop",
+        "--method",
+        "spline",
+        "--cycles",
+        "2",
+        "--extract-cycle",
+        WALK,
+    ]);
+    let api = post_raw(
+        &app(),
+        "/v1/loop?format=bvh&method=spline&cycles=2&extract_cycle=true",
+        walk_text(),
+    )
+    .await;
+    assert_eq!(api.status, StatusCode::OK, "{}", api.text());
+    assert!(cli.starts_with(b"HIERARCHY"));
+    assert_eq!(cli, api.body);
+    // The loop really has two cycles of the extracted one.
+    let looped = bvh::parse(&String::from_utf8(cli).unwrap(), &Default::default()).unwrap();
+    let cycle = ok(&["extract-cycle", WALK]);
+    let cycle = bvh::parse(&String::from_utf8(cycle).unwrap(), &Default::default()).unwrap();
+    assert_eq!(looped.frames, 2 * cycle.frames);
+}
+
+#[tokio::test]
+async fn json_output_is_the_endpoints_json_answer() {
+    let cli = ok(&["loop", "--extract-cycle", "--m", "4", "--json", WALK]);
+    let api = post_raw(&app(), "/v1/loop?extract_cycle=true&m=4", walk_text()).await;
+    assert_eq!(api.status, StatusCode::OK);
+    assert_eq!(api.content_type(), "application/json");
+    assert_eq!(cli, api.body);
+    let answer: Value = serde_json::from_slice(&cli).expect("JSON");
+    assert_eq!(answer["report"]["m"], 4);
+    assert!(answer["bvh"].as_str().unwrap().starts_with("HIERARCHY"));
+
+    // A JSON-only operation: evaluate with a frame range.
+    let cli = ok(&["evaluate", "--start-frame", "10", "--end-frame", "90", WALK]);
+    let api = post_raw(
+        &app(),
+        "/v1/evaluate?start_frame=10&end_frame=90",
+        walk_text(),
+    )
+    .await;
+    assert_eq!(api.status, StatusCode::OK, "{}", api.text());
+    assert_eq!(cli, api.body);
+
+    // Boolean options with a value, and the curve in the report.
+    let cli = ok(&[
+        "extract-cycle",
+        "--refine-cut=false",
+        "--curve",
+        "--json",
+        WALK,
+    ]);
+    let api = post_raw(
+        &app(),
+        "/v1/extract-cycle?refine_cut=false&curve=true",
+        walk_text(),
+    )
+    .await;
+    assert_eq!(cli, api.body);
+    let answer: Value = serde_json::from_slice(&cli).expect("JSON");
+    assert!(
+        answer["report"]["curve"]
+            .as_array()
+            .is_some_and(|c| c.len() > 10)
+    );
+}
+
+#[tokio::test]
+async fn plot_writes_the_endpoints_chart_to_a_file() {
+    let dir = scratch("plot");
+    let svg_path = dir.join("loop.svg");
+    let cli = ok(&[
+        "loop",
+        "--extract-cycle",
+        "--cycles",
+        "3",
+        "--plot",
+        path_str(&svg_path),
+        "--plot-channel",
+        "Hips.Xrotation",
+        "--json",
+        WALK,
+    ]);
+    let api = post_raw(
+        &app(),
+        "/v1/loop?extract_cycle=true&cycles=3&plot=true&plot_channel=Hips.Xrotation",
+        walk_text(),
+    )
+    .await;
+    assert_eq!(api.status, StatusCode::OK, "{}", api.text());
+    assert_eq!(cli, api.body);
+    let answer: Value = serde_json::from_slice(&cli).unwrap();
+    let svg = std::fs::read_to_string(&svg_path).unwrap();
+    assert_eq!(answer["plot"].as_str(), Some(svg.as_str()));
+    let doc = roxmltree::Document::parse(&svg).expect("the chart is XML");
+    assert_eq!(doc.root_element().tag_name().name(), "svg");
+    assert!(svg.contains("Hips.Xrotation"));
+
+    // Without --json the BVH goes to stdout and only the file holds the chart.
+    let cycle_svg = dir.join("cycle.svg");
+    let bvh_out = ok(&["extract-cycle", "--plot", path_str(&cycle_svg), WALK]);
+    assert_eq!(bvh_out, ok(&["extract-cycle", WALK]));
+    let svg = std::fs::read_to_string(&cycle_svg).unwrap();
+    roxmltree::Document::parse(&svg).expect("the chart is XML");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn stdin_dash_reads_the_clip_from_standard_input() {
+    let from_file = ok(&["loop", "--extract-cycle", "--method", "lagrange", WALK]);
+    let out = run_with_stdin(
+        &["loop", "--extract-cycle", "--method", "lagrange", "-"],
+        walk_text().as_bytes(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(out.stdout, from_file);
+    // Inspect through stdin: the JSON summary names the fixture's root.
+    let out = run_with_stdin(&["inspect", "-"], walk_text().as_bytes());
+    let summary: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(summary["root"], "joint_Root");
+    assert_eq!(
+        summary["frames"],
+        bvh::parse(&walk_text(), &Default::default())
+            .unwrap()
+            .frames
+    );
+    // stdin can be read once only.
+    let out = run(&["connect", "-", "-"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[tokio::test]
+async fn connect_is_byte_identical_to_the_endpoint() {
+    let dir = scratch("connect");
+    let first = dir.join("first.bvh");
+    let second = dir.join("second.bvh");
+    std::fs::write(&first, walker(1)).unwrap();
+    std::fs::write(&second, walker(2)).unwrap();
+    let cli = ok(&[
+        "connect",
+        "--method",
+        "inertialization",
+        "--max-m",
+        "12",
+        "--match-heading",
+        path_str(&first),
+        path_str(&second),
+    ]);
+    let body = json!({
+        "first": walker(1),
+        "second": walker(2),
+        "method": "inertialization",
+        "max_m": 12,
+        "match_heading": true,
+    });
+    let api = post_json(&app(), "/v1/connect?format=bvh", &body).await;
+    assert_eq!(api.status, StatusCode::OK, "{}", api.text());
+    assert_eq!(cli, api.body);
+    let joined = bvh::parse(&String::from_utf8(cli).unwrap(), &Default::default()).unwrap();
+    assert_eq!(joined.frames, 260);
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[tokio::test]
+async fn analyze_exports_the_endpoints_model_and_emphasize_matches_the_endpoint() {
+    let dir = scratch("gait");
+    let boundary = "cli-boundary";
+    let mut multipart = String::new();
+    let mut csv = String::from("file,gender,age\n");
+    for i in 0..12 {
+        let name = format!("w{i:02}.bvh");
+        std::fs::write(dir.join(&name), walker(i)).unwrap();
+        multipart.push_str(&format!(
+            "--{boundary}\r\nContent-Disposition: form-data; name=\"file\"; filename=\"{name}\"\r\n\r\n{}\r\n",
+            walker(i)
+        ));
+        csv.push_str(&format!("walk/{name},{},{}\n", gender(i), age(i)));
+    }
+    multipart.push_str(&format!(
+        "--{boundary}\r\nContent-Disposition: form-data; name=\"labels\"; filename=\"labels.csv\"\r\n\r\n{csv}\r\n--{boundary}--\r\n"
+    ));
+    std::fs::write(dir.join("labels.csv"), &csv).unwrap();
+
+    // The folder form: every .bvh in it, labelled by its labels.csv.
+    let model_path = dir.join("model.json");
+    let report_path = dir.join("analysis.json");
+    ok(&[
+        "analyze",
+        "--components",
+        "8",
+        "--output",
+        path_str(&model_path),
+        "--report",
+        path_str(&report_path),
+        path_str(&dir),
+    ]);
+    let model_bytes = std::fs::read(&model_path).unwrap();
+
+    let app = app();
+    let analysis = post(
+        &app,
+        "/v1/analyze?components=8",
+        &format!("multipart/form-data; boundary={boundary}"),
+        multipart,
+    )
+    .await;
+    assert_eq!(analysis.status, StatusCode::OK, "{}", analysis.text());
+    let analysis_json: Value = analysis.json();
+    let id = analysis_json["model_id"].as_str().expect("model id");
+    let export = get(&app, &format!("/v1/models/{id}/export")).await;
+    assert_eq!(export.status, StatusCode::OK);
+    assert_eq!(
+        model_bytes, export.body,
+        "analyze writes the exported model"
+    );
+    assert_eq!(std::fs::read(&report_path).unwrap(), analysis.body);
+    assert!(
+        analysis_json["features"]["gender"]["axis_auc"]
+            .as_f64()
+            .unwrap()
+            >= 0.95
+    );
+
+    // Files and --labels name the same set: the same model.
+    let files: Vec<String> = (0..12)
+        .map(|i| path_str(&dir.join(format!("w{i:02}.bvh"))).to_string())
+        .collect();
+    let labels = path_str(&dir.join("labels.csv")).to_string();
+    let mut args = vec!["analyze", "--components", "8", "--labels", labels.as_str()];
+    args.extend(files.iter().map(String::as_str));
+    assert_eq!(ok(&args), model_bytes);
+
+    let input = dir.join("input.bvh");
+    std::fs::write(&input, walker(41)).unwrap();
+    let cli = ok(&[
+        "emphasize",
+        "--model",
+        path_str(&model_path),
+        "--features",
+        "gender:female:3",
+        "--cycles",
+        "2",
+        path_str(&input),
+    ]);
+    let model: Value = serde_json::from_slice(&model_bytes).unwrap();
+    let body = json!({
+        "model": model,
+        "bvh": walker(41),
+        "features": [{"attribute": "gender", "toward": "female", "amount": 3}],
+        "cycles": 2,
+    });
+    let api = post_json(&app, "/v1/emphasize?format=bvh", &body).await;
+    assert_eq!(api.status, StatusCode::OK, "{}", api.text());
+    assert_eq!(cli, api.body);
+    assert_ne!(cli, walker(41).into_bytes(), "the clip was changed");
+
+    // Score: the same JSON as the endpoint.
+    let cli = ok(&["score", "--model", path_str(&model_path), path_str(&input)]);
+    let api = post_json(
+        &app,
+        "/v1/score",
+        &json!({"model": model, "bvh": walker(41)}),
+    )
+    .await;
+    assert_eq!(api.status, StatusCode::OK, "{}", api.text());
+    assert_eq!(cli, api.body);
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn malformed_bvh_fails_with_line_and_column_and_no_panic() {
+    let text = walk_text();
+    // Break one number in the motion section.
+    let at = text.find("MOTION").expect("motion section");
+    let line_at = at + text[at..].find("Frame Time").unwrap();
+    let values_at = line_at + text[line_at..].find('\n').unwrap() + 1;
+    let broken = format!("{}1.5.3{}", &text[..values_at], &text[values_at + 1..]);
+    let (line, column) = helpers::position_at(&broken, values_at);
+
+    let out = run_with_stdin(&["loop", "-"], broken.as_bytes());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(out.stdout.is_empty());
+    assert!(stderr.contains("Bad Request"), "{stderr}");
+    assert!(
+        stderr.contains(&format!("line {line}, column {column}")),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains(&format!("<stdin>:{line}:{column}")),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+
+    // The second clip of a connect is named by its path.
+    let dir = scratch("malformed");
+    let bad = dir.join("bad.bvh");
+    std::fs::write(&bad, &broken).unwrap();
+    let out = run(&["connect", WALK, path_str(&bad)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("second: line"), "{stderr}");
+    assert!(
+        stderr.contains(&format!("{}:{line}:{column}", path_str(&bad))),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn usage_input_and_file_errors_have_distinct_exit_codes() {
+    let usage = run(&["loop", "--method", "sideways", WALK]);
+    assert_eq!(usage.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&usage.stderr).contains("spline"));
+    let missing = run(&["loop", "/nonexistent/walk.bvh"]);
+    assert_eq!(missing.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/walk.bvh"));
+    // Too many loop cycles: the endpoint's 422 with its detail.
+    let refused = run(&["loop", "--cycles", "5000", WALK]);
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("Unprocessable Entity"), "{stderr}");
+    assert!(stderr.contains("`cycles` is 5000"), "{stderr}");
+}
+
+/// Every JSON option of an endpoint has a flag of the same name in kebab
+/// case (the clip inputs are positional arguments instead).
+#[test]
+fn flags_mirror_the_endpoints_json_options() {
+    let api = motionsmith::api::openapi();
+    let schemas = &api.components.as_ref().expect("components").schemas;
+    let all = serde_json::to_value(schemas).expect("schemas JSON");
+    let properties = |schema: &str| -> Vec<String> {
+        let mut names = Vec::new();
+        collect_properties(&all[schema], &all, &mut names);
+        names
+    };
+    let cli = motionsmith::config::Cli::command();
+    let cases = [
+        ("extract-cycle", "CycleRequest", &["bvh"][..]),
+        ("loop", "LoopRequest", &["bvh"]),
+        ("connect", "ConnectRequest", &["first", "second"]),
+        ("blend", "BlendRequest", &["motions"]),
+        ("evaluate", "EvaluateRequest", &["bvh"]),
+        ("analyze", "AnalyzeRequest", &["motions"]),
+        ("emphasize", "EmphasizeBody", &["bvh", "model_id"]),
+        ("score", "ScoreBody", &["bvh", "model_id"]),
+    ];
+    for (subcommand, schema, positional) in cases {
+        let command = cli
+            .find_subcommand(subcommand)
+            .unwrap_or_else(|| panic!("`{subcommand}` exists"));
+        let flags: Vec<&str> = command
+            .get_arguments()
+            .filter_map(|a| a.get_long())
+            .collect();
+        let fields = properties(schema);
+        assert!(!fields.is_empty(), "{schema} has properties");
+        for field in fields {
+            if positional.contains(&field.as_str()) {
+                continue;
+            }
+            let flag = field.replace('_', "-");
+            assert!(
+                flags.contains(&flag.as_str()),
+                "`motionsmith {subcommand}` has no --{flag} for the {schema} field `{field}`"
+            );
+        }
+    }
+}
+
+/// Property names of a schema, through `allOf` and `$ref` (flattened
+/// option structs).
+fn collect_properties(schema: &Value, all: &Value, out: &mut Vec<String>) {
+    if let Some(name) = schema
+        .get("$ref")
+        .and_then(Value::as_str)
+        .and_then(|r| r.strip_prefix("#/components/schemas/"))
+    {
+        collect_properties(&all[name], all, out);
+    }
+    if let Some(props) = schema.get("properties").and_then(Value::as_object) {
+        out.extend(props.keys().cloned());
+    }
+    for key in ["allOf", "oneOf", "anyOf"] {
+        for part in schema
+            .get(key)
+            .and_then(Value::as_array)
+            .into_iter()
+            .flatten()
+        {
+            collect_properties(part, all, out);
+        }
+    }
+}
