@@ -39,6 +39,8 @@ impl From<CycleError> for ApiError {
             CycleError::InvalidOption { field, .. } => ApiError::unprocessable(detail)
                 .with_type("cycle/invalid-option")
                 .in_field(field),
+            // Only the caller's time budget or a gone client interrupts.
+            CycleError::Interrupted => ApiError::unavailable(detail, 1).with_type("interrupted"),
             _ => ApiError::unprocessable(detail).with_type("cycle/unusable-input"),
         }
     }

@@ -18,6 +18,11 @@ pub(super) struct Signals {
     pub cols: Vec<Vec<f64>>,
     p1: Vec<Vec<f64>>,
     p2: Vec<Vec<f64>>,
+    /// `p1` and `p2` read backwards (`q1[k][t] = p1[k][frames - t]`), so the
+    /// lag loop of [`LagSums::mean_curve`] walks every array forwards and
+    /// vectorises.
+    q1: Vec<Vec<f64>>,
+    q2: Vec<Vec<f64>>,
     /// Per channel: a window whose per-sample variance is below this is
     /// treated as constant (coefficient 0) rather than amplifying rounding.
     var_floor: Vec<f64>,
@@ -51,10 +56,18 @@ impl Signals {
             p1.push(s1);
             p2.push(s2);
         }
+        let reversed = |p: &Vec<Vec<f64>>| -> Vec<Vec<f64>> {
+            p.iter()
+                .map(|v| v.iter().rev().copied().collect())
+                .collect()
+        };
+        let (q1, q2) = (reversed(&p1), reversed(&p2));
         Signals {
             cols: centred,
             p1,
             p2,
+            q1,
+            q2,
             var_floor,
             frames,
         }
@@ -205,13 +218,34 @@ impl LagSums {
 
     /// The mean curve `A(tau) = mean_k F_k(start, tau)` for `tau` in `0..=upto`
     /// (`upto <= lags`, `start + upto < frames`).
+    ///
+    /// The same terms as [`Signals::pearson`], arranged so the inner loop
+    /// over lags reads contiguous slices and has no branch (the constant-
+    /// window test is a select): this loop is most of the extraction's time.
     pub fn mean_curve(&self, sig: &Signals, upto: usize) -> Vec<f64> {
-        let mut a = vec![0.0; upto + 1];
         let s = self.start;
+        let m = sig.frames;
+        let len = upto + 1;
+        // Window length M - S - tau and its inverse, shared by all channels.
+        let n: Vec<f64> = (0..len).map(|tau| (m - s - tau) as f64).collect();
+        let inv_n: Vec<f64> = n.iter().map(|v| 1.0 / v).collect();
+        let mut a = vec![0.0; len];
         for k in 0..sig.channels() {
-            let row = self.row(k);
-            for (tau, acc) in a.iter_mut().enumerate() {
-                *acc += sig.pearson(k, s, tau, row[tau]);
+            let c = &self.row(k)[..len];
+            let (p1, p2) = (&sig.p1[k], &sig.p2[k]);
+            // p1[M - tau], p1[S + tau] (and p2) for tau in 0..=upto.
+            let (a1, a2) = (&sig.q1[k][..len], &sig.q2[k][..len]);
+            let (b1, b2) = (&p1[s..s + len], &p2[s..s + len]);
+            let (p1s, p2s, p1m, p2m) = (p1[s], p2[s], p1[m], p2[m]);
+            let floor = sig.var_floor[k];
+            for tau in 0..len {
+                let sa = a1[tau] - p1s;
+                let sb = p1m - b1[tau];
+                let va = a2[tau] - p2s - sa * sa * inv_n[tau];
+                let vb = p2m - b2[tau] - sb * sb * inv_n[tau];
+                let r = (c[tau] - sa * sb * inv_n[tau]) / (va * vb).sqrt();
+                let keep = va > floor * n[tau] && vb > floor * n[tau];
+                a[tau] += if keep { r.clamp(-1.0, 1.0) } else { 0.0 };
             }
         }
         let inv = 1.0 / sig.channels() as f64;

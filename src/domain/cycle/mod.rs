@@ -41,6 +41,7 @@ mod seam;
 mod search;
 
 use crate::domain::bvh::Bvh;
+use crate::domain::interrupt::{Interrupt, Interrupted, Never};
 use autocorr::{LagSums, Signals};
 use savgol::{PeakRule, parabolic_offset};
 use search::{Plan, Strategy};
@@ -174,10 +175,30 @@ pub enum CycleError {
     },
     #[error("column {column} holds a value that is not finite at frame {frame}")]
     NonFinite { column: usize, frame: usize },
+    /// The caller's [`Interrupt`] stopped the search.
+    #[error("the cycle search was interrupted before it finished")]
+    Interrupted,
+}
+
+impl From<Interrupted> for CycleError {
+    fn from(_: Interrupted) -> Self {
+        CycleError::Interrupted
+    }
 }
 
 /// Finds one cycle in a clip's rotation channels.
 pub fn find_cycle(bvh: &Bvh, opts: &CycleOptions) -> Result<CycleReport, CycleError> {
+    find_cycle_with(bvh, opts, &Never)
+}
+
+/// [`find_cycle`] that asks `interrupt` once per start frame searched and
+/// stops with [`CycleError::Interrupted`] when told to; otherwise the same
+/// answer.
+pub fn find_cycle_with(
+    bvh: &Bvh,
+    opts: &CycleOptions,
+    interrupt: &dyn Interrupt,
+) -> Result<CycleReport, CycleError> {
     let rot = channels::continuous_rotations(bvh);
     analyse(
         &rot.cols,
@@ -186,13 +207,23 @@ pub fn find_cycle(bvh: &Bvh, opts: &CycleOptions) -> Result<CycleReport, CycleEr
         bvh.frame_time,
         opts,
         Strategy::Auto,
+        interrupt,
     )
 }
 
 /// Finds one cycle and cuts it out: frames `[start_frame, start_frame +
 /// period_frames)` of `bvh`, values as in the file.
 pub fn extract_cycle(bvh: &Bvh, opts: &CycleOptions) -> Result<(Bvh, CycleReport), CycleError> {
-    let report = find_cycle(bvh, opts)?;
+    extract_cycle_with(bvh, opts, &Never)
+}
+
+/// [`extract_cycle`] with an [`Interrupt`] (see [`find_cycle_with`]).
+pub fn extract_cycle_with(
+    bvh: &Bvh,
+    opts: &CycleOptions,
+    interrupt: &dyn Interrupt,
+) -> Result<(Bvh, CycleReport), CycleError> {
+    let report = find_cycle_with(bvh, opts, interrupt)?;
     let clip = bvh.slice_frames(
         report.start_frame,
         report.start_frame + report.period_frames,
@@ -223,7 +254,15 @@ pub fn find_cycle_in_columns(
     }
     let labels: Vec<String> = (0..columns.len()).map(|c| format!("column {c}")).collect();
     let index: Vec<usize> = (0..columns.len()).collect();
-    analyse(columns, &labels, &index, frame_time_s, opts, Strategy::Auto)
+    analyse(
+        columns,
+        &labels,
+        &index,
+        frame_time_s,
+        opts,
+        Strategy::Auto,
+        &Never,
+    )
 }
 
 fn invalid(field: &'static str, reason: &str) -> CycleError {
@@ -305,6 +344,7 @@ fn analyse(
     frame_time_s: f64,
     opts: &CycleOptions,
     strategy: Strategy,
+    interrupt: &dyn Interrupt,
 ) -> Result<CycleReport, CycleError> {
     let rule = peak_rule(opts, frame_time_s)?;
     let frames = columns.first().map_or(0, Vec::len);
@@ -324,9 +364,9 @@ fn analyse(
     }
     let kept_cols: Vec<Vec<f64>> = kept.iter().map(|&c| columns[c].clone()).collect();
     let mut sig = Signals::new(&kept_cols);
-    let mut result = search::search(&sig, &plan, strategy);
+    let mut result = search::search(&sig, &plan, strategy, interrupt)?;
     if opts.trim_end
-        && let Some(end) = trimmed_end(&kept_cols, &plan, strategy)
+        && let Some(end) = trimmed_end(&kept_cols, &plan, strategy, interrupt)?
         && end < frames
         && end >= plan.min_remaining()
     {
@@ -334,7 +374,7 @@ fn analyse(
         let trimmed = Signals::new(&cols);
         let mut trimmed_plan = plan;
         trimmed_plan.lags = plan.lags.min(end / 2);
-        if let Some(r) = search::search(&trimmed, &trimmed_plan, strategy)
+        if let Some(r) = search::search(&trimmed, &trimmed_plan, strategy, interrupt)?
             && result.as_ref().is_none_or(|b| r.0.rank > b.0.rank)
         {
             result = Some(r);
@@ -396,14 +436,18 @@ fn analyse(
 /// The end of the periodic stretch: the start the search finds on the
 /// time-reversed columns, counted from the end (Pearson coefficients do not
 /// change under time reversal).
-fn trimmed_end(cols: &[Vec<f64>], plan: &Plan, strategy: Strategy) -> Option<usize> {
+fn trimmed_end(
+    cols: &[Vec<f64>],
+    plan: &Plan,
+    strategy: Strategy,
+    interrupt: &dyn Interrupt,
+) -> Result<Option<usize>, Interrupted> {
     let reversed: Vec<Vec<f64>> = cols
         .iter()
         .map(|c| c.iter().rev().copied().collect())
         .collect();
     let sig = Signals::new(&reversed);
-    let (found, _) = search::search(&sig, plan, strategy)?;
-    Some(sig.frames - found.start)
+    Ok(search::search(&sig, plan, strategy, interrupt)?.map(|(found, _)| sig.frames - found.start))
 }
 
 /// A(tau) at `start`, moving the search's state there (a few frames).

@@ -56,7 +56,15 @@ fn crossings(a: &[f64], d: &[f64]) -> impl Iterator<Item = usize> {
 /// The first prominent peak in `[min_period, max_period]`, with the stride
 /// check: where a clearly higher peak sits near twice that lag (a leg-
 /// symmetric motion repeats every step, a cycle is a stride), it wins.
+#[cfg(test)]
 pub(super) fn first_peak(a: &[f64], rule: &PeakRule) -> Option<Peak> {
+    first_peak_reach(a, rule).map(|(peak, _)| peak)
+}
+
+/// [`first_peak`] with the largest lag its stride check looked for (before
+/// the cap at `rule.max_period`): a caller that computed `a` only up to some
+/// lag knows from it whether a longer curve could change the answer.
+pub(super) fn first_peak_reach(a: &[f64], rule: &PeakRule) -> Option<(Peak, usize)> {
     let d = derivative(a, rule.half_window);
     let min_before =
         |p: usize, from: usize| a[from..=p].iter().copied().fold(f64::INFINITY, f64::min);
@@ -69,7 +77,8 @@ pub(super) fn first_peak(a: &[f64], rule: &PeakRule) -> Option<Peak> {
     };
     let reach = (first / 4).max(rule.half_window).max(2);
     let lo = 2 * first - reach;
-    let hi = (2 * first + reach).min(rule.max_period);
+    let wanted = 2 * first + reach;
+    let hi = wanted.min(rule.max_period);
     let double = crossings(a, &d)
         .skip_while(|&p| p < lo)
         .take_while(|&p| p <= hi)
@@ -86,7 +95,7 @@ pub(super) fn first_peak(a: &[f64], rule: &PeakRule) -> Option<Peak> {
             height: a[p],
         };
     }
-    Some(best)
+    Some((best, wanted))
 }
 
 /// Sub-frame offset of a peak from the parabola through its neighbours,

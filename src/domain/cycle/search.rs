@@ -7,7 +7,10 @@
 //! the same landscape as the fine one.
 
 use super::autocorr::{BlockFft, LagSums, Signals};
-use super::savgol::{Peak, PeakRule, first_peak};
+#[cfg(test)]
+use super::savgol::first_peak;
+use super::savgol::{Peak, PeakRule, first_peak_reach};
+use crate::domain::interrupt::{Interrupt, Interrupted, check};
 
 /// Above this many lag products per start frame times frames, the search is
 /// coarse to fine instead of exhaustive.
@@ -76,17 +79,48 @@ impl Plan {
 }
 
 /// The first peak of A at the state's start, if any.
-pub(super) fn evaluate(sig: &Signals, sums: &LagSums, plan: &Plan) -> Option<Found> {
+///
+/// A is computed only as far as the peak rule looks: first up to `hint`
+/// lags, then longer while the answer could still depend on lags not yet
+/// computed. Crossings of the smoothed derivative below the computed
+/// length minus the window are final, so the result is the one the whole
+/// curve gives; `hint` (the last call's length) only saves work.
+pub(super) fn evaluate(
+    sig: &Signals,
+    sums: &LagSums,
+    plan: &Plan,
+    hint: &mut usize,
+) -> Option<Found> {
     let upto = plan.usable_lags(sig.frames, sums.start);
-    let curve = sums.mean_curve(sig, upto);
-    let rule = PeakRule {
-        max_period: plan
-            .rule
-            .max_period
-            .min(upto.saturating_sub(plan.rule.half_window + 1)),
-        ..plan.rule
+    let w = plan.rule.half_window;
+    let full_max = plan.rule.max_period.min(upto.saturating_sub(w + 1));
+    let mut len = (*hint).max(plan.rule.min_period + 2 * w + 4);
+    let peak = loop {
+        len = len.min(upto);
+        let curve = sums.mean_curve(sig, len);
+        let whole = len == upto;
+        // Largest lag whose crossing the prefix decides (see above).
+        let max_period = if whole {
+            full_max
+        } else {
+            full_max.min(len.saturating_sub(w + 2))
+        };
+        let rule = PeakRule {
+            max_period,
+            ..plan.rule
+        };
+        match first_peak_reach(&curve, &rule) {
+            Some((peak, wanted)) if whole || max_period == full_max || wanted <= max_period => {
+                *hint = len;
+                break peak;
+            }
+            None if whole || max_period == full_max => {
+                *hint = len;
+                return None;
+            }
+            _ => len += len / 2 + 1,
+        }
     };
-    let peak = first_peak(&curve, &rule)?;
     let rank = if plan.balanced {
         peak.height * sig.spread_ratio(sums.start, peak.lag)
     } else {
@@ -110,8 +144,16 @@ fn better(a: &Found, best: Option<&Found>) -> bool {
 
 /// The start frame with the highest first peak, with the lagged sums at that
 /// start; `None` when no start shows a peak.
-pub(super) fn search(sig: &Signals, plan: &Plan, strategy: Strategy) -> Option<(Found, LagSums)> {
-    let last = plan.last_start(sig.frames)?;
+/// `interrupt` is asked once per start frame evaluated.
+pub(super) fn search(
+    sig: &Signals,
+    plan: &Plan,
+    strategy: Strategy,
+    interrupt: &dyn Interrupt,
+) -> Result<Option<(Found, LagSums)>, Interrupted> {
+    let Some(last) = plan.last_start(sig.frames) else {
+        return Ok(None);
+    };
     let exhaustive = match strategy {
         Strategy::Exhaustive => true,
         Strategy::CoarseToFine => false,
@@ -121,9 +163,9 @@ pub(super) fn search(sig: &Signals, plan: &Plan, strategy: Strategy) -> Option<(
     let mut sums = LagSums::at_end(sig, plan.lags);
     sums.extend_to(sig, last, &mut fft);
     if exhaustive {
-        return sweep(sig, plan, &mut sums, 0, 1);
+        return sweep(sig, plan, &mut sums, 0, 1, interrupt);
     }
-    coarse_to_fine(sig, plan, sums, &mut fft, last)
+    coarse_to_fine(sig, plan, sums, &mut fft, last, interrupt)
 }
 
 /// Walks the state down to `stop`, evaluating every `step` frames counted
@@ -134,18 +176,22 @@ fn sweep(
     sums: &mut LagSums,
     stop: usize,
     step: usize,
-) -> Option<(Found, LagSums)> {
+    interrupt: &dyn Interrupt,
+) -> Result<Option<(Found, LagSums)>, Interrupted> {
     let origin = sums.start;
+    let mut hint = 0;
     let mut best: Option<(Found, LagSums)> = None;
     loop {
-        if (origin - sums.start).is_multiple_of(step)
-            && let Some(found) = evaluate(sig, sums, plan)
-            && better(&found, best.as_ref().map(|b| &b.0))
-        {
-            best = Some((found, sums.clone()));
+        if (origin - sums.start).is_multiple_of(step) {
+            check(interrupt)?;
+            if let Some(found) = evaluate(sig, sums, plan, &mut hint)
+                && better(&found, best.as_ref().map(|b| &b.0))
+            {
+                best = Some((found, sums.clone()));
+            }
         }
         if sums.start <= stop {
-            return best;
+            return Ok(best);
         }
         sums.step_down(sig);
     }
@@ -157,12 +203,15 @@ fn coarse_to_fine(
     mut sums: LagSums,
     fft: &mut BlockFft,
     last: usize,
-) -> Option<(Found, LagSums)> {
+    interrupt: &dyn Interrupt,
+) -> Result<Option<(Found, LagSums)>, Interrupted> {
     let block = BlockFft::block_len(plan.lags);
     // Grid: `last`, then multiples of `block` below it, down to 0.
     let mut grid: Vec<(Found, LagSums)> = Vec::new();
+    let mut hint = 0;
     loop {
-        if let Some(found) = evaluate(sig, &sums, plan) {
+        check(interrupt)?;
+        if let Some(found) = evaluate(sig, &sums, plan, &mut hint) {
             grid.push((found, sums.clone()));
             grid.sort_by(|a, b| {
                 b.0.rank
@@ -191,7 +240,7 @@ fn coarse_to_fine(
             mid.step_up(sig);
         }
         let bottom = mid.start.saturating_sub(2 * block - 1);
-        let Some((_, mut fine)) = sweep(sig, plan, &mut mid, bottom, mid_step) else {
+        let Some((_, mut fine)) = sweep(sig, plan, &mut mid, bottom, mid_step, interrupt)? else {
             continue;
         };
         // Fine level: every frame within one middle step of the best.
@@ -200,18 +249,19 @@ fn coarse_to_fine(
             fine.step_up(sig);
         }
         let bottom = fine.start.saturating_sub(2 * mid_step - 1);
-        if let Some(candidate) = sweep(sig, plan, &mut fine, bottom, 1)
+        if let Some(candidate) = sweep(sig, plan, &mut fine, bottom, 1, interrupt)?
             && better(&candidate.0, best.as_ref().map(|b| &b.0))
         {
             best = Some(candidate);
         }
     }
-    best
+    Ok(best)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::domain::interrupt::Never;
     use crate::domain::rng::SplitMix64;
 
     /// A stand of `lead` frames, then a periodic motion with `period` frames.
@@ -316,8 +366,9 @@ mod tests {
                 ..plan(8, 60)
             };
             let want = direct_search(&cols, &plan).expect("a peak");
-            let (got, _) =
-                search(&Signals::new(&cols), &plan, Strategy::Exhaustive).expect("a peak");
+            let (got, _) = search(&Signals::new(&cols), &plan, Strategy::Exhaustive, &Never)
+                .expect("not interrupted")
+                .expect("a peak");
             assert_eq!(got.start, want.start, "lead {lead}");
             assert_eq!(got.peak.lag, want.peak.lag, "lead {lead}");
             assert!((got.peak.height - want.peak.height).abs() < 1e-9);
@@ -336,12 +387,54 @@ mod tests {
     }
 
     #[test]
+    fn the_partial_curve_gives_the_peak_of_the_whole_curve_at_every_start() {
+        // Periods from short to near the longest lag, with and without a
+        // stand, so peaks fall early, late and beyond the first prefix.
+        for (case, (lead, period)) in [(0, 9.0), (40, 23.0), (10, 41.5), (0, 58.0), (80, 13.0)]
+            .into_iter()
+            .enumerate()
+        {
+            let cols = lead_in_columns(lead, period, 260, case as u64 + 10);
+            let sig = Signals::new(&cols);
+            let plan = plan(8, 60);
+            let mut sums = LagSums::at_end(&sig, plan.lags);
+            let mut hint = 0;
+            let mut seen = 0;
+            while sums.start > 0 {
+                sums.step_down(&sig);
+                let Some(upto) = plan.last_start(sig.frames).and_then(|last| {
+                    (sums.start <= last).then(|| plan.usable_lags(sig.frames, sums.start))
+                }) else {
+                    continue;
+                };
+                let whole = sums.mean_curve(&sig, upto);
+                let rule = PeakRule {
+                    max_period: plan
+                        .rule
+                        .max_period
+                        .min(upto.saturating_sub(plan.rule.half_window + 1)),
+                    ..plan.rule
+                };
+                let want = first_peak(&whole, &rule);
+                let got = evaluate(&sig, &sums, &plan, &mut hint).map(|f| f.peak);
+                assert_eq!(got, want, "case {case}, start {}", sums.start);
+                seen += usize::from(want.is_some());
+            }
+            assert!(seen > 100, "case {case}: only {seen} starts with a peak");
+        }
+    }
+
+    #[test]
     fn coarse_to_fine_agrees_with_the_exhaustive_search_on_a_long_clip() {
         let cols = lead_in_columns(300, 37.0, 3000, 5);
         let plan = plan(8, 90);
         let sig = Signals::new(&cols);
-        let (all, _) = search(&sig, &plan, Strategy::Exhaustive).expect("a peak");
-        let (fast, _) = search(&sig, &plan, Strategy::CoarseToFine).expect("a peak");
+        let (all, _) = search(&sig, &plan, Strategy::Exhaustive, &Never)
+            .expect("not interrupted")
+            .expect("a peak");
+        let (fast, _) = search(&sig, &plan, Strategy::CoarseToFine, &Never)
+            .expect("not interrupted")
+            .expect("a peak");
         assert_eq!(fast.peak.lag, all.peak.lag);
         assert!(fast.start >= 300, "start {}", fast.start);
         assert!(

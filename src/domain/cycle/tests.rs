@@ -449,3 +449,38 @@ fn a_large_non_periodic_ending_is_trimmed_off_the_analysed_stretch() {
         "{whole:?}"
     );
 }
+
+/// Says stop after a given number of questions.
+struct StopAfter(std::sync::atomic::AtomicUsize);
+
+impl Interrupt for StopAfter {
+    fn interrupted(&self) -> bool {
+        use std::sync::atomic::Ordering;
+        self.0
+            .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |n| n.checked_sub(1))
+            .is_err()
+    }
+}
+
+#[test]
+fn an_interrupt_stops_the_search_and_no_interrupt_changes_nothing() {
+    use std::sync::atomic::{AtomicBool, AtomicUsize};
+    let clip = walk(30.0, 33.0, 20, 6.0, 0.2, 77);
+    let opts = CycleOptions::default();
+    let plain = find_cycle(&clip, &opts).expect("a cycle");
+    // Allowed to run to the end: the same answer as without an interrupt.
+    let patient = StopAfter(AtomicUsize::new(usize::MAX));
+    assert_eq!(find_cycle_with(&clip, &opts, &patient), Ok(plain.clone()));
+    // A raised flag stops at the first check; a budget of a few start
+    // frames stops part way.
+    let flag = AtomicBool::new(true);
+    assert_eq!(
+        find_cycle_with(&clip, &opts, &flag),
+        Err(CycleError::Interrupted)
+    );
+    let impatient = StopAfter(AtomicUsize::new(5));
+    assert_eq!(
+        extract_cycle_with(&clip, &opts, &impatient).map(|(_, r)| r),
+        Err(CycleError::Interrupted)
+    );
+}
