@@ -53,30 +53,67 @@ pub struct MotionInput {
     pub labels: BTreeMap<String, String>,
 }
 
+// The domain's option enums cannot derive `ToSchema` (the domain knows no
+// utoipa); these mirror their serde names so the OpenAPI document lists the
+// accepted values instead of a free string. Never constructed.
+
+/// How a training or scored clip is cut: `auto` extracts one cycle,
+/// `whole` takes the clip as one cycle.
+#[allow(dead_code)]
+#[derive(ToSchema)]
+#[schema(as = CycleMode, rename_all = "lowercase")]
+pub enum CycleModeDoc {
+    Auto,
+    Whole,
+}
+
+/// PCA centring: `mean` (standard) or `none` (the paper's formulation).
+#[allow(dead_code)]
+#[derive(ToSchema)]
+#[schema(as = Centering, rename_all = "lowercase")]
+pub enum CenteringDoc {
+    Mean,
+    None,
+}
+
+/// Rotation coordinates of a training vector.
+#[allow(dead_code)]
+#[derive(ToSchema)]
+#[schema(as = Representation, rename_all = "lowercase")]
+pub enum RepresentationDoc {
+    Euler,
+    Rotvec,
+}
+
 /// Training options (JSON fields, or the query string of a multipart request).
 #[derive(Debug, Clone, Default, Deserialize, IntoParams, ToSchema)]
 #[into_params(parameter_in = Query)]
 pub struct AnalyzeOptions {
-    /// Frames per normalised cycle (default: the set's mean cycle length).
+    /// Frames per normalised cycle (default: the set's mean cycle length),
+    /// 4 to 1000 (`training::MIN_FRAMES..=MAX_FRAMES`).
+    #[param(minimum = 4, maximum = 1000)]
+    #[schema(minimum = 4, maximum = 1000)]
     pub frames: Option<usize>,
     /// `mean` (default) or `none` (the paper's formulation).
-    #[param(value_type = Option<String>)]
-    #[schema(value_type = Option<String>)]
+    #[param(value_type = Option<CenteringDoc>)]
+    #[schema(value_type = Option<CenteringDoc>)]
     pub centering: Option<Centering>,
-    /// Components kept (default 16, at most 200).
+    /// Components kept (default 16, at most 200: `MAX_COMPONENTS`).
+    #[param(minimum = 1, maximum = 200)]
+    #[schema(minimum = 1, maximum = 200)]
     pub components: Option<usize>,
     /// Joints to use, by name (default: all but the roots, toes and fingers).
     /// In the query string: comma separated.
     #[serde(default, deserialize_with = "comma_list")]
     pub joints: Option<Vec<String>>,
     /// `auto` (default: extract one cycle per clip) or `whole`.
-    #[param(value_type = Option<String>)]
-    #[schema(value_type = Option<String>)]
+    #[param(value_type = Option<CycleModeDoc>)]
+    #[schema(value_type = Option<CycleModeDoc>)]
     pub cycle: Option<CycleMode>,
     /// `rotvec` (default: rotation vectors relative to each joint's mean
     /// rotation) or `euler` (branch-aligned Euler angles).
-    #[param(value_type = Option<String>)]
-    #[schema(value_type = Option<String>)]
+    #[param(value_type = Option<RepresentationDoc>)]
+    #[schema(value_type = Option<RepresentationDoc>)]
     pub representation: Option<Representation>,
 }
 
@@ -101,6 +138,18 @@ fn comma_list<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Vec<Strin
 }
 
 impl AnalyzeOptions {
+    /// These options, each unset one taken from `fallback`.
+    fn or(self, fallback: AnalyzeOptions) -> AnalyzeOptions {
+        AnalyzeOptions {
+            frames: self.frames.or(fallback.frames),
+            centering: self.centering.or(fallback.centering),
+            components: self.components.or(fallback.components),
+            joints: self.joints.or(fallback.joints),
+            cycle: self.cycle.or(fallback.cycle),
+            representation: self.representation.or(fallback.representation),
+        }
+    }
+
     /// The domain's training options; 422 for an out-of-range `components`.
     pub fn training(&self) -> Result<TrainingOptions, ApiError> {
         if let Some(c) = self.components
@@ -125,6 +174,8 @@ impl AnalyzeOptions {
 /// The JSON request.
 #[derive(Debug, Clone, Deserialize, ToSchema)]
 pub struct AnalyzeRequest {
+    /// The training clips (fewer than 3 is a 422).
+    #[schema(min_items = 3)]
     pub motions: Vec<MotionInput>,
     #[serde(flatten)]
     pub options: AnalyzeOptions,
@@ -459,10 +510,13 @@ async fn analyze(
     } else if content_type.contains("json")
         && matches!(BodyKind::of(req.headers()), Ok(BodyKind::Json))
     {
+        // The documented query options apply to JSON requests too (a field
+        // of the body wins), so a bad one is refused here as well.
+        let Query(query) = Query::<AnalyzeOptions>::try_from_uri(req.uri())?;
         let bytes = body_bytes(req, &state).await?;
         let body: AnalyzeRequest =
             blocking(move || serde_json::from_slice::<AnalyzeRequest>(&bytes)).await?;
-        (body.motions, body.options)
+        (body.motions, body.options.or(query))
     } else {
         return Err(ApiError::unsupported_media_type(
             "analyze takes application/json or multipart/form-data",

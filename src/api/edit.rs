@@ -458,7 +458,8 @@ pub enum Rotation {
 /// JSON request of `POST /v1/blend`.
 #[derive(Debug, Deserialize, ToSchema)]
 pub struct BlendRequest {
-    /// Two or more clips of one skeleton.
+    /// Two or more clips of one skeleton (fewer is a 422).
+    #[schema(min_items = 2)]
     pub motions: Vec<BlendInput>,
     /// Common frame count (default: the weighted mean length).
     #[serde(default)]

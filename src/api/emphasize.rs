@@ -13,6 +13,7 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::AppState;
+use super::analyze::CycleModeDoc;
 use super::error::ApiError;
 use super::input::{JsonBody, blocking, parse_clip};
 use super::models::{ModelProblems, resolve};
@@ -45,6 +46,16 @@ pub struct ComponentShiftIn {
     pub amount: f64,
 }
 
+/// `shift` or `scale` (mirrors the domain's `EmphasisMode`, which cannot
+/// derive `ToSchema`; never constructed).
+#[allow(dead_code)]
+#[derive(ToSchema)]
+#[schema(as = EmphasisMode, rename_all = "lowercase")]
+pub enum EmphasisModeDoc {
+    Shift,
+    Scale,
+}
+
 /// The emphasize request.
 #[derive(Debug, Clone, Deserialize, ToSchema)]
 pub struct EmphasizeBody {
@@ -69,7 +80,7 @@ pub struct EmphasizeBody {
     /// `shift` (default: standard deviations along an axis) or `scale`
     /// (the paper's s_k -> amount * s_k).
     #[serde(default)]
-    #[schema(value_type = Option<String>)]
+    #[schema(value_type = Option<EmphasisModeDoc>)]
     pub mode: Option<EmphasisMode>,
     /// Looped cycles in the output (default 1), the body advancing.
     #[serde(default)]
@@ -77,7 +88,7 @@ pub struct EmphasizeBody {
     /// How to cut the input: `auto` (extract one cycle) or `whole`
     /// (default: the model's training setting).
     #[serde(default)]
-    #[schema(value_type = Option<String>)]
+    #[schema(value_type = Option<CycleModeDoc>)]
     pub cycle: Option<CycleMode>,
 }
 
@@ -134,7 +145,7 @@ pub struct ScoreBody {
     pub bvh: String,
     /// `auto` or `whole` (default: the model's training setting).
     #[serde(default)]
-    #[schema(value_type = Option<String>)]
+    #[schema(value_type = Option<CycleModeDoc>)]
     pub cycle: Option<CycleMode>,
 }
 

@@ -67,7 +67,9 @@ pub struct SynthQuery {
     pub heading_deg: Option<f64>,
     /// Standard deviation of noise on every rotation channel, degrees.
     pub noise_deg: Option<f64>,
-    /// Seed of the noise.
+    /// Seed of the noise, any unsigned 64-bit integer (utoipa would call
+    /// it `int64`, whose maximum is half of `u64::MAX`).
+    #[param(format = "uint64")]
     pub seed: Option<u64>,
     /// Multiplies every harmonic amplitude.
     pub amplitude_scale: Option<f64>,

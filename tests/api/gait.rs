@@ -105,6 +105,43 @@ async fn analyze_names_the_planted_features_and_the_same_request_gives_the_same_
     );
 }
 
+// Found by schemathesis (negative_data_rejection): the query options were
+// read for multipart requests only, so a JSON request with
+// `?cycle=<garbage>` trained a model as if the query were absent.
+#[tokio::test]
+async fn analyze_applies_and_validates_query_options_on_json_requests_too() {
+    let app = app();
+    // Six clips: five components by default, so 3 and 2 are both visible.
+    let body = analyze_body(6);
+    for bad in [
+        "cycle=sideways",
+        "representation=quaternion",
+        "components=0",
+    ] {
+        let answer = post_json(&app, &format!("/v1/analyze?{bad}"), &body).await;
+        assert!(
+            answer.status == StatusCode::BAD_REQUEST
+                || answer.status == StatusCode::UNPROCESSABLE_ENTITY,
+            "{bad}: {} {}",
+            answer.status,
+            answer.text()
+        );
+        answer.problem();
+    }
+    // A good query option is used: 3 components instead of the default.
+    let answer = post_json(&app, "/v1/analyze?components=3", &body).await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    let from_query: AnalyzeResponse = answer.json();
+    assert_eq!(from_query.components.len(), 3);
+    // A field of the body wins over the query.
+    let mut with_field = body.clone();
+    with_field["components"] = json!(2);
+    let answer = post_json(&app, "/v1/analyze?components=3", &with_field).await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    let from_body: AnalyzeResponse = answer.json();
+    assert_eq!(from_body.components.len(), 2);
+}
+
 #[tokio::test]
 async fn analyze_takes_multipart_files_with_a_labels_csv() {
     let boundary = "gait-boundary";
