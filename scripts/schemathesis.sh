@@ -40,7 +40,8 @@ SERVER_ARGS=(--addr "127.0.0.1:$PORT")
 WALK=""
 if [[ -n "${MOTIONSMITH_DATA:-}" && -d "$MOTIONSMITH_DATA/bandai-namco-2/walk" ]]; then
     SERVER_ARGS+=(--preload "$MOTIONSMITH_DATA/bandai-namco-2")
-    WALK=$(find "$MOTIONSMITH_DATA/bandai-namco-2/walk" -name '*.bvh' | sort | head -n 1)
+    walks=("$MOTIONSMITH_DATA"/bandai-namco-2/walk/*.bvh)   # sorted by the glob
+    WALK="${walks[0]}"
 else
     echo "note: MOTIONSMITH_DATA has no bandai-namco-2/walk; no preloaded model, so model ids stay unknown (404)"
 fi
@@ -102,7 +103,7 @@ echo "--- summary"
 "$PYTHON" scripts/schemathesis_summary.py "$WORK/report.ndjson" "$MIN_REQUESTS" || status=1
 if grep -qiE 'panicked|ERROR' "$WORK/server.log"; then
     echo "error: the server logged errors:" >&2
-    grep -iE 'panicked|ERROR' "$WORK/server.log" | head -20 >&2
+    grep -iE 'panicked|ERROR' "$WORK/server.log" | head -20 >&2 || true
     status=1
 fi
 exit "$status"
