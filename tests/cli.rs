@@ -285,6 +285,50 @@ async fn connect_is_byte_identical_to_the_endpoint() {
 }
 
 #[tokio::test]
+async fn blend_and_inspect_bvh_are_byte_identical_to_the_endpoints() {
+    let dir = scratch("blend");
+    let a = dir.join("a.bvh");
+    let b = dir.join("b.bvh");
+    std::fs::write(&a, walker(3)).unwrap();
+    std::fs::write(&b, walker(4)).unwrap();
+    let cli = ok(&[
+        "blend",
+        "--weights",
+        "0.25,0.75",
+        "--rotation",
+        "average",
+        "--frames",
+        "50",
+        path_str(&a),
+        path_str(&b),
+    ]);
+    let body = json!({
+        "motions": [{"bvh": walker(3), "weight": 0.25}, {"bvh": walker(4), "weight": 0.75}],
+        "rotation": "average",
+        "frames": 50,
+    });
+    let api = post_json(&app(), "/v1/blend?format=bvh", &body).await;
+    assert_eq!(api.status, StatusCode::OK, "{}", api.text());
+    assert_eq!(cli, api.body);
+    let blended = bvh::parse(&String::from_utf8(cli).unwrap(), &Default::default()).unwrap();
+    assert_eq!(blended.frames, 50);
+    // Equal weights by default; a weight count that does not fit is a usage error.
+    let default = ok(&["blend", "--json", path_str(&a), path_str(&b)]);
+    let report: Value = serde_json::from_slice(&default).unwrap();
+    assert_eq!(report["report"]["weights"], json!([0.5, 0.5]));
+    let out = run(&["blend", "--weights", "1", path_str(&a), path_str(&b)]);
+    assert_eq!(out.status.code(), Some(2));
+
+    let cli = ok(&["inspect", "--bvh", WALK]);
+    let api = post_raw(&app(), "/v1/inspect?format=bvh", walk_text()).await;
+    assert_eq!(cli, api.body);
+    let cli = ok(&["inspect", WALK]);
+    let api = post_raw(&app(), "/v1/inspect", walk_text()).await;
+    assert_eq!(cli, api.body);
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[tokio::test]
 async fn analyze_exports_the_endpoints_model_and_emphasize_matches_the_endpoint() {
     let dir = scratch("gait");
     let boundary = "cli-boundary";

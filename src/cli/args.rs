@@ -384,3 +384,79 @@ pub struct ScoreArgs {
     #[command(flatten)]
     pub limits: LimitArgs,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{Cli, Command};
+    use clap::Parser;
+
+    fn operation(args: &[&str]) -> Operation {
+        let cli = Cli::try_parse_from(args).expect("the arguments parse");
+        match cli.into_command() {
+            Command::Offline(op) => op,
+            other => panic!("not an offline operation: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_boolean_flag_before_the_input_does_not_swallow_it() {
+        let Operation::Loop(a) = operation(&[
+            "motionsmith",
+            "loop",
+            "--method",
+            "spline",
+            "--extract-cycle",
+            "walk.bvh",
+        ]) else {
+            panic!("loop parses as loop");
+        };
+        assert_eq!(a.extract_cycle, Some(true));
+        assert_eq!(a.method, Some(Method::Spline));
+        assert_eq!(a.input, PathBuf::from("walk.bvh"));
+        assert_eq!((a.m, a.cycles, a.out.json), (None, None, false));
+        let Operation::ExtractCycle(a) =
+            operation(&["motionsmith", "extract-cycle", "--refine-cut=false", "-"])
+        else {
+            panic!("extract-cycle parses as extract-cycle");
+        };
+        assert_eq!((a.refine_cut, a.trim_end), (Some(false), None));
+        assert_eq!(a.input, PathBuf::from("-"));
+    }
+
+    #[test]
+    fn shifts_parse_and_bad_ones_are_refused() {
+        let f = feature_shift("gender:female:3").expect("parses");
+        assert_eq!(
+            (f.attribute.as_str(), f.toward.as_str(), f.amount),
+            ("gender", "female", 3.0)
+        );
+        let f = feature_shift("style:a:b:-1.5").expect("the group may hold a colon");
+        assert_eq!((f.toward.as_str(), f.amount), ("a:b", -1.5));
+        for bad in [
+            "gender",
+            "gender:female",
+            ":female:3",
+            "gender::3",
+            "gender:female:x",
+        ] {
+            assert!(feature_shift(bad).is_err(), "{bad}");
+        }
+        let c = component_shift("2:1.5").expect("parses");
+        assert_eq!((c.index, c.amount), (2, 1.5));
+        for bad in ["2", "x:1", "2:y", "-1:2"] {
+            assert!(component_shift(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn enum_values_are_the_apis_spellings() {
+        assert_eq!(
+            api_value::<Method>("inertialization"),
+            Ok(Method::Inertialization)
+        );
+        assert_eq!(api_value::<CycleMode>("whole"), Ok(CycleMode::Whole));
+        let e = api_value::<Rotation>("lerp").unwrap_err();
+        assert!(e.contains("slerp") && e.contains("average"), "{e}");
+    }
+}
