@@ -231,26 +231,70 @@ impl LagSums {
         let inv_n: Vec<f64> = n.iter().map(|v| 1.0 / v).collect();
         let mut a = vec![0.0; len];
         for k in 0..sig.channels() {
-            let c = &self.row(k)[..len];
             let (p1, p2) = (&sig.p1[k], &sig.p2[k]);
-            // p1[M - tau], p1[S + tau] (and p2) for tau in 0..=upto.
-            let (a1, a2) = (&sig.q1[k][..len], &sig.q2[k][..len]);
-            let (b1, b2) = (&p1[s..s + len], &p2[s..s + len]);
-            let (p1s, p2s, p1m, p2m) = (p1[s], p2[s], p1[m], p2[m]);
-            let floor = sig.var_floor[k];
-            for tau in 0..len {
-                let sa = a1[tau] - p1s;
-                let sb = p1m - b1[tau];
-                let va = a2[tau] - p2s - sa * sa * inv_n[tau];
-                let vb = p2m - b2[tau] - sb * sb * inv_n[tau];
-                let r = (c[tau] - sa * sb * inv_n[tau]) / (va * vb).sqrt();
-                let keep = va > floor * n[tau] && vb > floor * n[tau];
-                a[tau] += if keep { r.clamp(-1.0, 1.0) } else { 0.0 };
-            }
+            let window = Window {
+                c: &self.row(k)[..len],
+                // p1[M - tau], p1[S + tau] (and p2) for tau in 0..=upto.
+                a1: &sig.q1[k][..len],
+                a2: &sig.q2[k][..len],
+                b1: &p1[s..s + len],
+                b2: &p2[s..s + len],
+                n: &n,
+                inv_n: &inv_n,
+                p1s: p1[s],
+                p2s: p2[s],
+                p1m: p1[m],
+                p2m: p2[m],
+                floor: sig.var_floor[k],
+            };
+            add_coefficients(&mut a, &window);
         }
         let inv = 1.0 / sig.channels() as f64;
         a.iter_mut().for_each(|v| *v *= inv);
         a
+    }
+}
+
+/// One channel's terms of [`LagSums::mean_curve`] at one start, per lag.
+struct Window<'a> {
+    c: &'a [f64],
+    a1: &'a [f64],
+    a2: &'a [f64],
+    b1: &'a [f64],
+    b2: &'a [f64],
+    n: &'a [f64],
+    inv_n: &'a [f64],
+    p1s: f64,
+    p2s: f64,
+    p1m: f64,
+    p2m: f64,
+    floor: f64,
+}
+
+/// Adds one channel's Pearson coefficients to `a`, lag by lag. Compiled
+/// also for AVX and picked at run time where the CPU has it: square roots
+/// and divisions are most of the extraction's time and AVX does four at
+/// once. Only exactly rounded operations (no fused multiply-add), so every
+/// CPU gives the same bits.
+#[multiversion::multiversion(targets("x86_64+avx"))]
+fn add_coefficients(a: &mut [f64], w: &Window) {
+    let len = a.len();
+    let (c, a1, a2, b1, b2) = (
+        &w.c[..len],
+        &w.a1[..len],
+        &w.a2[..len],
+        &w.b1[..len],
+        &w.b2[..len],
+    );
+    let (n, inv_n) = (&w.n[..len], &w.inv_n[..len]);
+    for tau in 0..len {
+        let sa = a1[tau] - w.p1s;
+        let sb = w.p1m - b1[tau];
+        let va = a2[tau] - w.p2s - sa * sa * inv_n[tau];
+        let vb = w.p2m - b2[tau] - sb * sb * inv_n[tau];
+        let r = (c[tau] - sa * sb * inv_n[tau]) / (va * vb).sqrt();
+        let keep = va > w.floor * n[tau] && vb > w.floor * n[tau];
+        a[tau] += if keep { r.clamp(-1.0, 1.0) } else { 0.0 };
     }
 }
 
