@@ -22,8 +22,14 @@ use crate::domain::bvh::BvhLimits;
 
 /// Default listen address.
 pub const DEFAULT_ADDR: &str = "0.0.0.0:8080";
-/// Default request body limit: 64 MiB.
+/// Default request body limit of the endpoints that take many clips or a
+/// model (analyze, models/import, emphasize, score): 64 MiB.
 pub const DEFAULT_BODY_LIMIT: usize = 64 * 1024 * 1024;
+/// Default request body limit of every other endpoint (one or two clips):
+/// 32 MiB, some 50 times the largest clip of the Bandai Namco walks.
+pub const DEFAULT_CLIP_BODY_LIMIT: usize = 32 * 1024 * 1024;
+/// Default cap on the estimated memory of a model sent inline: 32 MiB.
+pub const DEFAULT_MAX_MODEL_BYTES: usize = 32 * 1024 * 1024;
 
 /// The `motionsmith` command line.
 #[derive(Debug, Parser)]
@@ -90,9 +96,21 @@ pub struct Config {
     #[arg(long, env = "MOTIONSMITH_ADDR", default_value = DEFAULT_ADDR)]
     pub addr: SocketAddr,
 
-    /// Largest accepted request body, in bytes (413 above).
+    /// Largest accepted request body of analyze, models/import, emphasize
+    /// and score, in bytes (413 above); also caps every other endpoint.
     #[arg(long, env = "MOTIONSMITH_BODY_LIMIT", default_value_t = DEFAULT_BODY_LIMIT)]
     pub body_limit: usize,
+
+    /// Largest accepted request body of the one- and two-clip endpoints
+    /// (inspect, extract-cycle, loop, connect, blend, evaluate), in bytes
+    /// (413 above).
+    #[arg(long, env = "MOTIONSMITH_CLIP_BODY_LIMIT", default_value_t = DEFAULT_CLIP_BODY_LIMIT)]
+    pub clip_body_limit: usize,
+
+    /// Largest estimated memory of a model sent inline to emphasize or
+    /// score, in bytes (413 above).
+    #[arg(long, env = "MOTIONSMITH_MAX_MODEL_BYTES", default_value_t = DEFAULT_MAX_MODEL_BYTES)]
+    pub max_model_bytes: usize,
 
     /// Most frames in one clip (413 above).
     #[arg(long, env = "MOTIONSMITH_MAX_FRAMES", default_value_t = BvhLimits::default().max_frames)]
@@ -165,6 +183,8 @@ impl Default for Config {
         Config {
             addr: SocketAddr::from(([0, 0, 0, 0], 8080)),
             body_limit: DEFAULT_BODY_LIMIT,
+            clip_body_limit: DEFAULT_CLIP_BODY_LIMIT,
+            max_model_bytes: DEFAULT_MAX_MODEL_BYTES,
             max_frames: limits.max_frames,
             max_joints: limits.max_joints,
             max_depth: limits.max_depth,
@@ -191,6 +211,23 @@ impl Config {
             max_depth: self.max_depth,
             max_frames: self.max_frames,
             max_token_len: self.max_token_bytes,
+        }
+    }
+
+    /// The body limit of requests to `path`: [`Config::body_limit`] for the
+    /// routes that take many clips or a model, the smaller
+    /// [`Config::clip_body_limit`] for the others.
+    pub fn body_limit_for(&self, path: &str) -> usize {
+        const LARGE_BODIES: [&str; 4] = [
+            "/v1/analyze",
+            "/v1/models/import",
+            "/v1/emphasize",
+            "/v1/score",
+        ];
+        if LARGE_BODIES.contains(&path) {
+            self.body_limit
+        } else {
+            self.clip_body_limit.min(self.body_limit)
         }
     }
 

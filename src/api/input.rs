@@ -40,6 +40,7 @@ use serde::de::DeserializeOwned;
 use super::AppState;
 use super::error::ApiError;
 use super::guard::RETRY_AFTER_SECS;
+use super::layers::{BodyLimit, body_too_large};
 use crate::domain::bvh::{self, Bvh, BvhLimits};
 use crate::domain::interrupt::{Interrupt, Interrupted};
 
@@ -174,19 +175,20 @@ where
     }
 }
 
-/// Buffers the body, within the configured body limit (413 above).
+/// Buffers the body, within the route's body limit (413 above).
 pub async fn body_bytes(req: Request, state: &AppState) -> Result<Bytes, ApiError> {
+    let limit = req
+        .extensions()
+        .get::<BodyLimit>()
+        .map_or(state.config.body_limit, |l| l.0);
     Bytes::from_request(req, state)
         .await
-        .map_err(|r| body_rejection(r, state.config.body_limit))
+        .map_err(|r| body_rejection(r, limit))
 }
 
 fn body_rejection(rejection: BytesRejection, limit: usize) -> ApiError {
     if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
-        ApiError::too_large(format!(
-            "the request body is larger than the limit of {limit} bytes"
-        ))
-        .with_type("body-too-large")
+        body_too_large(limit)
     } else {
         ApiError::bad_request(rejection.body_text()).with_type("body")
     }

@@ -1,11 +1,18 @@
-//! Cross-cutting layers of the router: CORS from the configuration, and
-//! problem documents for error answers produced outside the handlers.
+//! Cross-cutting layers of the router: CORS from the configuration, the
+//! body limit of each route, and problem documents for error answers
+//! produced outside the handlers.
 
+use std::sync::Arc;
 use std::time::Duration;
 
+use axum::extract::{DefaultBodyLimit, Request, State};
 use axum::http::{HeaderName, HeaderValue, StatusCode, header};
+use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
+use tower::{Layer, ServiceExt};
 use tower_http::cors::{AllowOrigin, Any, CorsLayer};
+
+use crate::config::Config;
 
 use super::REQUEST_ID;
 use super::error::{ApiError, PROBLEM_JSON};
@@ -38,6 +45,42 @@ pub fn cors_layer(origins: &[String]) -> Option<CorsLayer> {
             .allow_headers(Any)
             .expose_headers([HeaderName::from_static(REQUEST_ID)]),
     )
+}
+
+/// The body limit that applies to a request, in bytes (an extension set by
+/// [`limit_body`], read when the body is refused).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BodyLimit(pub usize);
+
+/// The 413 answer for a body over `limit` bytes.
+pub fn body_too_large(limit: usize) -> ApiError {
+    ApiError::too_large(format!(
+        "the request body is larger than the limit of {limit} bytes for this endpoint"
+    ))
+    .with_type("body-too-large")
+}
+
+/// Applies [`Config::body_limit_for`] to the request's route: a declared
+/// `Content-Length` over it is refused before the body is read, and the
+/// body extractors stop reading at it (they answer 413).
+pub async fn limit_body(State(config): State<Arc<Config>>, req: Request, next: Next) -> Response {
+    let limit = config.body_limit_for(req.uri().path());
+    let declared = req
+        .headers()
+        .get(header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<u64>().ok());
+    if declared.is_some_and(|n| n > limit as u64) {
+        return body_too_large(limit).into_response();
+    }
+    let mut req = req;
+    req.extensions_mut().insert(BodyLimit(limit));
+    // The extractors' own limit (one `Limited` around the body, whose error
+    // axum recognises as 413), set for this route instead of the global one.
+    match DefaultBodyLimit::max(limit).layer(next).oneshot(req).await {
+        Ok(response) => response,
+        Err(never) => match never {},
+    }
 }
 
 /// Error answers produced outside the handlers (unknown method, timeout,

@@ -34,7 +34,6 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use axum::Router;
-use axum::extract::DefaultBodyLimit;
 use axum::http::{HeaderName, Request, StatusCode};
 use axum::response::Response;
 use tower::ServiceBuilder;
@@ -163,8 +162,13 @@ pub fn router(state: AppState) -> Router {
         .merge(metrics::router(http_metrics.clone()))
         .fallback(|| async { ApiError::not_found("no such route") })
         .with_state(state)
-        .layer(DefaultBodyLimit::max(config.body_limit))
+        // The extractors' limit per route (it sets `DefaultBodyLimit`);
+        // the outer layer caps any body at the largest limit.
         .layer(RequestBodyLimitLayer::new(config.body_limit))
+        .layer(axum::middleware::from_fn_with_state(
+            config.clone(),
+            layers::limit_body,
+        ))
         .layer(TimeoutLayer::with_status_code(
             StatusCode::SERVICE_UNAVAILABLE,
             timeout,

@@ -165,7 +165,19 @@ pub fn resolve(
     inline: Option<GaitModel>,
 ) -> Result<Arc<GaitModel>, ApiError> {
     match (model_id, inline) {
-        (_, Some(model)) => validated(model),
+        (_, Some(model)) => {
+            let bytes = crate::cache::model_bytes(&model);
+            let cap = state.config.max_model_bytes;
+            if bytes > cap {
+                return Err(ApiError::too_large(format!(
+                    "the inline model needs about {bytes} bytes; at most {cap} are accepted \
+                     (train it here with analyze and name it by model_id instead)"
+                ))
+                .with_type("models/too-large")
+                .in_field("model"));
+            }
+            validated(model)
+        }
         (Some(id), None) => state.models.get(id).ok_or_else(|| unknown(id)),
         (None, None) => Err(
             ApiError::bad_request("give `model_id` or an exported `model`").in_field("model_id"),

@@ -185,3 +185,67 @@ async fn training_over_the_cpu_budget_is_stopped_with_a_503_problem() {
     let answer = post_json(&roomy, "/v1/analyze", &analyze_six_walkers()).await;
     assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
 }
+
+#[tokio::test]
+async fn one_clip_endpoints_have_a_smaller_body_limit_than_analyze() {
+    let app = app_with(config_with(|c| c.clip_body_limit = 2048));
+    let text = bvh::write(&small_clip(80, 3));
+    assert!(text.len() > 2048);
+    for path in ["/v1/inspect", "/v1/extract-cycle", "/v1/loop"] {
+        // Undeclared length: refused while reading.
+        let answer = post_raw(&app, path, text.clone()).await;
+        assert_eq!(answer.status, StatusCode::PAYLOAD_TOO_LARGE, "{path}");
+        let p = answer.problem();
+        assert_eq!(p.type_, "/problems/body-too-large");
+        assert!(p.detail.contains("2048 bytes"), "{path}: {}", p.detail);
+        // Declared length: refused before reading.
+        let json_body = json!({ "bvh": text }).to_string();
+        let declared = Request::post(path)
+            .header(header::CONTENT_TYPE, "application/json")
+            .header(header::CONTENT_LENGTH, json_body.len())
+            .body(Body::from(json_body))
+            .unwrap();
+        let answer = send(&app, declared).await;
+        assert_eq!(answer.status, StatusCode::PAYLOAD_TOO_LARGE, "{path}");
+        assert!(answer.problem().detail.contains("2048 bytes"));
+    }
+    // Many clips in one analyze: far over 2048 bytes, under its own limit.
+    let body = analyze_six_walkers();
+    assert!(body.to_string().len() > 100 * 2048);
+    let answer = post_json(&app, "/v1/analyze", &body).await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+}
+
+#[tokio::test]
+async fn an_inline_model_over_the_cap_is_a_413_and_the_cached_one_still_works() {
+    let app = app_with(config_with(|c| c.max_model_bytes = 10_000));
+    let trained = post_json(&app, "/v1/analyze", &analyze_six_walkers()).await;
+    assert_eq!(trained.status, StatusCode::OK, "{}", trained.text());
+    let id = trained.json::<serde_json::Value>()["model_id"]
+        .as_str()
+        .expect("model_id")
+        .to_string();
+    let exported = get(&app, &format!("/v1/models/{id}/export")).await;
+    assert_eq!(exported.status, StatusCode::OK);
+    let model: serde_json::Value = exported.json();
+    let clip = analyze_six_walkers()["motions"][0]["bvh"].clone();
+
+    for path in ["/v1/score", "/v1/emphasize"] {
+        let inline = post_json(&app, path, &json!({ "model": model, "bvh": clip })).await;
+        assert_eq!(inline.status, StatusCode::PAYLOAD_TOO_LARGE, "{path}");
+        let p = inline.problem();
+        assert_eq!(p.type_, "/problems/models/too-large");
+        assert!(p.detail.starts_with("model: "), "{}", p.detail);
+        assert!(p.detail.contains("10000"), "{}", p.detail);
+    }
+    let by_id = post_json(&app, "/v1/score", &json!({ "model_id": id, "bvh": clip })).await;
+    assert_eq!(by_id.status, StatusCode::OK, "{}", by_id.text());
+    // Under the default cap the same inline model is taken.
+    let inline = post_json(
+        &app_with(Config::default()),
+        "/v1/score",
+        &json!({ "model": model, "bvh": clip }),
+    )
+    .await;
+    assert_eq!(inline.status, StatusCode::OK, "{}", inline.text());
+}
