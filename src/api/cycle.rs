@@ -17,6 +17,7 @@ use super::plots::plot_requested;
 use super::problems::ClipProblems;
 use crate::domain::bvh::Bvh;
 use crate::domain::cycle::{self, CycleError, CycleOptions, CycleReport};
+use crate::domain::interrupt::{Interrupt, Never};
 use crate::domain::plot;
 
 pub fn router() -> OpenApiRouter<AppState> {
@@ -105,9 +106,21 @@ impl CycleParams {
         clip: &Bvh,
         curve_query: bool,
     ) -> Result<ClipAnswer<CycleReportBody>, ApiError> {
+        self.extract_with(clip, curve_query, &Never)
+    }
+
+    /// [`CycleParams::extract`] whose cycle search stops when `interrupt`
+    /// says so (the server's time budget, a gone client).
+    pub fn extract_with(
+        &self,
+        clip: &Bvh,
+        curve_query: bool,
+        interrupt: &dyn Interrupt,
+    ) -> Result<ClipAnswer<CycleReportBody>, ApiError> {
         let curve = curve_query || self.curve.unwrap_or(false);
         let plot = self.plot.unwrap_or(false);
-        let (cycle, report) = cycle::extract_cycle(clip, &self.options(curve || plot))?;
+        let (cycle, report) =
+            cycle::extract_cycle_with(clip, &self.options(curve || plot), interrupt)?;
         let svg = plot
             .then(|| plot::cycle_plot(&report, clip.frame_time))
             .flatten();
@@ -231,9 +244,11 @@ async fn extract_cycle(
     let Query(query) = query?;
     let curve_query = query.curve.unwrap_or(false);
     options.plot = Some(plot_requested(options.plot, query.plot, format)?);
-    // Until the cycle search takes an interrupt, the budget stops nothing
-    // here; a dropped request still frees the answer.
     budget
-        .run(move |_stop| options.extract(&bvh, curve_query)?.render(format))
+        .run(move |stop| {
+            options
+                .extract_with(&bvh, curve_query, stop)?
+                .render(format)
+        })
         .await
 }

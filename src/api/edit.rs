@@ -12,17 +12,18 @@ use utoipa_axum::routes;
 
 use super::AppState;
 use super::error::ApiError;
-use super::input::{ClipInput, JsonBody, blocking, parse_clip};
+use super::input::{Budget, ClipInput, JsonBody, blocking, parse_clip};
 use super::output::{ClipAnswer, ClipResponse, FormatParam, OutputFormat};
 use super::plots::{PlotParam, plot_requested};
 use super::problems::ClipProblems;
 use crate::domain::bvh::{Bvh, BvhLimits};
-use crate::domain::cycle::{CycleOptions, extract_cycle};
+use crate::domain::cycle::{CycleOptions, extract_cycle_with};
 use crate::domain::edit::{
     self, BlendOptions, BlendRotation, ConnectOptions, EditError, LoopOptions, MethodScore,
     SeamMethod, SeamScores,
 };
 use crate::domain::evaluate::{self, EvaluateError, EvaluateOptions};
+use crate::domain::interrupt::{Interrupt, Never};
 use crate::domain::plot;
 
 pub fn router() -> OpenApiRouter<AppState> {
@@ -197,6 +198,17 @@ impl LoopParams {
         clip: Bvh,
         limits: &BvhLimits,
     ) -> Result<ClipAnswer<LoopReport>, ApiError> {
+        self.loop_clip_with(clip, limits, &Never)
+    }
+
+    /// [`LoopParams::loop_clip`] whose cycle extraction stops when
+    /// `interrupt` says so.
+    pub fn loop_clip_with(
+        &self,
+        clip: Bvh,
+        limits: &BvhLimits,
+        interrupt: &dyn Interrupt,
+    ) -> Result<ClipAnswer<LoopReport>, ApiError> {
         let o = LoopOptions {
             method: self.method.unwrap_or_default().into(),
             m: count("m", self.m, 3)?,
@@ -208,7 +220,7 @@ impl LoopParams {
             ..LoopOptions::default()
         };
         let (cycle, start) = if self.extract_cycle.unwrap_or(false) {
-            let (cycle, report) = extract_cycle(&clip, &CycleOptions::default())
+            let (cycle, report) = extract_cycle_with(&clip, &CycleOptions::default(), interrupt)
                 .map_err(|e| ApiError::unprocessable(e.to_string()).with_type("cycle/not-found"))?;
             (cycle, Some(report.start_frame))
         } else {
@@ -301,13 +313,20 @@ pub struct LoopReport {
 )]
 async fn loop_clip(
     State(state): State<AppState>,
+    budget: Budget,
     format: OutputFormat,
     query: PlotParam,
     ClipInput { bvh, mut options }: ClipInput<LoopParams>,
 ) -> Result<Response, ApiError> {
     options.plot = Some(plot_requested(options.plot, query.plot, format)?);
     options.plot_channel = options.plot_channel.or(query.plot_channel);
-    blocking(move || options.loop_clip(bvh, &state.limits)?.render(format)).await
+    budget
+        .run(move |stop| {
+            options
+                .loop_clip_with(bvh, &state.limits, stop)?
+                .render(format)
+        })
+        .await
 }
 
 /// JSON request of `POST /v1/connect`.

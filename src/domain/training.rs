@@ -200,13 +200,27 @@ pub struct CycleClip {
 
 /// Cuts one cycle out of a clip (or takes it whole).
 pub fn cycle_of(name: &str, bvh: &Bvh, mode: CycleMode) -> Result<CycleClip, TrainingError> {
+    cycle_of_with(name, bvh, mode, &Never)
+}
+
+/// [`cycle_of`] whose cycle search stops with
+/// [`TrainingError::Interrupted`] when `interrupt` says so.
+pub fn cycle_of_with(
+    name: &str,
+    bvh: &Bvh,
+    mode: CycleMode,
+    interrupt: &dyn Interrupt,
+) -> Result<CycleClip, TrainingError> {
     let cut = match mode {
         CycleMode::Whole => bvh.clone(),
         CycleMode::Auto => {
-            cycle::extract_cycle(bvh, &CycleOptions::default())
-                .map_err(|source| TrainingError::Cycle {
-                    clip: name.to_string(),
-                    source,
+            cycle::extract_cycle_with(bvh, &CycleOptions::default(), interrupt)
+                .map_err(|source| match source {
+                    CycleError::Interrupted => TrainingError::Interrupted(Interrupted),
+                    source => TrainingError::Cycle {
+                        clip: name.to_string(),
+                        source,
+                    },
                 })?
                 .0
         }
@@ -622,7 +636,7 @@ pub fn train_with(
     }
     let cycles: Vec<(String, CycleClip)> = parallel_map(clips, |c| {
         check(interrupt)?;
-        cycle_of(&c.name, &c.bvh, options.cycle).map(|cy| (c.name.clone(), cy))
+        cycle_of_with(&c.name, &c.bvh, options.cycle, interrupt).map(|cy| (c.name.clone(), cy))
     })
     .into_iter()
     .collect::<Result<_, _>>()?;
@@ -1247,9 +1261,10 @@ pub(crate) mod tests {
         let model = train_with(clips, &options, &params, &silent).expect("trains");
         assert_eq!(model, train(clips, &options, &params).expect("trains"));
         // One question per clip before its cycle search, one per clip before
-        // its vector, and one between each pair of later stages.
+        // its vector, one between each pair of later stages, and the cycle
+        // search's own, one per start frame.
         let checks = silent.asked();
-        assert_eq!(checks, 2 * clips.len() + 5);
+        assert!(checks > 2 * clips.len() + 5 + clips.len(), "{checks}");
 
         for fire_at in [0, clips.len() - 1, clips.len(), checks - 1] {
             let stop = FireAt::new(fire_at);
@@ -1258,8 +1273,9 @@ pub(crate) mod tests {
                 Err(TrainingError::Interrupted(Interrupted)),
                 "fired at question {fire_at}"
             );
-            // Parallel workers may each ask once more before they see it.
-            assert!(stop.asked() <= fire_at + clips.len(), "{fire_at}");
+            // Each clip still asks before its search, and a running search
+            // once more, before they stop.
+            assert!(stop.asked() <= fire_at + 2 * clips.len(), "{fire_at}");
         }
     }
 }

@@ -249,3 +249,30 @@ async fn an_inline_model_over_the_cap_is_a_413_and_the_cached_one_still_works() 
     .await;
     assert_eq!(inline.status, StatusCode::OK, "{}", inline.text());
 }
+
+#[tokio::test]
+async fn cycle_extraction_over_the_cpu_budget_is_stopped_with_a_503_problem() {
+    // A long walk: the search over its start frames takes far more than a
+    // millisecond, and asks the budget once per start frame.
+    let params = motionsmith::domain::synth::WalkerParams {
+        frames: 3000,
+        ..Default::default()
+    };
+    let text = bvh::write(&motionsmith::domain::synth::walker(&params).expect("walker"));
+    let tight = app_with(config_with(|c| c.cpu_budget_secs = 0.001));
+    for path in ["/v1/extract-cycle", "/v1/loop?extract_cycle=true"] {
+        let answer = post_raw(&tight, path, text.clone()).await;
+        assert_eq!(
+            answer.status,
+            StatusCode::SERVICE_UNAVAILABLE,
+            "{path}: {}",
+            answer.text()
+        );
+        assert_eq!(answer.problem().type_, "/problems/cpu-budget");
+    }
+    let roomy = app_with(config_with(|c| c.cpu_budget_secs = 120.0));
+    for path in ["/v1/extract-cycle", "/v1/loop?extract_cycle=true"] {
+        let answer = post_raw(&roomy, path, text.clone()).await;
+        assert_eq!(answer.status, StatusCode::OK, "{path}: {}", answer.text());
+    }
+}
