@@ -201,3 +201,25 @@ fn a_grace_period_shorter_than_the_request_makes_the_exit_fail() {
     // The connection is closed without an answer.
     assert_eq!(read_answer(in_flight).0, 0);
 }
+
+#[test]
+fn the_request_id_is_echoed_and_logged_with_the_request() {
+    let server = Server::start(5);
+    let mut stream = TcpStream::connect(server.addr).expect("connect");
+    stream
+        .write_all(
+            b"GET /healthz HTTP/1.1\r\nHost: test\r\nConnection: close\r\nx-request-id: trace-me-42\r\n\r\n",
+        )
+        .unwrap();
+    let mut raw = String::new();
+    stream.read_to_string(&mut raw).unwrap();
+    assert!(raw.starts_with("HTTP/1.1 200"), "{raw}");
+    assert!(
+        raw.to_ascii_lowercase()
+            .contains("x-request-id: trace-me-42"),
+        "{raw}"
+    );
+    let line = server.wait_for_log("finished processing request");
+    assert_eq!(line["span"]["request_id"], "trace-me-42", "{line}");
+    assert_eq!(line["span"]["path"], "/healthz", "{line}");
+}
