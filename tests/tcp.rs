@@ -342,7 +342,15 @@ async fn sixty_four_clients_at_once_on_a_limit_of_four_get_only_200_or_503() {
         ..Config::default()
     };
     let server = start(config).await;
-    let request = inspect_request(&clip());
+    // About the size of a real walk (600 kB): more than a socket buffer, so a
+    // shed request's body is still arriving when the 503 is sent.
+    let params = motionsmith::domain::synth::WalkerParams {
+        frames: 3000,
+        ..Default::default()
+    };
+    let long =
+        motionsmith::domain::bvh::write(&motionsmith::domain::synth::walker(&params).unwrap());
+    let request = inspect_request(&long);
     let replies: Vec<_> = (0..64)
         .map(|_| {
             let request = request.clone();
@@ -354,7 +362,7 @@ async fn sixty_four_clients_at_once_on_a_limit_of_four_get_only_200_or_503() {
         let reply = reply.await.unwrap();
         if reply.status == 200 {
             let report: serde_json::Value = serde_json::from_str(&reply.body).unwrap();
-            assert_eq!(report["frames"], 30, "{}", reply.body);
+            assert_eq!(report["frames"], 3000, "{}", reply.body);
             admitted += 1;
         } else {
             assert_shed(&reply);

@@ -39,14 +39,26 @@ pub async fn limit_concurrency(
     // buffered answer is already complete by then.
     match guard.permits.clone().try_acquire_owned() {
         Ok(_permit) => next.run(req).await,
-        Err(_) => ApiError::unavailable(
-            "too many requests in flight; retry shortly",
-            RETRY_AFTER_SECS,
-        )
-        .with_type("overloaded")
-        .into_response(),
+        Err(_) => {
+            // Read and drop the body (a bounded amount, for a bounded time)
+            // before answering: closing a socket with unread data makes the
+            // kernel reset it, and the client then never sees the 503.
+            let drain = axum::body::to_bytes(req.into_body(), DRAIN_BYTES);
+            let _ = tokio::time::timeout(DRAIN_TIME, drain).await;
+            ApiError::unavailable(
+                "too many requests in flight; retry shortly",
+                RETRY_AFTER_SECS,
+            )
+            .with_type("overloaded")
+            .into_response()
+        }
     }
 }
+
+/// Most body bytes a shed request is read for: a few real clips.
+const DRAIN_BYTES: usize = 4 * 1024 * 1024;
+/// Longest a shed request is read for.
+const DRAIN_TIME: std::time::Duration = std::time::Duration::from_secs(2);
 
 /// The configured API token.
 #[derive(Clone)]
