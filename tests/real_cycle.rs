@@ -185,3 +185,45 @@ fn real_right_hand_waves_use_mostly_the_right_arm_and_mostly_find_a_period() {
     assert!(arm_total * 2 > used_total, "{arm_total} of {used_total}");
     assert!(good >= 12, "{good} of 14 waves with a period in 0.3..2.5 s");
 }
+
+#[test]
+fn with_an_energy_share_of_0_9_the_waves_are_measured_on_the_waving_arm() {
+    let Some(waves) = clips("wave-right-hand") else {
+        eprintln!("skipped: MOTIONSMITH_DATA not set");
+        return;
+    };
+    let opts = CycleOptions {
+        energy_share: 0.9,
+        ..CycleOptions::default()
+    };
+    let (mut arm_total, mut used_total, mut arm_majority, mut good) = (0, 0, 0, 0);
+    for (name, _, clip) in &waves {
+        let Ok(r) = cycle::find_cycle(clip, &opts) else {
+            continue;
+        };
+        let arm = r.channels_used.iter().filter(|l| is_right_arm(l)).count();
+        // At least half of every wave's channels are the waving arm's (10 of
+        // 27 in the worst wave when every channel over epsilon is kept).
+        assert!(
+            arm * 2 >= r.channels_used.len(),
+            "{name}: {:?}",
+            r.channels_used
+        );
+        arm_total += arm;
+        used_total += r.channels_used.len();
+        arm_majority += usize::from(arm * 2 > r.channels_used.len());
+        good += usize::from((0.3..=2.5).contains(&r.period_s));
+    }
+    eprintln!(
+        "energy share 0.9: right arm {arm_total} of {used_total}; the majority in {arm_majority} of 14"
+    );
+    assert!(
+        arm_total * 3 >= used_total * 2,
+        "{arm_total} of {used_total}"
+    );
+    assert!(
+        arm_majority >= 11,
+        "the right arm is the majority in {arm_majority} of 14"
+    );
+    assert!(good >= 12, "{good} of 14 waves with a period in 0.3..2.5 s");
+}

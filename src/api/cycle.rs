@@ -54,6 +54,11 @@ pub struct CycleParams {
     /// Keep channels whose range is at least this fraction of the largest (default 0.1).
     #[serde(default)]
     pub epsilon: Option<f64>,
+    /// Of those, keep the fewest largest channels whose squared ranges make
+    /// up this share of their sum, in (0, 1] (default 0.9; 1 keeps them all,
+    /// as the paper does).
+    #[serde(default)]
+    pub energy_share: Option<f64>,
     /// Shortest period considered, seconds (default 0.25).
     #[serde(default)]
     pub min_period_s: Option<f64>,
@@ -88,6 +93,7 @@ impl CycleParams {
         let d = CycleOptions::default();
         CycleOptions {
             epsilon: self.epsilon.unwrap_or(d.epsilon),
+            energy_share: self.energy_share.unwrap_or(d.energy_share),
             min_period_s: self.min_period_s.unwrap_or(d.min_period_s),
             max_period_s: self.max_period_s.unwrap_or(d.max_period_s),
             threshold: self.threshold.unwrap_or(d.threshold),

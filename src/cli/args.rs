@@ -145,6 +145,10 @@ pub struct ExtractCycleArgs {
     /// Keep channels whose range is at least this fraction of the largest (default 0.1).
     #[arg(long)]
     pub epsilon: Option<f64>,
+    /// Of those, keep the fewest largest channels whose squared ranges make
+    /// up this share of their sum, in (0, 1] (default 0.9; 1 keeps them all).
+    #[arg(long)]
+    pub energy_share: Option<f64>,
     /// Shortest period considered, seconds (default 0.25).
     #[arg(long)]
     pub min_period_s: Option<f64>,

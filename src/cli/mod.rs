@@ -311,6 +311,7 @@ fn extract_cycle(a: ExtractCycleArgs) -> Result<(), Failure> {
     let clip = Reader::default().clip(&a.input, &a.limits.limits())?;
     let params = CycleParams {
         epsilon: a.epsilon,
+        energy_share: a.energy_share,
         min_period_s: a.min_period_s,
         max_period_s: a.max_period_s,
         threshold: a.threshold,

@@ -82,16 +82,36 @@ pub(super) fn range(series: &[f64]) -> f64 {
 }
 
 /// Indices of the columns whose range is at least `epsilon` times the
-/// largest range; empty when nothing moves.
-pub(super) fn select_by_range(cols: &[Vec<f64>], epsilon: f64) -> Vec<usize> {
+/// largest range, and, of those, the fewest largest whose squared ranges
+/// add up to `energy_share` of their sum (1 keeps them all); in column
+/// order, empty when nothing moves.
+pub(super) fn select_by_range(cols: &[Vec<f64>], epsilon: f64, energy_share: f64) -> Vec<usize> {
     let ranges: Vec<f64> = cols.iter().map(|c| range(c)).collect();
     let r_max = ranges.iter().copied().fold(0.0, f64::max);
     if r_max <= 1e-9 {
         return Vec::new();
     }
-    (0..cols.len())
+    let mut kept: Vec<usize> = (0..cols.len())
         .filter(|&i| ranges[i] / r_max >= epsilon)
-        .collect()
+        .collect();
+    if energy_share < 1.0 {
+        let total: f64 = kept.iter().map(|&i| ranges[i] * ranges[i]).sum();
+        let mut by_size = kept.clone();
+        // Largest first; ties in column order, so the choice is stable.
+        by_size.sort_by(|&a, &b| ranges[b].total_cmp(&ranges[a]).then(a.cmp(&b)));
+        let mut sum = 0.0;
+        let count = by_size
+            .iter()
+            .position(|&i| {
+                sum += ranges[i] * ranges[i];
+                sum >= energy_share * total
+            })
+            .map_or(by_size.len(), |p| p + 1);
+        by_size.truncate(count);
+        by_size.sort_unstable();
+        kept = by_size;
+    }
+    kept
 }
 
 #[cfg(test)]
@@ -155,7 +175,7 @@ mod tests {
             vec![0.0, 10.0],
             vec![3.0, 3.0],
         ];
-        assert_eq!(select_by_range(&cols, 0.1), vec![0, 2]);
-        assert!(select_by_range(&[vec![1.0, 1.0]], 0.1).is_empty());
+        assert_eq!(select_by_range(&cols, 0.1, 1.0), vec![0, 2]);
+        assert!(select_by_range(&[vec![1.0, 1.0]], 0.1, 1.0).is_empty());
     }
 }

@@ -49,12 +49,24 @@ use search::{Plan, Strategy};
 /// Longest period searched, in frames (20 s at 120 fps): bounds memory and time.
 pub const MAX_PERIOD_FRAMES: usize = 2400;
 
+/// Default of [`CycleOptions::energy_share`].
+pub const ENERGY_SHARE_DEFAULT: f64 = 1.0;
+
 /// Settings of the extraction. Periods are in seconds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CycleOptions {
     /// Keep channels whose range is at least this fraction of the largest
     /// range, in (0, 1]. Default 0.1 (the paper's value).
     pub epsilon: f64,
+    /// Of the channels `epsilon` keeps, keep the fewest largest whose
+    /// squared ranges make up this share of their sum, in (0, 1]; 1 keeps
+    /// them all (the paper, and the default). Beyond the paper, so that a
+    /// motion of one limb (a wave) is measured on that limb and not on the
+    /// body's small sway: at 0.9, 74 of the 98 channels used on the 14 real
+    /// right-hand waves are the right arm's (121 of 226 at 1). Not the
+    /// default: on walks it leaves out small channels that then jump at the
+    /// seam of a looped cycle.
+    pub energy_share: f64,
     /// Shortest period considered, seconds. Default 0.25.
     pub min_period_s: f64,
     /// Longest period considered, seconds. Default 3.0.
@@ -94,6 +106,7 @@ impl Default for CycleOptions {
     fn default() -> Self {
         CycleOptions {
             epsilon: 0.1,
+            energy_share: ENERGY_SHARE_DEFAULT,
             min_period_s: 0.25,
             max_period_s: 3.0,
             threshold: 0.5,
@@ -131,7 +144,9 @@ pub struct CycleReport {
     /// Their frame-row indices in the clip (column indices for
     /// [`find_cycle_in_columns`]).
     pub channel_indices: Vec<usize>,
-    /// Median over the used channels of the step from the cycle's last frame
+    /// Median over the moving channels (range at least `epsilon` of the
+    /// largest, whether or not `energy_share` kept them) of the step from
+    /// the cycle's last frame
     /// back to its first, over the channel's median frame-to-frame step
     /// (about 1 to 1.5 for a loop that closes; large for a jump).
     pub seam_ratio: f64,
@@ -277,6 +292,9 @@ fn peak_rule(opts: &CycleOptions, frame_time_s: f64) -> Result<PeakRule, CycleEr
     if !(opts.epsilon.is_finite() && opts.epsilon > 0.0 && opts.epsilon <= 1.0) {
         return Err(invalid("epsilon", "must be in (0, 1]"));
     }
+    if !(opts.energy_share.is_finite() && opts.energy_share > 0.0 && opts.energy_share <= 1.0) {
+        return Err(invalid("energy_share", "must be in (0, 1]"));
+    }
     if !(opts.min_period_s.is_finite() && opts.min_period_s > 0.0) {
         return Err(invalid(
             "min_period_s",
@@ -358,7 +376,11 @@ fn analyse(
         });
     }
     plan.lags = plan.lags.min(frames / 2);
-    let kept = channels::select_by_range(columns, opts.epsilon);
+    let kept = channels::select_by_range(columns, opts.epsilon, opts.energy_share);
+    // The seam is judged on every moving channel, not only the ones that
+    // carry the period: a small channel that jumps at the seam still shows.
+    let moving = channels::select_by_range(columns, opts.epsilon, 1.0);
+    let pose: Vec<Vec<f64>> = moving.iter().map(|&c| columns[c].clone()).collect();
     if kept.is_empty() {
         return Err(CycleError::NoMovingChannels);
     }
@@ -404,6 +426,7 @@ fn analyse(
     let cut = if opts.refine_cut {
         seam::adjust_cut(
             &sig,
+            &pose,
             searched,
             opts.max_cut_shift,
             rule.min_period,
@@ -425,10 +448,10 @@ fn analyse(
         score: cut.score,
         channels_used: kept.iter().map(|&c| labels[c].clone()).collect(),
         channel_indices: kept.iter().map(|&c| index[c]).collect(),
-        seam_ratio: seam::seam_ratio(&sig.cols, cut.start, cut.len),
+        seam_ratio: seam::seam_ratio(&pose, cut.start, cut.len),
         search_start_frame: searched.start,
         search_period_frames: searched.len,
-        search_seam_ratio: seam::seam_ratio(&sig.cols, searched.start, searched.len),
+        search_seam_ratio: seam::seam_ratio(&pose, searched.start, searched.len),
         curve,
     })
 }

@@ -81,10 +81,11 @@ pub(super) struct Cut {
 
 /// Among cuts within `shift` frames of `found` in start and one frame in
 /// length (lengths kept in `[min_len, max_len]`), the one whose closure
-/// distance is smallest while its score stays within `tolerance` of the
-/// found one. The found cut wins ties.
+/// distance over the `pose` columns is smallest while its score (on `sig`)
+/// stays within `tolerance` of the found one. The found cut wins ties.
 pub(super) fn adjust_cut(
     sig: &Signals,
+    pose: &[Vec<f64>],
     found: Cut,
     shift: usize,
     min_len: usize,
@@ -92,8 +93,8 @@ pub(super) fn adjust_cut(
     tolerance: f64,
 ) -> Cut {
     let frames = sig.frames;
-    let steps = median_steps(&sig.cols, found.start, found.start + found.len);
-    let distance = |c: &Cut| closure_distance(&sig.cols, &steps, c.start, c.len);
+    let steps = median_steps(pose, found.start, found.start + found.len);
+    let distance = |c: &Cut| closure_distance(pose, &steps, c.start, c.len);
     let mut best = found;
     let mut best_distance = if found.start + found.len < frames {
         distance(&found)
@@ -168,7 +169,7 @@ mod tests {
             len: 31,
             score: sig.mean_at(50, 31),
         };
-        let adjusted = adjust_cut(&sig, found, 2, 5, 100, 0.05);
+        let adjusted = adjust_cut(&sig, &sig.cols, found, 2, 5, 100, 0.05);
         assert_eq!(adjusted.len, 30);
         assert!(adjusted.score > found.score, "{adjusted:?}");
     }
@@ -182,6 +183,6 @@ mod tests {
             len: 30,
             score: sig.mean_at(50, 30),
         };
-        assert_eq!(adjust_cut(&sig, found, 2, 5, 100, 0.05), found);
+        assert_eq!(adjust_cut(&sig, &sig.cols, found, 2, 5, 100, 0.05), found);
     }
 }
