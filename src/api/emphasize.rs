@@ -15,13 +15,14 @@ use utoipa_axum::routes;
 use super::AppState;
 use super::analyze::CycleModeDoc;
 use super::error::ApiError;
-use super::input::{JsonBody, blocking, parse_clip};
+use super::input::{Budget, JsonBody, parse_clip};
 use super::models::{ModelProblems, resolve};
 use super::output::{ClipAnswer, FormatParam, OutputFormat};
 use crate::domain::bvh::BvhLimits;
 use crate::domain::emphasis::{
     self, ComponentShift, EmphasisMode, EmphasisRequest, FeatureScore, FeatureShift,
 };
+use crate::domain::interrupt::{Interrupt, Never};
 use crate::domain::training::{CycleMode, GaitModel};
 
 pub fn router() -> OpenApiRouter<AppState> {
@@ -169,6 +170,16 @@ impl EmphasizeBody {
         model: &GaitModel,
         limits: &BvhLimits,
     ) -> Result<ClipAnswer<EmphasizeReport>, ApiError> {
+        self.emphasize_with(model, limits, &Never)
+    }
+
+    /// [`EmphasizeBody::emphasize`] whose cycle search stops on `stop`.
+    pub fn emphasize_with(
+        &self,
+        model: &GaitModel,
+        limits: &BvhLimits,
+        stop: &dyn Interrupt,
+    ) -> Result<ClipAnswer<EmphasizeReport>, ApiError> {
         let input = match &self.bvh {
             Some(text) => Some(parse_clip(text, limits).map_err(|e| e.in_field("bvh"))?),
             None => None,
@@ -196,7 +207,7 @@ impl EmphasizeBody {
             cycles: self.cycles.unwrap_or(1),
             cycle: self.cycle,
         };
-        let out = emphasis::emphasize(model, input.as_ref(), &req)?;
+        let out = emphasis::emphasize_with(model, input.as_ref(), &req, stop)?;
         let report = EmphasizeReport {
             features_before: values(&out.before.features),
             features_after: values(&out.after.features),
@@ -218,8 +229,18 @@ impl ScoreBody {
     /// The operation behind `POST /v1/score` (and `motionsmith score`) once
     /// the model is resolved.
     pub fn score(&self, model: &GaitModel, limits: &BvhLimits) -> Result<ScoreResponse, ApiError> {
+        self.score_with(model, limits, &Never)
+    }
+
+    /// [`ScoreBody::score`] whose cycle search stops on `stop`.
+    pub fn score_with(
+        &self,
+        model: &GaitModel,
+        limits: &BvhLimits,
+        stop: &dyn Interrupt,
+    ) -> Result<ScoreResponse, ApiError> {
         let clip = parse_clip(&self.bvh, limits).map_err(|e| e.in_field("bvh"))?;
-        let s = emphasis::score(model, &clip, self.cycle)?;
+        let s = emphasis::score_with(model, &clip, self.cycle, stop)?;
         Ok(ScoreResponse {
             features: values(&s.features),
             scores: s.scores,
@@ -258,11 +279,17 @@ fn values(m: &BTreeMap<String, FeatureScore>) -> BTreeMap<String, FeatureValue> 
 )]
 async fn emphasize(
     State(state): State<AppState>,
+    budget: Budget,
     format: OutputFormat,
     JsonBody(mut body): JsonBody<EmphasizeBody>,
 ) -> Result<Response, ApiError> {
     let model = resolve(&state, body.model_id.as_deref(), body.model.take())?;
-    blocking(move || body.emphasize(&model, &state.limits)?.render(format)).await
+    budget
+        .run(move |stop| {
+            body.emphasize_with(&model, &state.limits, stop)?
+                .render(format)
+        })
+        .await
 }
 
 /// Score a clip: its component scores and where it sits on each feature axis.
@@ -275,12 +302,14 @@ async fn emphasize(
 )]
 async fn score(
     State(state): State<AppState>,
+    budget: Budget,
     JsonBody(mut body): JsonBody<ScoreBody>,
 ) -> Result<Response, ApiError> {
     let model = resolve(&state, body.model_id.as_deref(), body.model.take())?;
-    blocking(move || {
-        let answer = body.score(&model, &state.limits)?;
-        Ok::<_, ApiError>(axum::Json(answer).into_response())
-    })
-    .await
+    budget
+        .run(move |stop| {
+            let answer = body.score_with(&model, &state.limits, stop)?;
+            Ok::<_, ApiError>(axum::Json(answer).into_response())
+        })
+        .await
 }

@@ -22,10 +22,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::domain::bvh::{Axis, Bvh};
 use crate::domain::features::AttributeFeature;
+use crate::domain::interrupt::{Interrupt, Never};
 use crate::domain::motion::rotation::joint_rotation_order;
 use crate::domain::motion::{clip_from_columns, root_position_channels, unwrapped_columns};
 use crate::domain::training::{
-    CycleMode, GaitModel, TrainingError, cycle_of, resample_cycle_column, roll, to_euler,
+    CycleMode, GaitModel, TrainingError, cycle_of, cycle_of_with, resample_cycle_column, roll,
+    to_euler,
 };
 
 /// Most looped cycles in one output.
@@ -199,7 +201,18 @@ pub fn score(
     bvh: &Bvh,
     mode: Option<CycleMode>,
 ) -> Result<ClipScore, EmphasisError> {
-    let cycle = cycle_of("input", bvh, mode.unwrap_or(model.options.cycle))?;
+    score_with(model, bvh, mode, &Never)
+}
+
+/// [`score`] whose cycle search stops when `interrupt` says so
+/// (`TrainingError::Interrupted`).
+pub fn score_with(
+    model: &GaitModel,
+    bvh: &Bvh,
+    mode: Option<CycleMode>,
+    interrupt: &dyn Interrupt,
+) -> Result<ClipScore, EmphasisError> {
+    let cycle = cycle_of_with("input", bvh, mode.unwrap_or(model.options.cycle), interrupt)?;
     let x = model.vectorise(&cycle.bvh, "input")?;
     Ok(clip_score(model, &x, cycle.duration_s)?)
 }
@@ -283,6 +296,17 @@ pub fn emphasize(
     input: Option<&Bvh>,
     req: &EmphasisRequest,
 ) -> Result<Emphasis, EmphasisError> {
+    emphasize_with(model, input, req, &Never)
+}
+
+/// [`emphasize`] whose cycle search on the input stops when `interrupt`
+/// says so (`TrainingError::Interrupted`).
+pub fn emphasize_with(
+    model: &GaitModel,
+    input: Option<&Bvh>,
+    req: &EmphasisRequest,
+    interrupt: &dyn Interrupt,
+) -> Result<Emphasis, EmphasisError> {
     if !(req.speed.is_finite() && req.speed >= SPEED_RANGE.0 && req.speed <= SPEED_RANGE.1) {
         return Err(EmphasisError::OutOfRange {
             field: "speed",
@@ -300,7 +324,8 @@ pub fn emphasize(
     }
     let (cycle, x, shift) = match input {
         Some(bvh) => {
-            let c = cycle_of("input", bvh, req.cycle.unwrap_or(model.options.cycle))?;
+            let mode = req.cycle.unwrap_or(model.options.cycle);
+            let c = cycle_of_with("input", bvh, mode, interrupt)?;
             let (x, shift) = model.vectorise_with_phase(&c.bvh, "input")?;
             (c, x, shift)
         }

@@ -276,3 +276,35 @@ async fn cycle_extraction_over_the_cpu_budget_is_stopped_with_a_503_problem() {
         assert_eq!(answer.status, StatusCode::OK, "{path}: {}", answer.text());
     }
 }
+
+#[tokio::test]
+async fn emphasize_and_score_of_a_long_clip_over_the_cpu_budget_are_stopped_with_a_503() {
+    // The model is trained where there is time and travels inline.
+    let roomy = app_with(config_with(|c| c.cpu_budget_secs = 120.0));
+    let trained = post_json(&roomy, "/v1/analyze", &analyze_six_walkers()).await;
+    assert_eq!(trained.status, StatusCode::OK, "{}", trained.text());
+    let id = trained.json::<serde_json::Value>()["model_id"]
+        .as_str()
+        .expect("model_id")
+        .to_string();
+    let model: serde_json::Value = get(&roomy, &format!("/v1/models/{id}/export")).await.json();
+    let params = motionsmith::domain::synth::WalkerParams {
+        frames: 3000,
+        ..Default::default()
+    };
+    let long = bvh::write(&motionsmith::domain::synth::walker(&params).expect("walker"));
+    let tight = app_with(config_with(|c| c.cpu_budget_secs = 0.001));
+    for path in ["/v1/score", "/v1/emphasize"] {
+        let body = json!({ "model": model, "bvh": long });
+        let answer = post_json(&tight, path, &body).await;
+        assert_eq!(
+            answer.status,
+            StatusCode::SERVICE_UNAVAILABLE,
+            "{path}: {}",
+            answer.text()
+        );
+        assert_eq!(answer.problem().type_, "/problems/cpu-budget");
+        let answer = post_json(&roomy, path, &body).await;
+        assert_eq!(answer.status, StatusCode::OK, "{path}: {}", answer.text());
+    }
+}
