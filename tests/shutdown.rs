@@ -24,6 +24,8 @@ impl Server {
             .args(["--shutdown-grace-secs", &grace_secs.to_string()])
             // No budget: the request must be stopped by nothing but the grace.
             .args(["--cpu-budget-secs", "0"])
+            // The long analyze below is over the default 64 MiB.
+            .args(["--body-limit", "268435456"])
             .env_clear()
             .env("RUST_LOG", "info")
             .stdout(Stdio::null())
@@ -98,13 +100,13 @@ impl Drop for Server {
     }
 }
 
-/// An analyze of 48 synthetic walkers of 500 frames: seconds of training
-/// on two cores.
+/// An analyze of 48 synthetic walkers of 1,000 frames (about 50 MB of
+/// JSON): parsing and training take a while even on an idle machine.
 fn long_analyze() -> Vec<u8> {
     let motions: Vec<serde_json::Value> = (0..48)
         .map(|i| {
             let params = synth::WalkerParams {
-                frames: 500,
+                frames: 1000,
                 period_frames: 30.0 + (i % 7) as f64,
                 seed: 900 + i as u64,
                 ..Default::default()
@@ -144,8 +146,9 @@ fn read_answer(mut stream: TcpStream) -> (u16, String) {
 fn start_analyze(addr: SocketAddr) -> TcpStream {
     let mut stream = TcpStream::connect(addr).expect("connect");
     stream.write_all(&long_analyze()).expect("send");
-    // Parsing 64 clips takes a fraction of the training time.
-    std::thread::sleep(Duration::from_millis(500));
+    // Long enough for the server to take the connection; the request is
+    // in flight from then on, body still arriving or training.
+    std::thread::sleep(Duration::from_millis(150));
     stream.set_nonblocking(true).unwrap();
     let mut probe = [0u8; 1];
     let pending =
@@ -189,7 +192,15 @@ fn sigterm_lets_a_long_analyze_finish_refuses_new_connections_and_exits_0() {
 #[test]
 fn a_grace_period_shorter_than_the_request_makes_the_exit_fail() {
     let mut server = Server::start(1);
-    let in_flight = start_analyze(server.addr);
+    // A request whose body is still arriving is in flight for as long as the
+    // client takes, whatever the machine's speed: half the analyze, then
+    // nothing (training itself can finish inside a second on a fast one).
+    let request = long_analyze();
+    let mut in_flight = TcpStream::connect(server.addr).expect("connect");
+    in_flight
+        .write_all(&request[..request.len() / 2])
+        .expect("send half");
+    std::thread::sleep(Duration::from_millis(300));
     let signalled = Instant::now();
     server.sigterm();
     let status = server.wait(Duration::from_secs(30));
