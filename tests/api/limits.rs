@@ -216,18 +216,24 @@ async fn one_clip_endpoints_have_a_smaller_body_limit_than_analyze() {
     assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
 }
 
-#[tokio::test]
-async fn an_inline_model_over_the_cap_is_a_413_and_the_cached_one_still_works() {
-    let app = app_with(config_with(|c| c.max_model_bytes = 10_000));
-    let trained = post_json(&app, "/v1/analyze", &analyze_six_walkers()).await;
+/// Trains on `app` from [`analyze_six_walkers`]: the model id and the
+/// exported model.
+async fn train_and_export(app: &axum::Router) -> (String, serde_json::Value) {
+    let trained = post_json(app, "/v1/analyze", &analyze_six_walkers()).await;
     assert_eq!(trained.status, StatusCode::OK, "{}", trained.text());
     let id = trained.json::<serde_json::Value>()["model_id"]
         .as_str()
         .expect("model_id")
         .to_string();
-    let exported = get(&app, &format!("/v1/models/{id}/export")).await;
+    let exported = get(app, &format!("/v1/models/{id}/export")).await;
     assert_eq!(exported.status, StatusCode::OK);
-    let model: serde_json::Value = exported.json();
+    (id, exported.json())
+}
+
+#[tokio::test]
+async fn an_inline_model_over_the_cap_is_a_413_and_the_cached_one_still_works() {
+    let app = app_with(config_with(|c| c.max_model_bytes = 10_000));
+    let (id, model) = train_and_export(&app).await;
     let clip = analyze_six_walkers()["motions"][0]["bvh"].clone();
 
     for path in ["/v1/score", "/v1/emphasize"] {
@@ -281,13 +287,7 @@ async fn cycle_extraction_over_the_cpu_budget_is_stopped_with_a_503_problem() {
 async fn emphasize_and_score_of_a_long_clip_over_the_cpu_budget_are_stopped_with_a_503() {
     // The model is trained where there is time and travels inline.
     let roomy = app_with(config_with(|c| c.cpu_budget_secs = 120.0));
-    let trained = post_json(&roomy, "/v1/analyze", &analyze_six_walkers()).await;
-    assert_eq!(trained.status, StatusCode::OK, "{}", trained.text());
-    let id = trained.json::<serde_json::Value>()["model_id"]
-        .as_str()
-        .expect("model_id")
-        .to_string();
-    let model: serde_json::Value = get(&roomy, &format!("/v1/models/{id}/export")).await.json();
+    let (_, model) = train_and_export(&roomy).await;
     let params = motionsmith::domain::synth::WalkerParams {
         frames: 3000,
         ..Default::default()
