@@ -256,15 +256,19 @@ async fn an_inline_model_over_the_cap_is_a_413_and_the_cached_one_still_works() 
     assert_eq!(inline.status, StatusCode::OK, "{}", inline.text());
 }
 
-#[tokio::test]
-async fn cycle_extraction_over_the_cpu_budget_is_stopped_with_a_503_problem() {
-    // A long walk: the search over its start frames takes far more than a
-    // millisecond, and asks the budget once per start frame.
+/// A 3000-frame walk as BVH text: its cycle search takes far more than a
+/// millisecond and asks the budget once per start frame.
+fn long_walk_bvh() -> String {
     let params = motionsmith::domain::synth::WalkerParams {
         frames: 3000,
         ..Default::default()
     };
-    let text = bvh::write(&motionsmith::domain::synth::walker(&params).expect("walker"));
+    bvh::write(&motionsmith::domain::synth::walker(&params).expect("walker"))
+}
+
+#[tokio::test]
+async fn cycle_extraction_over_the_cpu_budget_is_stopped_with_a_503_problem() {
+    let text = long_walk_bvh();
     let tight = app_with(config_with(|c| c.cpu_budget_secs = 0.001));
     for path in ["/v1/extract-cycle", "/v1/loop?extract_cycle=true"] {
         let answer = post_raw(&tight, path, text.clone()).await;
@@ -288,11 +292,7 @@ async fn emphasize_and_score_of_a_long_clip_over_the_cpu_budget_are_stopped_with
     // The model is trained where there is time and travels inline.
     let roomy = app_with(config_with(|c| c.cpu_budget_secs = 120.0));
     let (_, model) = train_and_export(&roomy).await;
-    let params = motionsmith::domain::synth::WalkerParams {
-        frames: 3000,
-        ..Default::default()
-    };
-    let long = bvh::write(&motionsmith::domain::synth::walker(&params).expect("walker"));
+    let long = long_walk_bvh();
     let tight = app_with(config_with(|c| c.cpu_budget_secs = 0.001));
     for path in ["/v1/score", "/v1/emphasize"] {
         let body = json!({ "model": model, "bvh": long });
