@@ -11,7 +11,8 @@
 //! can precede the periodic part; it blends into the motion with a smoothstep
 //! so angles and root velocity are continuous. Style shifts add a constant to
 //! chosen channels (the planted style axes). Deterministic from `seed`
-//! (noise only).
+//! (noise only). [`labelled_walkers`] builds sets of walkers with planted,
+//! labelled style shifts: the training data of the gait tests.
 //!
 //! ```
 //! use motionsmith::domain::synth::{walker, WalkerParams};
@@ -20,6 +21,7 @@
 //! assert_eq!(clip.frames, 120);
 //! ```
 
+mod labelled;
 mod tables;
 
 use nalgebra::UnitQuaternion;
@@ -28,6 +30,10 @@ use crate::domain::bvh::{Axis, Bvh, Channel, Joint};
 use crate::domain::motion::rotation::{EulerOrder, axis_quat, euler_to_quat, quat_to_euler};
 use crate::domain::motion::{find_channel, rotation_channels, wrap_degrees};
 use crate::domain::rng::SplitMix64;
+pub use labelled::{
+    LabelledWalker, LabelledWalkers, MAX_ATTRIBUTES, PlantedAttribute, PlantedValue,
+    WalkerVariation, every_rotation_channel, labelled_walkers,
+};
 use tables::{BANDAI, BANDAI_WAVE, CMU, CMU_WAVE, Chan, Part, Side, SynthJoint};
 
 /// Most frames the walker makes.
