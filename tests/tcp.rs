@@ -1,101 +1,34 @@
 //! The real server on a loopback socket: requests over TCP, the concurrency
 //! limit, and graceful shutdown with its grace period.
 
+#[allow(dead_code)]
+mod common;
+
 use std::net::SocketAddr;
 use std::time::Duration;
 
 use motionsmith::api::{AppState, server};
 use motionsmith::config::Config;
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::io::AsyncWriteExt;
 use tokio::net::{TcpListener, TcpStream};
-use tokio::sync::oneshot;
-use tokio::task::JoinHandle;
 
-struct Running {
-    addr: SocketAddr,
-    stop: Option<oneshot::Sender<()>>,
-    task: JoinHandle<std::io::Result<()>>,
-}
-
-async fn start(config: Config) -> Running {
-    start_with(AppState::new(config)).await
-}
-
-async fn start_with(state: AppState) -> Running {
-    let listener = TcpListener::bind("127.0.0.1:0")
-        .await
-        .expect("bind loopback");
-    let addr = listener.local_addr().unwrap();
-    let (stop, stopped) = oneshot::channel::<()>();
-    let task = tokio::spawn(server::serve(listener, state, async move {
-        let _ = stopped.await;
-    }));
-    Running {
-        addr,
-        stop: Some(stop),
-        task,
-    }
-}
-
-struct Reply {
-    status: u16,
-    head: String,
-    body: String,
-}
-
-impl Reply {
-    fn header(&self, name: &str) -> Option<&str> {
-        self.head.lines().find_map(|l| {
-            let (k, v) = l.split_once(':')?;
-            k.eq_ignore_ascii_case(name).then(|| v.trim())
-        })
-    }
-}
-
-async fn read_reply(mut stream: TcpStream) -> Reply {
-    let mut raw = Vec::new();
-    tokio::time::timeout(Duration::from_secs(20), stream.read_to_end(&mut raw))
-        .await
-        .expect("the server answers")
-        .expect("read");
-    let text = String::from_utf8_lossy(&raw).into_owned();
-    let (head, body) = text.split_once("\r\n\r\n").expect("a complete HTTP answer");
-    let status = head
-        .split(' ')
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .expect("status line");
-    Reply {
-        status,
-        head: head.to_string(),
-        body: body.to_string(),
-    }
-}
-
-fn request_head(method: &str, path: &str, extra: &str) -> String {
-    format!("{method} {path} HTTP/1.1\r\nHost: test\r\nConnection: close\r\n{extra}\r\n")
-}
-
-async fn exchange(addr: SocketAddr, bytes: &[u8]) -> Reply {
-    let mut stream = TcpStream::connect(addr).await.expect("connect");
-    stream.write_all(bytes).await.unwrap();
-    read_reply(stream).await
-}
+use common::http::{
+    Reply, exchange_async as exchange, inspect_request, json_request,
+    read_reply_async as read_reply, request_head,
+};
+use common::server::InProcess;
+use common::walkers::{analyze_body, unlabelled, walker_texts};
 
 /// A request whose body is only partly sent: it is in flight until
 /// [`finish`] sends the rest.
 async fn begin(addr: SocketAddr, body: &str, sent: usize) -> TcpStream {
     let mut stream = TcpStream::connect(addr).await.expect("connect");
-    let head = request_head(
-        "POST",
-        "/v1/inspect",
-        &format!(
-            "Content-Type: text/plain\r\nContent-Length: {}\r\n",
-            body.len()
-        ),
-    );
-    stream.write_all(head.as_bytes()).await.unwrap();
-    stream.write_all(&body.as_bytes()[..sent]).await.unwrap();
+    let request = inspect_request(body);
+    let unsent = body.len() - sent;
+    stream
+        .write_all(&request[..request.len() - unsent])
+        .await
+        .unwrap();
     stream.flush().await.unwrap();
     // Let the server read the head and enter the handler.
     tokio::time::sleep(Duration::from_millis(200)).await;
@@ -117,24 +50,15 @@ fn clip() -> String {
 
 #[tokio::test]
 async fn the_server_answers_health_and_inspect_over_a_socket() {
-    let server = start(Config::default()).await;
+    let server = InProcess::start(Config::default()).await;
     let health = exchange(server.addr, request_head("GET", "/healthz", "").as_bytes()).await;
     assert_eq!(health.status, 200);
-    assert!(health.body.contains("\"ok\""));
+    assert!(health.text().contains("\"ok\""));
     assert!(health.header("x-request-id").is_some());
 
-    let body = clip();
-    let head = request_head(
-        "POST",
-        "/v1/inspect",
-        &format!(
-            "Content-Type: text/plain\r\nContent-Length: {}\r\n",
-            body.len()
-        ),
-    );
-    let inspect = exchange(server.addr, format!("{head}{body}").as_bytes()).await;
+    let inspect = exchange(server.addr, &inspect_request(&clip())).await;
     assert_eq!(inspect.status, 200);
-    let summary: serde_json::Value = serde_json::from_str(&inspect.body).unwrap();
+    let summary = inspect.json();
     assert_eq!(summary["frames"], 30);
 }
 
@@ -144,7 +68,7 @@ async fn a_declared_body_over_the_limit_is_refused_before_it_is_sent() {
         body_limit: 1000,
         ..Config::default()
     };
-    let server = start(config).await;
+    let server = InProcess::start(config).await;
     let head = request_head(
         "POST",
         "/v1/inspect",
@@ -156,7 +80,7 @@ async fn a_declared_body_over_the_limit_is_refused_before_it_is_sent() {
         reply.header("content-type"),
         Some("application/problem+json")
     );
-    let problem: serde_json::Value = serde_json::from_str(&reply.body).unwrap();
+    let problem = reply.json();
     assert_eq!(problem["status"], 413);
 }
 
@@ -166,19 +90,12 @@ async fn requests_beyond_the_concurrency_limit_get_503_with_retry_after() {
         concurrency_limit: 1,
         ..Config::default()
     };
-    let server = start(config).await;
+    let server = InProcess::start(config).await;
     let body = clip();
     let held = begin(server.addr, &body, 100).await;
 
-    let head = request_head(
-        "POST",
-        "/v1/inspect",
-        &format!(
-            "Content-Type: text/plain\r\nContent-Length: {}\r\n",
-            body.len()
-        ),
-    );
-    let shed = exchange(server.addr, format!("{head}{body}").as_bytes()).await;
+    let request = inspect_request(&body);
+    let shed = exchange(server.addr, &request).await;
     assert_eq!(shed.status, 503);
     assert_eq!(shed.header("retry-after"), Some("1"));
     assert_eq!(
@@ -191,17 +108,17 @@ async fn requests_beyond_the_concurrency_limit_get_503_with_retry_after() {
 
     assert_eq!(finish(held, &body, 100).await.status, 200);
     // The permit is back.
-    let again = exchange(server.addr, format!("{head}{body}").as_bytes()).await;
+    let again = exchange(server.addr, &request).await;
     assert_eq!(again.status, 200);
 }
 
 #[tokio::test]
 async fn shutdown_lets_an_in_flight_request_finish_and_then_stops() {
-    let mut server = start(Config::default()).await;
+    let mut server = InProcess::start(Config::default()).await;
     let body = clip();
     let held = begin(server.addr, &body, 10).await;
 
-    server.stop.take().unwrap().send(()).unwrap();
+    server.stop();
     tokio::time::sleep(Duration::from_millis(200)).await;
     assert!(
         !server.task.is_finished(),
@@ -227,11 +144,11 @@ async fn shutdown_gives_up_on_a_stuck_request_after_the_grace_period() {
         shutdown_grace_secs: 1,
         ..Config::default()
     };
-    let mut server = start(config).await;
+    let mut server = InProcess::start(config).await;
     let body = clip();
     let _stuck = begin(server.addr, &body, 10).await;
 
-    server.stop.take().unwrap().send(()).unwrap();
+    server.stop();
     let result = tokio::time::timeout(Duration::from_secs(10), server.task)
         .await
         .expect("the grace period ends the wait")
@@ -242,7 +159,7 @@ async fn shutdown_gives_up_on_a_stuck_request_after_the_grace_period() {
 
 #[tokio::test]
 async fn the_health_probe_succeeds_against_a_server_and_fails_without_one() {
-    let server = start(Config::default()).await;
+    let server = InProcess::start(Config::default()).await;
     let timeout = Duration::from_secs(5);
     assert!(server::probe(server.addr, timeout).await);
     let unspecified = SocketAddr::from(([0, 0, 0, 0], server.addr.port()));
@@ -263,7 +180,7 @@ async fn a_request_over_the_timeout_gets_a_503_problem_with_retry_after() {
         request_timeout_secs: 1,
         ..Config::default()
     };
-    let server = start(config).await;
+    let server = InProcess::start(config).await;
     let body = clip();
     // The body never completes, so the handler waits until the timeout.
     let stalled = begin(server.addr, &body, 10).await;
@@ -274,31 +191,19 @@ async fn a_request_over_the_timeout_gets_a_503_problem_with_retry_after() {
         reply.header("content-type"),
         Some("application/problem+json")
     );
-    let problem: serde_json::Value = serde_json::from_str(&reply.body).unwrap();
+    let problem = reply.json();
     assert_eq!(problem["type"], "/problems/timeout");
     assert_eq!(problem["status"], 503);
 }
 
-fn inspect_request(body: &str) -> Vec<u8> {
-    let head = request_head(
-        "POST",
-        "/v1/inspect",
-        &format!(
-            "Content-Type: text/plain\r\nContent-Length: {}\r\n",
-            body.len()
-        ),
-    );
-    format!("{head}{body}").into_bytes()
-}
-
 fn assert_shed(reply: &Reply) {
-    assert_eq!(reply.status, 503, "{}", reply.body);
+    assert_eq!(reply.status, 503, "{}", reply.text());
     assert_eq!(reply.header("retry-after"), Some("1"));
     assert_eq!(
         reply.header("content-type"),
         Some("application/problem+json")
     );
-    let problem: serde_json::Value = serde_json::from_str(&reply.body).unwrap();
+    let problem = reply.json();
     assert_eq!(problem["type"], "/problems/overloaded");
 }
 
@@ -308,7 +213,7 @@ async fn with_a_limit_of_four_sixty_four_clients_get_four_admitted_and_sixty_she
         concurrency_limit: 4,
         ..Config::default()
     };
-    let server = start(config).await;
+    let server = InProcess::start(config).await;
     let body = clip();
     // Four clients admitted and kept in flight (half their body sent).
     let mut held = Vec::new();
@@ -329,9 +234,9 @@ async fn with_a_limit_of_four_sixty_four_clients_get_four_admitted_and_sixty_she
     // The admitted four still get their full answers.
     for stream in held {
         let reply = finish(stream, &body, 100).await;
-        assert_eq!(reply.status, 200, "{}", reply.body);
-        let report: serde_json::Value = serde_json::from_str(&reply.body).unwrap();
-        assert_eq!(report["frames"], 30, "{}", reply.body);
+        assert_eq!(reply.status, 200, "{}", reply.text());
+        let report = reply.json();
+        assert_eq!(report["frames"], 30, "{}", reply.text());
     }
 }
 
@@ -341,7 +246,7 @@ async fn sixty_four_clients_at_once_on_a_limit_of_four_get_only_200_or_503() {
         concurrency_limit: 4,
         ..Config::default()
     };
-    let server = start(config).await;
+    let server = InProcess::start(config).await;
     // About the size of a real walk (600 kB): more than a socket buffer, so a
     // shed request's body is still arriving when the 503 is sent.
     let params = motionsmith::domain::synth::WalkerParams {
@@ -361,8 +266,8 @@ async fn sixty_four_clients_at_once_on_a_limit_of_four_get_only_200_or_503() {
     for reply in replies {
         let reply = reply.await.unwrap();
         if reply.status == 200 {
-            let report: serde_json::Value = serde_json::from_str(&reply.body).unwrap();
-            assert_eq!(report["frames"], 3000, "{}", reply.body);
+            let report = reply.json();
+            assert_eq!(report["frames"], 3000, "{}", reply.text());
             admitted += 1;
         } else {
             assert_shed(&reply);
@@ -372,33 +277,13 @@ async fn sixty_four_clients_at_once_on_a_limit_of_four_get_only_200_or_503() {
     assert!(admitted >= 4, "{admitted} admitted");
 }
 
-/// An analyze request of `n` synthetic walkers of `frames` frames each.
+/// An analyze request of `n` unlabelled synthetic walkers of `frames`
+/// frames each.
 fn analyze_request(n: usize, frames: usize) -> Vec<u8> {
-    let motions: Vec<serde_json::Value> = (0..n)
-        .map(|i| {
-            let params = motionsmith::domain::synth::WalkerParams {
-                frames,
-                period_frames: 30.0 + (i % 7) as f64,
-                seed: 300 + i as u64,
-                ..Default::default()
-            };
-            let clip = motionsmith::domain::synth::walker(&params).unwrap();
-            serde_json::json!({
-                "name": format!("w{i}.bvh"),
-                "bvh": motionsmith::domain::bvh::write(&clip),
-            })
-        })
-        .collect();
-    let body = serde_json::json!({ "motions": motions }).to_string();
-    let head = request_head(
-        "POST",
+    json_request(
         "/v1/analyze",
-        &format!(
-            "Content-Type: application/json\r\nContent-Length: {}\r\n",
-            body.len()
-        ),
-    );
-    format!("{head}{body}").into_bytes()
+        &analyze_body(&walker_texts(n, &unlabelled(frames, 300))),
+    )
 }
 
 /// Polls `condition` every 10 ms for at most `limit`.
@@ -420,7 +305,7 @@ async fn a_client_that_disconnects_mid_training_stops_the_training() {
         ..Config::default()
     });
     let computations = state.computations.clone();
-    let server = start_with(state).await;
+    let server = InProcess::start_with(state).await;
     let mut stream = TcpStream::connect(server.addr).await.unwrap();
     stream.write_all(&analyze_request(64, 600)).await.unwrap();
     assert!(

@@ -1,0 +1,67 @@
+//! The shared Bandai Namco clips: `$MOTIONSMITH_DATA/bandai-namco-2`, with
+//! `walk/`, `run/`, `wave-right-hand/` and `labels.csv`. Tests that need
+//! them skip (and pass) when the variable is unset.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use motionsmith::domain::training;
+
+/// The data set's folder, or `None` with a skip note when
+/// `MOTIONSMITH_DATA` is unset.
+pub fn data_dir() -> Option<PathBuf> {
+    match std::env::var_os("MOTIONSMITH_DATA") {
+        Some(dir) => Some(PathBuf::from(dir).join("bandai-namco-2")),
+        None => {
+            eprintln!("skipped: MOTIONSMITH_DATA not set");
+            None
+        }
+    }
+}
+
+/// The `.bvh` files of `dir`, sorted by name.
+pub fn clips_in(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.expect("directory entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "bvh"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// The last component of `path` as text.
+pub fn file_name(path: &Path) -> String {
+    path.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// One real walk: file name, BVH text and labels.
+pub struct LabelledWalk {
+    pub name: String,
+    pub text: String,
+    pub labels: BTreeMap<String, String>,
+}
+
+/// The walks of `root/walk` in file order, with their labels from
+/// `root/labels.csv` (without `content`, which is `walk` for all of them).
+pub fn labelled_walks(root: &Path) -> Vec<LabelledWalk> {
+    let table = std::fs::read_to_string(root.join("labels.csv")).expect("labels.csv");
+    let table = training::parse_labels_csv(&table).expect("labels parse");
+    clips_in(&root.join("walk"))
+        .iter()
+        .map(|path| {
+            let name = file_name(path);
+            let mut labels = training::labels_for(&table, &name)
+                .cloned()
+                .unwrap_or_default();
+            labels.remove("content");
+            LabelledWalk {
+                text: std::fs::read_to_string(path).expect("readable walk"),
+                name,
+                labels,
+            }
+        })
+        .collect()
+}
