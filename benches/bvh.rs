@@ -4,24 +4,22 @@
 //!
 //! `cargo bench --bench bvh`
 
+#[allow(dead_code)]
+#[path = "../tests/common/data.rs"]
+mod data;
+
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
 use motionsmith::domain::rng::SplitMix64;
 use std::hint::black_box;
-use std::path::PathBuf;
+
+use data::{clips_in, data_dir};
 
 fn real_walks() -> Vec<String> {
-    let Some(dir) = std::env::var_os("MOTIONSMITH_DATA") else {
-        eprintln!("real walks skipped: MOTIONSMITH_DATA not set");
+    let Some(root) = data_dir() else {
         return Vec::new();
     };
-    let dir = PathBuf::from(dir).join("bandai-namco-2/walk");
-    let mut paths: Vec<_> = std::fs::read_dir(dir)
-        .expect("walk folder")
-        .map(|e| e.expect("entry").path())
-        .collect();
-    paths.sort();
-    paths
+    clips_in(&root.join("walk"))
         .iter()
         .map(|p| std::fs::read_to_string(p).expect("readable walk"))
         .collect()

@@ -10,8 +10,10 @@
 //!
 //! `cargo bench --bench pca`
 
-use std::collections::BTreeMap;
-use std::path::PathBuf;
+#[allow(dead_code)]
+#[path = "../tests/common/data.rs"]
+mod data;
+
 use std::time::Duration;
 
 use axum::body::Body;
@@ -28,6 +30,8 @@ use motionsmith::domain::training::{self, TrainingClip, TrainingOptions};
 use nalgebra::DMatrix;
 use std::hint::black_box;
 use tower::ServiceExt;
+
+use data::{LabelledWalk, data_dir, labelled_walks};
 
 fn random_matrix(n: usize, p: usize, seed: u64) -> DMatrix<f64> {
     let mut rng = SplitMix64::new(seed);
@@ -52,36 +56,9 @@ fn pca(c: &mut Criterion) {
     group.finish();
 }
 
-/// File name, BVH text and labels of one real walk.
-type Walk = (String, String, BTreeMap<String, String>);
-
-/// The real walks, by file name.
-fn real_walks() -> Option<Vec<Walk>> {
-    let Some(dir) = std::env::var_os("MOTIONSMITH_DATA") else {
-        eprintln!("gait benchmarks skipped: MOTIONSMITH_DATA not set");
-        return None;
-    };
-    let root = PathBuf::from(dir).join("bandai-namco-2");
-    let table = std::fs::read_to_string(root.join("labels.csv")).expect("labels.csv");
-    let table = training::parse_labels_csv(&table).expect("labels");
-    let mut names: Vec<String> = std::fs::read_dir(root.join("walk"))
-        .expect("walk folder")
-        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    Some(
-        names
-            .into_iter()
-            .map(|n| {
-                let text = std::fs::read_to_string(root.join("walk").join(&n)).expect("walk");
-                let mut labels = training::labels_for(&table, &n)
-                    .cloned()
-                    .unwrap_or_default();
-                labels.remove("content");
-                (n, text, labels)
-            })
-            .collect(),
-    )
+/// The real walks with their labels, by file name.
+fn real_walks() -> Option<Vec<LabelledWalk>> {
+    Some(labelled_walks(&data_dir()?))
 }
 
 fn gait(c: &mut Criterion) {
@@ -89,13 +66,13 @@ fn gait(c: &mut Criterion) {
     let mut group = c.benchmark_group("gait");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(15));
-    let train_all = |walks: &[Walk]| {
+    let train_all = |walks: &[LabelledWalk]| {
         let clips: Vec<TrainingClip> = walks
             .iter()
-            .map(|(n, t, l)| TrainingClip {
-                name: n.clone(),
-                bvh: bvh::parse(t, &BvhLimits::default()).expect("parse"),
-                labels: l.clone(),
+            .map(|w| TrainingClip {
+                name: w.name.clone(),
+                bvh: bvh::parse(&w.text, &BvhLimits::default()).expect("parse"),
+                labels: w.labels.clone(),
             })
             .collect();
         training::train(
@@ -130,7 +107,7 @@ fn gait(c: &mut Criterion) {
     };
     let motions: Vec<serde_json::Value> = walks
         .iter()
-        .map(|(n, t, l)| serde_json::json!({"name": n, "bvh": t, "labels": l}))
+        .map(|w| serde_json::json!({"name": w.name, "bvh": w.text, "labels": w.labels}))
         .collect();
     let analysis: serde_json::Value = serde_json::from_slice(&send(
         "/v1/analyze",
@@ -140,9 +117,9 @@ fn gait(c: &mut Criterion) {
     let id = analysis["model_id"].as_str().expect("id").to_string();
     let walk = &walks
         .iter()
-        .find(|w| w.0.contains("normal"))
+        .find(|w| w.name.contains("normal"))
         .expect("a normal walk")
-        .1;
+        .text;
     let emphasize = serde_json::json!({
         "model_id": id, "bvh": walk,
         "features": [{"attribute": "gender", "toward": "female", "amount": 3}],

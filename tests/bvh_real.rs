@@ -1,35 +1,28 @@
 //! Real-data round trips: every clip under `$MOTIONSMITH_DATA` parses, and
 //! parse(write(parse(f))) == parse(f) exactly.
 
+#[allow(dead_code)]
+mod common;
+
+use std::path::{Path, PathBuf};
+
 use motionsmith::domain::bvh::{self, BvhLimits};
-use std::path::PathBuf;
 
-fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("MOTIONSMITH_DATA")?;
-    Some(PathBuf::from(dir).join("bandai-namco-2"))
-}
+use common::data::{clips_in, data_dir};
 
-fn all_clips(root: &std::path::Path) -> Vec<PathBuf> {
-    let mut files = Vec::new();
-    for sub in ["walk", "run", "wave-right-hand"] {
-        let entries = std::fs::read_dir(root.join(sub)).expect("data folder is readable");
-        for entry in entries {
-            let path = entry.expect("directory entry").path();
-            if path.extension().is_some_and(|e| e == "bvh") {
-                files.push(path);
-            }
-        }
-    }
+/// Every clip of the three folders, sorted.
+fn all_clips(root: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = ["walk", "run", "wave-right-hand"]
+        .iter()
+        .flat_map(|sub| clips_in(&root.join(sub)))
+        .collect();
     files.sort();
     files
 }
 
 #[test]
 fn every_real_clip_parses_and_round_trips_exactly() {
-    let Some(root) = data_dir() else {
-        eprintln!("skipped: MOTIONSMITH_DATA not set");
-        return;
-    };
+    let Some(root) = data_dir() else { return };
     let files = all_clips(&root);
     assert_eq!(files.len(), 203, "expected 175 walks, 14 runs and 14 waves");
     let limits = BvhLimits::default();
@@ -56,10 +49,7 @@ fn every_real_clip_parses_and_round_trips_exactly() {
 
 #[test]
 fn real_walks_keep_names_offsets_and_frame_time() {
-    let Some(root) = data_dir() else {
-        eprintln!("skipped: MOTIONSMITH_DATA not set");
-        return;
-    };
+    let Some(root) = data_dir() else { return };
     let path = root.join("walk/dataset-2_walk_active_001.bvh");
     let text = std::fs::read_to_string(path).expect("clip is readable");
     let clip = bvh::parse(&text, &BvhLimits::default()).expect("parses");

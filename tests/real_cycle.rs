@@ -2,32 +2,23 @@
 //! (175 walks from a stand, 14 runs, 14 right-hand waves). Prints the
 //! distribution of periods by style (run with `--nocapture` to see it).
 
+#[allow(dead_code)]
+mod common;
+
+use std::collections::BTreeMap;
+
 use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
 use motionsmith::domain::cycle::{self, CycleOptions, CycleReport};
-use std::collections::BTreeMap;
-use std::path::PathBuf;
 
-fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("MOTIONSMITH_DATA")?;
-    Some(PathBuf::from(dir).join("bandai-namco-2"))
-}
+use common::data::{clips_in, data_dir, file_name};
 
 /// Every clip of one folder with its style (`dataset-2_walk_<style>_001.bvh`).
 fn clips(sub: &str) -> Option<Vec<(String, String, Bvh)>> {
     let root = data_dir()?;
-    let mut files: Vec<PathBuf> = std::fs::read_dir(root.join(sub))
-        .expect("data folder is readable")
-        .map(|e| e.expect("directory entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "bvh"))
-        .collect();
-    files.sort();
-    let out = files
+    let out = clips_in(&root.join(sub))
         .iter()
         .map(|path| {
-            let name = path
-                .file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default();
+            let name = file_name(path);
             let style = name.split('_').nth(2).unwrap_or("?").to_string();
             let text = std::fs::read_to_string(path).expect("clip is readable");
             let clip =
@@ -51,10 +42,7 @@ fn is_right_arm(label: &str) -> bool {
 
 #[test]
 fn every_real_walk_has_a_stride_between_0_7_and_1_7_s_and_the_cut_closes() {
-    let Some(walks) = clips("walk") else {
-        eprintln!("skipped: MOTIONSMITH_DATA not set");
-        return;
-    };
+    let Some(walks) = clips("walk") else { return };
     assert_eq!(walks.len(), 175);
     let opts = CycleOptions::default();
     let mut by_style: BTreeMap<String, Vec<f64>> = BTreeMap::new();
@@ -119,10 +107,7 @@ fn every_real_walk_has_a_stride_between_0_7_and_1_7_s_and_the_cut_closes() {
 
 #[test]
 fn at_least_13_of_the_14_real_runs_have_a_stride_between_0_45_and_1_s() {
-    let Some(runs) = clips("run") else {
-        eprintln!("skipped: MOTIONSMITH_DATA not set");
-        return;
-    };
+    let Some(runs) = clips("run") else { return };
     assert_eq!(runs.len(), 14);
     let mut good = 0;
     for (name, _, clip) in &runs {
@@ -145,7 +130,6 @@ fn at_least_13_of_the_14_real_runs_have_a_stride_between_0_45_and_1_s() {
 #[test]
 fn real_right_hand_waves_use_mostly_the_right_arm_and_mostly_find_a_period() {
     let Some(waves) = clips("wave-right-hand") else {
-        eprintln!("skipped: MOTIONSMITH_DATA not set");
         return;
     };
     assert_eq!(waves.len(), 14);
@@ -189,7 +173,6 @@ fn real_right_hand_waves_use_mostly_the_right_arm_and_mostly_find_a_period() {
 #[test]
 fn with_an_energy_share_of_0_9_the_waves_are_measured_on_the_waving_arm() {
     let Some(waves) = clips("wave-right-hand") else {
-        eprintln!("skipped: MOTIONSMITH_DATA not set");
         return;
     };
     let opts = CycleOptions {

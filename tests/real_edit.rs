@@ -2,7 +2,8 @@
 //! `MOTIONSMITH_DATA` (the folder holding `bandai-namco-2/`); without it
 //! every test says it is skipped and passes.
 
-use std::path::PathBuf;
+#[allow(dead_code)]
+mod common;
 
 use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
 use motionsmith::domain::cycle::{CycleOptions, extract_cycle};
@@ -13,15 +14,7 @@ use motionsmith::domain::motion::{
     continuous_euler, motion_root, root_position_channels, rotation_channels,
 };
 
-fn data() -> Option<PathBuf> {
-    match std::env::var("MOTIONSMITH_DATA") {
-        Ok(dir) => Some(PathBuf::from(dir).join("bandai-namco-2")),
-        Err(_) => {
-            println!("skipped: MOTIONSMITH_DATA not set");
-            None
-        }
-    }
-}
+use common::data::{clips_in, data_dir};
 
 fn load(path: &std::path::Path) -> Bvh {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -84,12 +77,8 @@ fn horizontal_distance(bvh: &Bvh, a: usize, b: usize) -> f64 {
 
 #[test]
 fn every_walk_loops_three_cycles_without_a_seam_jump_and_keeps_walking() {
-    let Some(dir) = data() else { return };
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(dir.join("walk"))
-        .expect("walk folder")
-        .map(|e| e.expect("entry").path())
-        .collect();
-    paths.sort();
+    let Some(dir) = data_dir() else { return };
+    let paths = clips_in(&dir.join("walk"));
     assert_eq!(paths.len(), 175);
     let mut worst = (1.0f64, String::new());
     for path in &paths {
@@ -161,7 +150,7 @@ fn check_connect(first: &Bvh, second: &Bvh, what: &str) {
 
 #[test]
 fn run_walk_and_wave_clips_connect_without_a_jump() {
-    let Some(dir) = data() else { return };
+    let Some(dir) = data_dir() else { return };
     for style in [
         "active",
         "elderly",
@@ -182,7 +171,7 @@ fn run_walk_and_wave_clips_connect_without_a_jump() {
 
 #[test]
 fn a_real_walk_blended_with_itself_or_with_weight_zero_is_the_walk() {
-    let Some(dir) = data() else { return };
+    let Some(dir) = data_dir() else { return };
     let walk = clip(&dir, "walk", "normal");
     let other = clip(&dir, "walk", "elderly");
     for (pair, what) in [

@@ -4,8 +4,11 @@
 //!
 //! Run with `--nocapture` to see the measured numbers.
 
+#[allow(dead_code)]
+mod common;
+
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::Path;
 use std::sync::OnceLock;
 
 use motionsmith::domain::bvh::{self, BvhLimits};
@@ -18,32 +21,16 @@ use motionsmith::domain::training::{
 };
 use nalgebra::DMatrix;
 
-fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("MOTIONSMITH_DATA")?;
-    Some(PathBuf::from(dir).join("bandai-namco-2"))
-}
+use common::data::{data_dir, labelled_walks};
 
 /// The walks with their labels, in file order.
-fn walks(root: &std::path::Path) -> Vec<TrainingClip> {
-    let table = std::fs::read_to_string(root.join("labels.csv")).expect("labels.csv");
-    let table = training::parse_labels_csv(&table).expect("labels parse");
-    let mut names: Vec<String> = std::fs::read_dir(root.join("walk"))
-        .expect("walk folder")
-        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".bvh"))
-        .collect();
-    names.sort();
-    names
-        .iter()
-        .map(|n| {
-            let text = std::fs::read_to_string(root.join("walk").join(n)).expect("walk");
-            let mut labels = training::labels_for(&table, n).cloned().unwrap_or_default();
-            labels.remove("content");
-            TrainingClip {
-                name: format!("walk/{n}"),
-                bvh: bvh::parse(&text, &BvhLimits::default()).expect("walk parses"),
-                labels,
-            }
+fn walks(root: &Path) -> Vec<TrainingClip> {
+    labelled_walks(root)
+        .into_iter()
+        .map(|w| TrainingClip {
+            name: format!("walk/{}", w.name),
+            bvh: bvh::parse(&w.text, &BvhLimits::default()).expect("walk parses"),
+            labels: w.labels,
         })
         .collect()
 }
@@ -51,7 +38,7 @@ fn walks(root: &std::path::Path) -> Vec<TrainingClip> {
 /// The walks and the model trained on all of them with default options,
 /// trained once for the tests that share it (training 175 walks is the
 /// slow part of this file).
-fn default_model(root: &std::path::Path) -> &'static (Vec<TrainingClip>, GaitModel) {
+fn default_model(root: &Path) -> &'static (Vec<TrainingClip>, GaitModel) {
     static MODEL: OnceLock<(Vec<TrainingClip>, GaitModel)> = OnceLock::new();
     MODEL.get_or_init(|| {
         let clips = walks(root);
@@ -136,10 +123,7 @@ fn feature_auc(model: &GaitModel, attribute: &str) -> f64 {
 
 #[test]
 fn the_real_walks_give_gender_and_age_axes_with_held_out_auc_of_at_least_0_95() {
-    let Some(root) = data_dir() else {
-        eprintln!("skipped: MOTIONSMITH_DATA not set");
-        return;
-    };
+    let Some(root) = data_dir() else { return };
     let clips = walks(&root);
     assert_eq!(clips.len(), 175);
     for representation in [Representation::Rotvec, Representation::Euler] {
@@ -161,10 +145,7 @@ fn the_real_walks_give_gender_and_age_axes_with_held_out_auc_of_at_least_0_95() 
 
 #[test]
 fn the_uncentred_euler_pca_makes_component_one_the_mean_walk() {
-    let Some(root) = data_dir() else {
-        eprintln!("skipped: MOTIONSMITH_DATA not set");
-        return;
-    };
+    let Some(root) = data_dir() else { return };
     let clips = walks(&root);
     let options = TrainingOptions {
         representation: Representation::Euler,
@@ -188,10 +169,7 @@ fn the_uncentred_euler_pca_makes_component_one_the_mean_walk() {
 
 #[test]
 fn exact_and_randomized_pca_agree_on_the_real_walks() {
-    let Some(root) = data_dir() else {
-        eprintln!("skipped: MOTIONSMITH_DATA not set");
-        return;
-    };
+    let Some(root) = data_dir() else { return };
     let (clips, model) = default_model(&root);
     let rows: Vec<Vec<f64>> = clips
         .iter()
@@ -230,10 +208,7 @@ fn exact_and_randomized_pca_agree_on_the_real_walks() {
 
 #[test]
 fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_individuality() {
-    let Some(root) = data_dir() else {
-        eprintln!("skipped: MOTIONSMITH_DATA not set");
-        return;
-    };
+    let Some(root) = data_dir() else { return };
     let mut clips = walks(&root);
     let held = clips
         .iter()
@@ -342,10 +317,7 @@ fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_ind
 
 #[test]
 fn an_old_plus_two_walk_comes_back_without_an_input_clip() {
-    let Some(root) = data_dir() else {
-        eprintln!("skipped: MOTIONSMITH_DATA not set");
-        return;
-    };
+    let Some(root) = data_dir() else { return };
     let (_, model) = default_model(&root);
     let req = EmphasisRequest {
         features: vec![FeatureShift {

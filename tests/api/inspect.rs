@@ -4,6 +4,7 @@ use motionsmith::api::inspect::InspectResponse;
 use motionsmith::domain::bvh::{self, BvhLimits};
 use serde_json::json;
 
+use crate::common::data::{clips_in, data_dir};
 use crate::helpers::{app, post, post_json, post_raw, send, small_clip};
 
 #[tokio::test]
@@ -117,17 +118,8 @@ async fn a_wrong_content_type_is_a_415_problem() {
 
 #[tokio::test]
 async fn real_walks_round_trip_through_the_router() {
-    let Ok(root) = std::env::var("MOTIONSMITH_DATA") else {
-        println!("skipped: MOTIONSMITH_DATA not set");
-        return;
-    };
-    let dir = std::path::Path::new(&root).join("bandai-namco-2/walk");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .expect("walk folder exists")
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "bvh"))
-        .collect();
-    files.sort();
+    let Some(root) = data_dir() else { return };
+    let files = clips_in(&root.join("walk"));
     assert!(files.len() >= 10);
     let app = app();
     // Every 20th walk keeps the test quick; the codec tests read them all.

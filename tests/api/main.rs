@@ -1,6 +1,9 @@
 //! Integration tests of the HTTP service, through the router without a
 //! socket (`tower::ServiceExt::oneshot`).
 
+#[allow(dead_code)]
+#[path = "../common/mod.rs"]
+mod common;
 mod cycle;
 mod edit;
 mod gait;
