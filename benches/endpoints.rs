@@ -3,7 +3,12 @@
 //! BVH write, JSON), without a socket. `cargo bench --bench endpoints`
 //!
 //! The typical clip is a 300-frame (10 s at 30 fps) synthetic walk with the
-//! real walks' skeleton; the gait model is trained from 12 labelled walkers.
+//! real walks' skeleton; the gait model is trained from 12 walkers of the
+//! default labelled set (gender and age planted), 200 frames each.
+
+#[allow(dead_code)]
+#[path = "../tests/common/walkers.rs"]
+mod walkers;
 
 use axum::Router;
 use axum::body::Body;
@@ -12,18 +17,19 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use http_body_util::BodyExt;
 use motionsmith::api::{self, AppState};
 use motionsmith::config::Config;
-use motionsmith::domain::bvh::{self, Axis};
-use motionsmith::domain::synth::{self, StyleShift, WalkerParams};
+use motionsmith::domain::bvh;
+use motionsmith::domain::synth::{self, LabelledWalkers, WalkerParams};
 use serde_json::{Value, json};
 use tower::ServiceExt;
 
-fn walk(frames: usize, seed: u64, styles: Vec<StyleShift>) -> String {
+use walkers::{analyze_body, walker_texts};
+
+fn walk(frames: usize, seed: u64) -> String {
     let params = WalkerParams {
         frames,
         lead_in_frames: 20,
         noise_deg: 0.3,
         seed,
-        styles,
         ..WalkerParams::default()
     };
     bvh::write(&synth::walker(&params).expect("walker parameters are valid"))
@@ -51,21 +57,14 @@ async fn send(app: &Router, req: Request<Body>) -> (StatusCode, Vec<u8>) {
 fn endpoints(c: &mut Criterion) {
     let runtime = tokio::runtime::Runtime::new().expect("runtime");
     let app = api::router(AppState::new(Config::default()));
-    let clip = walk(300, 1, Vec::new());
-    let second = walk(300, 2, Vec::new());
+    let clip = walk(300, 1);
+    let second = walk(300, 2);
 
-    let motions: Vec<Value> = (0..12)
-        .map(|i| {
-            let female = i % 2 == 0;
-            let shift = if female { 8.0 } else { -8.0 };
-            json!({
-                "name": format!("w{i}"),
-                "bvh": walk(200, 100 + i, vec![StyleShift::new("UpperArm_L", Axis::Z, shift)]),
-                "labels": {"gender": if female { "female" } else { "male" }},
-            })
-        })
-        .collect();
-    let analyze = json!({ "motions": motions }).to_string();
+    let mut labelled = LabelledWalkers::default();
+    labelled.base.frames = 200;
+    labelled.base.lead_in_frames = 20;
+    labelled.base.noise_deg = 0.3;
+    let analyze = analyze_body(&walker_texts(12, &labelled)).to_string();
     let (status, body) = runtime.block_on(send(
         &app,
         request("/v1/analyze", "application/json", analyze.clone()),

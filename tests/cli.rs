@@ -2,19 +2,23 @@
 //! through the router: the same input and options give the same bytes.
 
 #[allow(dead_code)]
+mod common;
+#[allow(dead_code)]
 #[path = "api/helpers.rs"]
 mod helpers;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
+use std::sync::OnceLock;
 
 use axum::http::StatusCode;
 use clap::CommandFactory;
-use motionsmith::domain::bvh::{self, Axis};
-use motionsmith::domain::synth::{self, StyleShift, WalkerParams};
+use motionsmith::domain::bvh;
+use motionsmith::domain::synth::LabelledWalkers;
 use serde_json::{Value, json};
 
+use common::walkers::walker_texts;
 use helpers::{app, get, post, post_json, post_raw};
 
 const WALK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/walk.bvh");
@@ -74,42 +78,19 @@ fn walk_text() -> String {
     std::fs::read_to_string(WALK).expect("fixture")
 }
 
-/// Walker `i` with planted gender (arms) and age (spine, knee) shifts, as in
-/// the gait endpoint tests.
+/// Walker `i` of the default labelled set (planted gender and age shifts,
+/// as in the gait endpoint tests): BVH text and labels.
+fn labelled(i: usize) -> &'static (String, Value) {
+    static SET: OnceLock<Vec<(String, Value)>> = OnceLock::new();
+    &SET.get_or_init(|| walker_texts(42, &LabelledWalkers::default()))[i]
+}
+
 fn walker(i: usize) -> String {
-    let female = i.is_multiple_of(2);
-    let old = i % 4 < 2;
-    let mut styles = vec![StyleShift::new("Head", Axis::Y, (i % 5) as f64 * 0.5 - 1.0)];
-    if female {
-        styles.push(StyleShift::new("UpperArm_L", Axis::Z, 8.0));
-        styles.push(StyleShift::new("UpperArm_R", Axis::Z, -8.0));
-    }
-    if old {
-        styles.push(StyleShift::new("Spine", Axis::X, 7.0));
-        styles.push(StyleShift::new("LowerLeg_R", Axis::X, 6.0));
-    }
-    let params = WalkerParams {
-        period_frames: 30.0 + (i % 5) as f64,
-        frames: 130,
-        amplitude_scale: 0.92 + 0.02 * (i % 7) as f64,
-        noise_deg: 0.2,
-        seed: 700 + i as u64,
-        styles,
-        ..WalkerParams::default()
-    };
-    bvh::write(&synth::walker(&params).expect("walker"))
+    labelled(i).0.clone()
 }
 
-fn gender(i: usize) -> &'static str {
-    if i.is_multiple_of(2) {
-        "female"
-    } else {
-        "male"
-    }
-}
-
-fn age(i: usize) -> &'static str {
-    if i % 4 < 2 { "old" } else { "young" }
+fn label(i: usize, attribute: &str) -> &'static str {
+    labelled(i).1[attribute].as_str().expect("a planted label")
 }
 
 #[tokio::test]
@@ -341,7 +322,11 @@ async fn analyze_exports_the_endpoints_model_and_emphasize_matches_the_endpoint(
             "--{boundary}\r\nContent-Disposition: form-data; name=\"file\"; filename=\"{name}\"\r\n\r\n{}\r\n",
             walker(i)
         ));
-        csv.push_str(&format!("walk/{name},{},{}\n", gender(i), age(i)));
+        csv.push_str(&format!(
+            "walk/{name},{},{}\n",
+            label(i, "gender"),
+            label(i, "age")
+        ));
     }
     multipart.push_str(&format!(
         "--{boundary}\r\nContent-Disposition: form-data; name=\"labels\"; filename=\"labels.csv\"\r\n\r\n{csv}\r\n--{boundary}--\r\n"

@@ -9,53 +9,33 @@ use motionsmith::api::emphasize::{EmphasizeReport, ScoreResponse};
 use motionsmith::api::models::{ImportResponse, ModelList};
 use motionsmith::api::output::ClipResponse;
 use motionsmith::config::Config;
-use motionsmith::domain::bvh::{self, Axis, BvhLimits};
-use motionsmith::domain::synth::{self, StyleShift, WalkerParams};
+use std::sync::OnceLock;
+
+use motionsmith::domain::bvh::{self, BvhLimits};
+use motionsmith::domain::synth::LabelledWalkers;
 use serde_json::{Value, json};
 
+use crate::common::walkers::walker_texts;
 use crate::helpers::{app, app_with, get, post, post_json, send};
 
-/// Walker `i`: female on even i (arm shifts), old on i % 4 < 2 (spine and
-/// knee shifts), each with its own period, amplitude and noise.
-fn walker(i: usize) -> String {
-    let female = i.is_multiple_of(2);
-    let old = i % 4 < 2;
-    let mut styles = vec![
-        StyleShift::new("UpperArm_L", Axis::X, (i % 3) as f64 - 1.0),
-        StyleShift::new("Head", Axis::Y, (i % 5) as f64 * 0.5 - 1.0),
-    ];
-    if female {
-        styles.push(StyleShift::new("UpperArm_L", Axis::Z, 8.0));
-        styles.push(StyleShift::new("UpperArm_R", Axis::Z, -8.0));
-    }
-    if old {
-        styles.push(StyleShift::new("Spine", Axis::X, 7.0));
-        styles.push(StyleShift::new("LowerLeg_R", Axis::X, 6.0));
-    }
-    let params = WalkerParams {
-        period_frames: 30.0 + (i % 5) as f64,
-        frames: 130,
-        amplitude_scale: 0.92 + 0.02 * (i % 7) as f64,
-        noise_deg: 0.2,
-        seed: 500 + i as u64,
-        styles,
-        ..WalkerParams::default()
-    };
-    bvh::write(&synth::walker(&params).expect("walker"))
+/// The first walkers of the default labelled set: female on even i (arms
+/// out), old on i % 4 < 2 (spine lean, knee bend), each with its own
+/// period, amplitude and head turn. BVH text and labels.
+fn walkers() -> &'static [(String, Value)] {
+    static SET: OnceLock<Vec<(String, Value)>> = OnceLock::new();
+    SET.get_or_init(|| walker_texts(42, &LabelledWalkers::default()))
 }
 
-fn labels(i: usize) -> Value {
-    json!({
-        "gender": if i.is_multiple_of(2) { "female" } else { "male" },
-        "age": if i % 4 < 2 { "old" } else { "young" },
-    })
+fn walker(i: usize) -> String {
+    walkers()[i].0.clone()
+}
+
+fn labels(i: usize) -> &'static Value {
+    &walkers()[i].1
 }
 
 fn analyze_body(n: usize) -> Value {
-    let motions: Vec<Value> = (0..n)
-        .map(|i| json!({"name": format!("w{i}.bvh"), "bvh": walker(i), "labels": labels(i)}))
-        .collect();
-    json!({ "motions": motions })
+    crate::common::walkers::analyze_body(&walkers()[..n])
 }
 
 async fn analyze(app: &axum::Router, n: usize) -> AnalyzeResponse {

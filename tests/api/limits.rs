@@ -4,6 +4,7 @@ use motionsmith::config::Config;
 use motionsmith::domain::bvh;
 use serde_json::json;
 
+use crate::common::walkers::{self, analyze_body, walker_texts};
 use crate::helpers::{app, app_with, get, post_json, post_raw, send, small_clip};
 
 fn config_with(f: impl FnOnce(&mut Config)) -> Config {
@@ -148,20 +149,9 @@ async fn no_cors_headers_unless_origins_are_configured() {
     );
 }
 
+/// An analyze of six unlabelled 130-frame walkers.
 fn analyze_six_walkers() -> serde_json::Value {
-    let motions: Vec<serde_json::Value> = (0..6)
-        .map(|i| {
-            let params = motionsmith::domain::synth::WalkerParams {
-                frames: 130,
-                period_frames: 30.0 + i as f64,
-                seed: 70 + i,
-                ..Default::default()
-            };
-            let clip = motionsmith::domain::synth::walker(&params).expect("walker");
-            json!({ "name": format!("w{i}.bvh"), "bvh": bvh::write(&clip) })
-        })
-        .collect();
-    json!({ "motions": motions })
+    analyze_body(&walker_texts(6, &walkers::unlabelled(130, 70)))
 }
 
 #[tokio::test]

@@ -9,10 +9,10 @@ use axum::body::Body;
 use axum::http::{Method, Request, StatusCode, header};
 use motionsmith::api::models::ModelList;
 use motionsmith::config::Config;
-use motionsmith::domain::bvh;
-use motionsmith::domain::synth::{self, WalkerParams};
-use serde_json::{Value, json};
+use motionsmith::domain::synth::{LabelledWalkers, PlantedAttribute};
+use serde_json::Value;
 
+use crate::common::walkers::{analyze_body, walker_texts};
 use crate::helpers::{app, app_with, get, post_json, send};
 
 /// `(method, route, status)` of one request line.
@@ -235,26 +235,15 @@ async fn latency_buckets_are_cumulative_and_end_at_the_request_count() {
     assert_eq!(sorted.last().expect("+Inf bucket"), &(f64::INFINITY, 5.0));
 }
 
-fn walker(i: usize) -> String {
-    let params = WalkerParams {
-        period_frames: 30.0 + (i % 5) as f64,
-        frames: 130,
-        amplitude_scale: 0.92 + 0.02 * (i % 7) as f64,
-        noise_deg: 0.2,
-        seed: 900 + i as u64,
-        ..WalkerParams::default()
-    };
-    bvh::write(&synth::walker(&params).expect("walker"))
-}
-
+/// An analyze of `n` walkers of the default set, labelled only with a
+/// group `g` (`a` on even i, `b` on odd) that plants no shift.
 async fn analyze(app: &axum::Router, n: usize) -> String {
-    let motions: Vec<Value> = (0..n)
-        .map(|i| {
-            let group = if i % 2 == 0 { "a" } else { "b" };
-            json!({"name": format!("w{i}.bvh"), "bvh": walker(i), "labels": {"g": group}})
-        })
-        .collect();
-    let answer = post_json(app, "/v1/analyze", &json!({ "motions": motions })).await;
+    let spec = LabelledWalkers {
+        attributes: vec![PlantedAttribute::new("g", "a", Vec::new(), "b")],
+        ..LabelledWalkers::default()
+    };
+    let body = analyze_body(&walker_texts(n, &spec));
+    let answer = post_json(app, "/v1/analyze", &body).await;
     assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
     answer.json::<Value>()["model_id"]
         .as_str()

@@ -18,8 +18,9 @@ use motionsmith::domain::cycle::{self, CycleOptions};
 use motionsmith::domain::edit::{ConnectOptions, LoopOptions, connect, loop_clip};
 use motionsmith::domain::features::FeatureParams;
 use motionsmith::domain::plot;
-use motionsmith::domain::rng::SplitMix64;
-use motionsmith::domain::synth::{self, StyleShift, SynthMotion, WalkerParams};
+use motionsmith::domain::synth::{
+    self, LabelledWalkers, PlantedAttribute, StyleShift, SynthMotion, WalkerParams, WalkerVariation,
+};
 use motionsmith::domain::training::{
     self, CycleMode, GaitModel, Representation, TrainingClip, TrainingOptions,
 };
@@ -33,41 +34,43 @@ const CLIPS: usize = 16;
 fn model() -> &'static (String, Arc<GaitModel>) {
     static MODEL: OnceLock<(String, Arc<GaitModel>)> = OnceLock::new();
     MODEL.get_or_init(|| {
-        let mut rng = SplitMix64::new(11);
-        let clips: Vec<TrainingClip> = (0..CLIPS)
-            .map(|i| {
-                let (female, old) = (i % 2 == 0, (i / 2) % 2 == 0);
-                let mut styles = vec![StyleShift::new("LowerLeg_R", Axis::X, 2.0 * rng.normal())];
-                if female {
-                    styles.push(StyleShift::new("UpperArm_L", Axis::Z, 8.0));
-                }
-                if old {
-                    styles.push(StyleShift::new("Spine", Axis::X, 6.0));
-                }
-                let bvh = synth::walker(&WalkerParams {
-                    frames: 32,
-                    period_frames: 32.0,
-                    amplitude_scale: 0.9 + 0.2 * rng.next_f64(),
-                    styles,
-                    seed: i as u64,
-                    ..WalkerParams::default()
-                })
-                .expect("walker");
-                let labels = BTreeMap::from([
-                    (
-                        "gender".to_string(),
-                        if female { "female" } else { "male" }.to_string(),
-                    ),
-                    (
-                        "age".to_string(),
-                        if old { "old" } else { "young" }.to_string(),
-                    ),
-                ]);
-                TrainingClip {
-                    name: format!("walker-{i:02}"),
-                    bvh,
-                    labels,
-                }
+        let spec = LabelledWalkers {
+            base: WalkerParams {
+                frames: 32,
+                period_frames: 32.0,
+                amplitude_scale: 0.9,
+                seed: 0,
+                ..WalkerParams::default()
+            },
+            attributes: vec![
+                PlantedAttribute::new(
+                    "gender",
+                    "female",
+                    vec![StyleShift::new("UpperArm_L", Axis::Z, 8.0)],
+                    "male",
+                ),
+                PlantedAttribute::new(
+                    "age",
+                    "old",
+                    vec![StyleShift::new("Spine", Axis::X, 6.0)],
+                    "young",
+                ),
+            ],
+            variation: WalkerVariation {
+                seed: 11,
+                offsets: vec![StyleShift::new("LowerLeg_R", Axis::X, 2.0)],
+                amplitude_spread: 0.2,
+                ..WalkerVariation::default()
+            },
+        };
+        let clips: Vec<TrainingClip> = synth::labelled_walkers(CLIPS, &spec)
+            .expect("walkers")
+            .into_iter()
+            .enumerate()
+            .map(|(i, w)| TrainingClip {
+                name: format!("walker-{i:02}"),
+                bvh: w.clip,
+                labels: w.labels,
             })
             .collect();
         let options = TrainingOptions {
