@@ -75,13 +75,7 @@ async fn a_declared_body_over_the_limit_is_refused_before_it_is_sent() {
         "Content-Type: text/plain\r\nContent-Length: 5000000\r\n",
     );
     let reply = exchange(server.addr, head.as_bytes()).await;
-    assert_eq!(reply.status, 413);
-    assert_eq!(
-        reply.header("content-type"),
-        Some("application/problem+json")
-    );
-    let problem = reply.json();
-    assert_eq!(problem["status"], 413);
+    problem(&reply, 413);
 }
 
 #[tokio::test]
@@ -96,12 +90,7 @@ async fn requests_beyond_the_concurrency_limit_get_503_with_retry_after() {
 
     let request = inspect_request(&body);
     let shed = exchange(server.addr, &request).await;
-    assert_eq!(shed.status, 503);
-    assert_eq!(shed.header("retry-after"), Some("1"));
-    assert_eq!(
-        shed.header("content-type"),
-        Some("application/problem+json")
-    );
+    assert_shed(&shed);
     // Probes are outside the limit.
     let health = exchange(server.addr, request_head("GET", "/healthz", "").as_bytes()).await;
     assert_eq!(health.status, 200);
@@ -185,26 +174,28 @@ async fn a_request_over_the_timeout_gets_a_503_problem_with_retry_after() {
     // The body never completes, so the handler waits until the timeout.
     let stalled = begin(server.addr, &body, 10).await;
     let reply = read_reply(stalled).await;
-    assert_eq!(reply.status, 503);
     assert_eq!(reply.header("retry-after"), Some("1"));
-    assert_eq!(
-        reply.header("content-type"),
-        Some("application/problem+json")
-    );
-    let problem = reply.json();
-    assert_eq!(problem["type"], "/problems/timeout");
-    assert_eq!(problem["status"], 503);
+    assert_eq!(problem(&reply, 503)["type"], "/problems/timeout");
 }
 
-fn assert_shed(reply: &Reply) {
-    assert_eq!(reply.status, 503, "{}", reply.text());
-    assert_eq!(reply.header("retry-after"), Some("1"));
+/// The problem document of `reply`, checked for its status (in the
+/// answer and in the document) and its media type.
+fn problem(reply: &Reply, status: u16) -> serde_json::Value {
+    assert_eq!(reply.status, status, "{}", reply.text());
     assert_eq!(
         reply.header("content-type"),
         Some("application/problem+json")
     );
     let problem = reply.json();
-    assert_eq!(problem["type"], "/problems/overloaded");
+    assert_eq!(problem["status"], status);
+    problem
+}
+
+/// A request shed by the concurrency limit: a 503 `overloaded` problem
+/// that asks to retry in a second.
+fn assert_shed(reply: &Reply) {
+    assert_eq!(reply.header("retry-after"), Some("1"));
+    assert_eq!(problem(reply, 503)["type"], "/problems/overloaded");
 }
 
 #[tokio::test]

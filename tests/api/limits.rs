@@ -1,11 +1,12 @@
 use axum::body::Body;
 use axum::http::{Request, StatusCode, header};
+use motionsmith::api::error::Problem;
 use motionsmith::config::Config;
 use motionsmith::domain::bvh;
 use serde_json::json;
 
 use crate::common::walkers::{self, analyze_body, walker_texts};
-use crate::helpers::{app, app_with, get, post_json, post_raw, send, small_clip};
+use crate::helpers::{Answer, app, app_with, get, post_json, post_raw, send, small_clip};
 
 fn config_with(f: impl FnOnce(&mut Config)) -> Config {
     let mut config = Config::default();
@@ -149,6 +150,24 @@ async fn no_cors_headers_unless_origins_are_configured() {
     );
 }
 
+/// A router whose requests may use `secs` seconds of CPU.
+fn with_cpu_budget(secs: f64) -> axum::Router {
+    app_with(config_with(|c| c.cpu_budget_secs = secs))
+}
+
+/// The problem of `answer`, checked to be the 503 of a spent CPU budget.
+fn cpu_budget_problem(answer: &Answer, what: &str) -> Problem {
+    assert_eq!(
+        answer.status,
+        StatusCode::SERVICE_UNAVAILABLE,
+        "{what}: {}",
+        answer.text()
+    );
+    let p = answer.problem();
+    assert_eq!(p.type_, "/problems/cpu-budget");
+    p
+}
+
 /// An analyze of six unlabelled 130-frame walkers.
 fn analyze_six_walkers() -> serde_json::Value {
     analyze_body(&walker_texts(6, &walkers::unlabelled(130, 70)))
@@ -158,20 +177,13 @@ fn analyze_six_walkers() -> serde_json::Value {
 async fn training_over_the_cpu_budget_is_stopped_with_a_503_problem() {
     // Training six walkers takes tens of milliseconds; a millisecond budget
     // runs out at one of the checks between clips and stages.
-    let tight = app_with(config_with(|c| c.cpu_budget_secs = 0.001));
+    let tight = with_cpu_budget(0.001);
     let answer = post_json(&tight, "/v1/analyze", &analyze_six_walkers()).await;
-    assert_eq!(
-        answer.status,
-        StatusCode::SERVICE_UNAVAILABLE,
-        "{}",
-        answer.text()
-    );
+    let p = cpu_budget_problem(&answer, "/v1/analyze");
     assert_eq!(answer.headers[header::RETRY_AFTER], "1");
-    let p = answer.problem();
-    assert_eq!(p.type_, "/problems/cpu-budget");
     assert!(p.detail.contains("0.001 s"), "{}", p.detail);
 
-    let roomy = app_with(config_with(|c| c.cpu_budget_secs = 120.0));
+    let roomy = with_cpu_budget(120.0);
     let answer = post_json(&roomy, "/v1/analyze", &analyze_six_walkers()).await;
     assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
 }
@@ -259,18 +271,12 @@ fn long_walk_bvh() -> String {
 #[tokio::test]
 async fn cycle_extraction_over_the_cpu_budget_is_stopped_with_a_503_problem() {
     let text = long_walk_bvh();
-    let tight = app_with(config_with(|c| c.cpu_budget_secs = 0.001));
+    let tight = with_cpu_budget(0.001);
     for path in ["/v1/extract-cycle", "/v1/loop?extract_cycle=true"] {
         let answer = post_raw(&tight, path, text.clone()).await;
-        assert_eq!(
-            answer.status,
-            StatusCode::SERVICE_UNAVAILABLE,
-            "{path}: {}",
-            answer.text()
-        );
-        assert_eq!(answer.problem().type_, "/problems/cpu-budget");
+        cpu_budget_problem(&answer, path);
     }
-    let roomy = app_with(config_with(|c| c.cpu_budget_secs = 120.0));
+    let roomy = with_cpu_budget(120.0);
     for path in ["/v1/extract-cycle", "/v1/loop?extract_cycle=true"] {
         let answer = post_raw(&roomy, path, text.clone()).await;
         assert_eq!(answer.status, StatusCode::OK, "{path}: {}", answer.text());
@@ -280,20 +286,14 @@ async fn cycle_extraction_over_the_cpu_budget_is_stopped_with_a_503_problem() {
 #[tokio::test]
 async fn emphasize_and_score_of_a_long_clip_over_the_cpu_budget_are_stopped_with_a_503() {
     // The model is trained where there is time and travels inline.
-    let roomy = app_with(config_with(|c| c.cpu_budget_secs = 120.0));
+    let roomy = with_cpu_budget(120.0);
     let (_, model) = train_and_export(&roomy).await;
     let long = long_walk_bvh();
-    let tight = app_with(config_with(|c| c.cpu_budget_secs = 0.001));
+    let tight = with_cpu_budget(0.001);
     for path in ["/v1/score", "/v1/emphasize"] {
         let body = json!({ "model": model, "bvh": long });
         let answer = post_json(&tight, path, &body).await;
-        assert_eq!(
-            answer.status,
-            StatusCode::SERVICE_UNAVAILABLE,
-            "{path}: {}",
-            answer.text()
-        );
-        assert_eq!(answer.problem().type_, "/problems/cpu-budget");
+        cpu_budget_problem(&answer, path);
         let answer = post_json(&roomy, path, &body).await;
         assert_eq!(answer.status, StatusCode::OK, "{path}: {}", answer.text());
     }

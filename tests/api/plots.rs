@@ -13,8 +13,8 @@ use std::sync::{Arc, OnceLock};
 use axum::Router;
 use motionsmith::api::{self, AppState};
 use motionsmith::config::Config;
-use motionsmith::domain::bvh::Axis;
-use motionsmith::domain::cycle::{self, CycleOptions};
+use motionsmith::domain::bvh::{Axis, Bvh};
+use motionsmith::domain::cycle::{self, CycleOptions, CycleReport};
 use motionsmith::domain::edit::{ConnectOptions, LoopOptions, connect, loop_clip};
 use motionsmith::domain::features::FeatureParams;
 use motionsmith::domain::plot;
@@ -114,13 +114,19 @@ fn read_svg(text: &str) -> (Vec<String>, Vec<String>) {
     (series, axes)
 }
 
+/// The SVG text of `plot` (file name and query) of model `id`, checked to
+/// be a 200 SVG answer.
+async fn model_plot(app: &Router, id: &str, plot: &str) -> String {
+    let a = get(app, &format!("/v1/models/{id}/plots/{plot}")).await;
+    assert_eq!(a.status, 200, "{plot}: {}", a.text());
+    assert_eq!(a.content_type(), "image/svg+xml");
+    a.text()
+}
+
 #[tokio::test]
 async fn scree_plot_is_svg_with_bars_and_a_cumulative_line() {
     let (app, id, _) = app_with_model();
-    let a = get(&app, &format!("/v1/models/{id}/plots/scree.svg")).await;
-    assert_eq!(a.status, 200);
-    assert_eq!(a.content_type(), "image/svg+xml");
-    let (series, axes) = read_svg(&a.text());
+    let (series, axes) = read_svg(&model_plot(&app, &id, "scree.svg").await);
     assert_eq!(series, vec!["per component", "cumulative"]);
     assert_eq!(axes, vec!["explained variance (%)", "principal component"]);
 }
@@ -128,9 +134,7 @@ async fn scree_plot_is_svg_with_bars_and_a_cumulative_line() {
 #[tokio::test]
 async fn scores_plot_has_one_point_per_training_clip() {
     let (app, id, _) = app_with_model();
-    let a = get(&app, &format!("/v1/models/{id}/plots/scores.svg?x=2&y=3")).await;
-    assert_eq!(a.status, 200);
-    let text = a.text();
+    let text = model_plot(&app, &id, "scores.svg?x=2&y=3").await;
     let (series, axes) = read_svg(&text);
     assert_eq!(series.len(), 1);
     assert_eq!(text.matches("<circle").count(), CLIPS);
@@ -150,8 +154,8 @@ fn legend(text: &str) -> Vec<String> {
         .collect()
 }
 
-/// Points drawn in each series, by series name.
-fn points_per_series(text: &str) -> BTreeMap<String, usize> {
+/// `count` of each series group of an SVG chart, by series name.
+fn per_series(text: &str, count: impl Fn(roxmltree::Node) -> usize) -> BTreeMap<String, usize> {
     let doc = roxmltree::Document::parse(text).expect("the answer is XML");
     doc.descendants()
         .filter(|n| {
@@ -159,26 +163,21 @@ fn points_per_series(text: &str) -> BTreeMap<String, usize> {
                 && n.attribute("class")
                     .is_some_and(|c| c.starts_with("series"))
         })
-        .map(|g| {
-            let name = g.attribute("data-name").unwrap_or("").to_string();
-            (
-                name,
-                g.children().filter(|n| n.has_tag_name("circle")).count(),
-            )
-        })
+        .map(|g| (g.attribute("data-name").unwrap_or("").to_string(), count(g)))
         .collect()
+}
+
+/// Points drawn in each series, by series name.
+fn points_per_series(text: &str) -> BTreeMap<String, usize> {
+    per_series(text, |g| {
+        g.children().filter(|n| n.has_tag_name("circle")).count()
+    })
 }
 
 #[tokio::test]
 async fn scores_plot_is_coloured_by_the_stored_clip_labels() {
     let (app, id, _) = app_with_model();
-    let a = get(
-        &app,
-        &format!("/v1/models/{id}/plots/scores.svg?attribute=gender"),
-    )
-    .await;
-    assert_eq!(a.status, 200, "{}", a.text());
-    let text = a.text();
+    let text = model_plot(&app, &id, "scores.svg?attribute=gender").await;
     let (series, _) = read_svg(&text);
     assert_eq!(series, vec!["female", "male"]);
     assert_eq!(legend(&text), vec!["female", "male"]);
@@ -229,13 +228,7 @@ async fn scores_plot_puts_clips_without_the_label_last_and_old_models_refuse() {
 #[tokio::test]
 async fn importance_plot_has_one_bar_per_joint_axis() {
     let (app, id, model) = app_with_model();
-    let a = get(
-        &app,
-        &format!("/v1/models/{id}/plots/importance.svg?component=2"),
-    )
-    .await;
-    assert_eq!(a.status, 200);
-    let text = a.text();
+    let text = model_plot(&app, &id, "importance.svg?component=2").await;
     let (series, axes) = read_svg(&text);
     assert_eq!(series, vec!["component 2"]);
     assert_eq!(axes, vec!["share of the component (%)", "joint axis"]);
@@ -246,20 +239,12 @@ async fn importance_plot_has_one_bar_per_joint_axis() {
 #[tokio::test]
 async fn group_means_plot_has_one_curve_per_group() {
     let (app, id, _) = app_with_model();
-    let uri = format!(
-        "/v1/models/{id}/plots/group-means.svg?attribute=gender&channel=UpperArm_L.Zrotation"
-    );
-    let a = get(&app, &uri).await;
-    assert_eq!(a.status, 200, "{}", a.text());
-    let (series, axes) = read_svg(&a.text());
+    let plot = "group-means.svg?attribute=gender&channel=UpperArm_L.Zrotation";
+    let (series, axes) = read_svg(&model_plot(&app, &id, plot).await);
     assert_eq!(series, vec!["female", "male"]);
     assert_eq!(axes, vec!["UpperArm_L.Zrotation (degrees)", "cycle (%)"]);
-    let age = get(
-        &app,
-        &format!("/v1/models/{id}/plots/group-means.svg?attribute=age"),
-    )
-    .await;
-    assert_eq!(read_svg(&age.text()).0, vec!["old", "young"]);
+    let age = model_plot(&app, &id, "group-means.svg?attribute=age").await;
+    assert_eq!(read_svg(&age).0, vec!["old", "young"]);
 }
 
 #[tokio::test]
@@ -351,24 +336,31 @@ async fn documentation_examples_are_valid_svg() {
     }
 }
 
-/// The autocorrelation of a walk from a stand, and a loop and a connect of
-/// synthetic walks, the way the clip endpoints' `plot` option draws them.
-fn edit_examples() -> Vec<(&'static str, String)> {
-    let walk = synth::walker(&WalkerParams {
+/// A 240-frame walk after a 40-frame standing lead-in, with noise.
+fn walk_from_a_stand() -> Bvh {
+    synth::walker(&WalkerParams {
         frames: 240,
         lead_in_frames: 40,
         noise_deg: 0.3,
         ..WalkerParams::default()
     })
-    .expect("walker");
-    let (one, report) = cycle::extract_cycle(
-        &walk,
-        &CycleOptions {
-            include_curve: true,
-            ..CycleOptions::default()
-        },
-    )
-    .expect("a cycle");
+    .expect("walker")
+}
+
+/// The cycle of `walk` and its report with the autocorrelation curve.
+fn cycle_with_curve(walk: &Bvh) -> (Bvh, CycleReport) {
+    let options = CycleOptions {
+        include_curve: true,
+        ..CycleOptions::default()
+    };
+    cycle::extract_cycle(walk, &options).expect("a cycle")
+}
+
+/// The autocorrelation of a walk from a stand, and a loop and a connect of
+/// synthetic walks, the way the clip endpoints' `plot` option draws them.
+fn edit_examples() -> Vec<(&'static str, String)> {
+    let walk = walk_from_a_stand();
+    let (one, report) = cycle_with_curve(&walk);
     let autocorrelation = plot::cycle_plot(&report, walk.frame_time).expect("curve");
     let (looped, loop_report) = loop_clip(
         &one,
@@ -421,26 +413,17 @@ fn markers(text: &str) -> usize {
 
 /// Vertices of each line series, by name.
 fn vertices_per_series(text: &str) -> BTreeMap<String, usize> {
-    let doc = roxmltree::Document::parse(text).expect("the answer is XML");
-    doc.descendants()
-        .filter(|n| {
-            n.has_tag_name("g")
-                && n.attribute("class")
-                    .is_some_and(|c| c.starts_with("series"))
-        })
-        .map(|g| {
-            let name = g.attribute("data-name").unwrap_or("").to_string();
-            let d = g
-                .children()
-                .find(|n| n.has_tag_name("path"))
-                .and_then(|p| p.attribute("d"))
-                .unwrap_or("");
-            (name, d.matches(['M', 'L']).count())
-        })
-        .collect()
+    per_series(text, |g| {
+        g.children()
+            .find(|n| n.has_tag_name("path"))
+            .and_then(|p| p.attribute("d"))
+            .unwrap_or("")
+            .matches(['M', 'L'])
+            .count()
+    })
 }
 
-fn one_cycle() -> motionsmith::domain::bvh::Bvh {
+fn one_cycle() -> Bvh {
     synth::walker(&WalkerParams {
         frames: 32,
         phase: 0.1,
@@ -451,11 +434,29 @@ fn one_cycle() -> motionsmith::domain::bvh::Bvh {
 
 /// The clip as the endpoint reads it (written and parsed back), so that a
 /// domain call in the test sees exactly the endpoint's input.
-fn as_sent(clip: &motionsmith::domain::bvh::Bvh) -> (String, motionsmith::domain::bvh::Bvh) {
+fn as_sent(clip: &Bvh) -> (String, Bvh) {
     use motionsmith::domain::bvh::{self, BvhLimits};
     let text = bvh::write(clip);
     let back = bvh::parse(&text, &BvhLimits::default()).expect("round trip");
     (text, back)
+}
+
+/// The JSON answer of an edit asked for a plot, and its chart.
+fn plotted(answer: &crate::helpers::Answer) -> (serde_json::Value, String) {
+    assert_eq!(answer.status, 200, "{}", answer.text());
+    let body: serde_json::Value = answer.json();
+    let svg = body["plot"].as_str().expect("a plot string").to_string();
+    (body, svg)
+}
+
+/// A chart of one channel before and after an edit, over frames.
+fn assert_before_and_after(svg: &str, channel: &str) {
+    let (series, axes) = read_svg(svg);
+    assert_eq!(series, vec!["before", "after"]);
+    assert_eq!(
+        axes,
+        vec![format!("{channel} (degrees)"), "frame".to_string()]
+    );
 }
 
 #[tokio::test]
@@ -471,12 +472,9 @@ async fn loop_plot_shows_before_and_after_with_every_seam() {
         }),
     )
     .await;
-    assert_eq!(answer.status, 200, "{}", answer.text());
-    let body: serde_json::Value = answer.json();
-    let svg = body["plot"].as_str().expect("a plot string");
-    let (series, axes) = read_svg(svg);
-    assert_eq!(series, vec!["before", "after"]);
-    assert_eq!(axes, vec!["Spine.Xrotation (degrees)", "frame"]);
+    let (_, svg) = plotted(&answer);
+    let svg = svg.as_str();
+    assert_before_and_after(svg, "Spine.Xrotation");
     assert_eq!(markers(svg), 2, "seams at frames 32 and 64");
     let vertices = vertices_per_series(svg);
     assert_eq!((vertices["before"], vertices["after"]), (96, 96));
@@ -508,9 +506,8 @@ async fn loop_plot_shows_before_and_after_with_every_seam() {
 
     // Raw BVH with the options in the query; the default channel.
     let answer = crate::helpers::post_raw(&app, "/v1/loop?cycles=2&plot=true", text.clone()).await;
-    assert_eq!(answer.status, 200, "{}", answer.text());
-    let body: serde_json::Value = answer.json();
-    let svg = body["plot"].as_str().expect("a plot string");
+    let (_, svg) = plotted(&answer);
+    let svg = svg.as_str();
     assert_eq!(markers(svg), 1);
     assert!(read_svg(svg).1[0].ends_with("(degrees)"));
     // Without `plot` there is no field.
@@ -548,12 +545,9 @@ async fn connect_plot_marks_the_seam_between_the_concatenated_clips() {
         }),
     )
     .await;
-    assert_eq!(answer.status, 200, "{}", answer.text());
-    let body: serde_json::Value = answer.json();
-    let svg = body["plot"].as_str().expect("a plot string");
-    let (series, axes) = read_svg(svg);
-    assert_eq!(series, vec!["before", "after"]);
-    assert_eq!(axes, vec!["UpperLeg_L.Xrotation (degrees)", "frame"]);
+    let (body, svg) = plotted(&answer);
+    let svg = svg.as_str();
+    assert_before_and_after(svg, "UpperLeg_L.Xrotation");
     assert_eq!(markers(svg), 1);
     let frames = body["report"]["seam_frame"].as_u64().expect("seam") as usize;
     assert_eq!(frames, 60);
@@ -580,33 +574,19 @@ async fn connect_plot_marks_the_seam_between_the_concatenated_clips() {
 
 #[tokio::test]
 async fn extract_cycle_plot_is_the_autocorrelation_with_the_period_marked() {
-    let walk = synth::walker(&WalkerParams {
-        frames: 240,
-        lead_in_frames: 40,
-        noise_deg: 0.3,
-        ..WalkerParams::default()
-    })
-    .expect("walker");
+    let walk = walk_from_a_stand();
     let (text, walk) = as_sent(&walk);
     let app = crate::helpers::app();
     let answer = crate::helpers::post_raw(&app, "/v1/extract-cycle?plot=true", text.clone()).await;
-    assert_eq!(answer.status, 200, "{}", answer.text());
-    let body: serde_json::Value = answer.json();
-    let svg = body["plot"].as_str().expect("a plot string");
+    let (body, svg) = plotted(&answer);
+    let svg = svg.as_str();
     let (series, axes) = read_svg(svg);
     assert_eq!(series, vec!["A(tau)"]);
     assert_eq!(axes, vec!["autocorrelation", "lag (frames)"]);
     assert_eq!(markers(svg), 1);
     // The curve was computed for the plot, not asked for in the report.
     assert!(body["report"].get("curve").is_none());
-    let (_, report) = cycle::extract_cycle(
-        &walk,
-        &CycleOptions {
-            include_curve: true,
-            ..CycleOptions::default()
-        },
-    )
-    .expect("a cycle");
+    let (_, report) = cycle_with_curve(&walk);
     let curve = report.curve.as_ref().expect("curve");
     assert_eq!(vertices_per_series(svg)["A(tau)"], curve.len());
     assert_eq!(
