@@ -141,7 +141,7 @@ impl InProcess {
     /// Starts the graceful shutdown (once).
     pub fn stop(&mut self) {
         if let Some(stop) = self.stop.take() {
-            let _ = stop.send(());
+            stop.send(()).expect("the server is still running");
         }
     }
 }
