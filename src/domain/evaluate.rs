@@ -29,7 +29,7 @@ use std::ops::Range;
 use nalgebra::{Unit, UnitQuaternion, Vector3};
 
 use crate::domain::bvh::{Axis, Bvh, Channel};
-use crate::domain::motion::continuous_euler;
+use crate::domain::motion::{continuous_euler, moving_rotation_channels};
 
 /// Why a clip could not be evaluated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -120,45 +120,6 @@ pub fn smoothness(series: &[f64], frames: Range<usize>, margin: usize) -> Option
     Some(sum / (hi - lo) as f64)
 }
 
-/// The clip's motion table as columns, rotation channels continuous along
-/// time (no 360-degree wraps, no Euler twin flips; degrees).
-pub(crate) fn unwrapped_columns(bvh: &Bvh) -> Vec<Vec<f64>> {
-    continuous_euler(bvh)
-}
-
-/// Frame-row indices of the moving rotation channels: range (over `frames`)
-/// at least `epsilon` times the largest rotation-channel range.
-pub(crate) fn moving_channels(
-    bvh: &Bvh,
-    cols: &[Vec<f64>],
-    frames: Range<usize>,
-    epsilon: f64,
-) -> Vec<usize> {
-    let layout = bvh.channel_layout();
-    let ranges: Vec<(usize, f64)> = layout
-        .iter()
-        .enumerate()
-        .filter(|(_, (_, ch))| ch.is_rotation())
-        .map(|(c, _)| {
-            let s = &cols[c][frames.clone()];
-            let max = s.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-            let min = s.iter().cloned().fold(f64::INFINITY, f64::min);
-            (c, max - min)
-        })
-        .collect();
-    let r_max = ranges.iter().map(|r| r.1).fold(0.0, f64::max);
-    // Quaternion round trips leave ~1e-14 degrees of noise on still channels.
-    const STILL_DEG: f64 = 1e-9;
-    if r_max <= STILL_DEG {
-        return Vec::new();
-    }
-    ranges
-        .into_iter()
-        .filter(|&(_, r)| r > STILL_DEG && r / r_max >= epsilon)
-        .map(|(c, _)| c)
-        .collect()
-}
-
 /// What to evaluate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EvaluateOptions {
@@ -226,7 +187,7 @@ pub fn evaluate(bvh: &Bvh, opts: &EvaluateOptions) -> Result<Evaluation, Evaluat
             });
         }
     }
-    let cols = unwrapped_columns(bvh);
+    let cols = continuous_euler(bvh);
     evaluate_columns(bvh, &cols, frames, smooth, opts.margin, opts.epsilon)
 }
 
@@ -239,7 +200,7 @@ pub(crate) fn evaluate_columns(
     margin: usize,
     epsilon: f64,
 ) -> Result<Evaluation, EvaluateError> {
-    let moving = moving_channels(bvh, cols, frames.clone(), epsilon);
+    let moving = moving_rotation_channels(bvh, cols, frames.clone(), epsilon);
     if moving.is_empty() {
         return Err(EvaluateError::NoMovingChannels);
     }
@@ -288,7 +249,7 @@ pub struct SeamScore {
 /// Scores the seam before `frame`; needs two frames before it and one after
 /// (`2 <= frame < frames - 1`), else `None`.
 pub fn seam_score(bvh: &Bvh, frame: usize) -> Option<SeamScore> {
-    let cols = unwrapped_columns(bvh);
+    let cols = continuous_euler(bvh);
     seam_score_columns(bvh, &cols, frame)
 }
 

@@ -8,7 +8,6 @@ pub mod edit;
 pub mod emphasis;
 pub mod evaluate;
 pub mod features;
-pub mod interpolate;
 pub mod interrupt;
 pub mod motion;
 pub mod pca;

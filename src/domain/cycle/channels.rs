@@ -4,12 +4,15 @@
 //! Per joint with three rotation channels, each frame takes whichever of the
 //! two Euler triples of its rotation, (a, b, c) or (a+180, 180-b, c+180) in
 //! the joint's channel order, lies nearer the previous frame, and every
-//! angle is unwrapped (`motion::rotation::nearest_equivalent`). A twin flip
-//! then no longer shows as a range near 360 degrees.
+//! angle is unwrapped (`motion::unwrap_removing_twins`). A twin flip then no
+//! longer shows as a range near 360 degrees. Rotation channels of joints
+//! without a full triple are unwrapped step by step
+//! (`motion::unwrap_degrees_stepwise`).
 
 use crate::domain::bvh::Bvh;
-use crate::domain::motion::rotation::nearest_equivalent;
-use crate::domain::motion::wrap_degrees;
+use crate::domain::motion::{
+    STILL_RANGE_DEG, range, unwrap_degrees_stepwise, unwrap_removing_twins,
+};
 
 /// Rotation channels of a clip, continuous along time (degrees).
 pub(super) struct RotationColumns {
@@ -41,7 +44,7 @@ pub(super) fn continuous_rotations(bvh: &Bvh) -> RotationColumns {
         if cols.len() == 3 {
             remove_twin_flips(&mut cols);
         } else {
-            cols.iter_mut().for_each(|c| unwrap_near(c));
+            cols.iter_mut().for_each(|c| unwrap_degrees_stepwise(c));
         }
         for (&(c, name), col) in rot.iter().zip(cols) {
             out.index.push(c);
@@ -52,33 +55,18 @@ pub(super) fn continuous_rotations(bvh: &Bvh) -> RotationColumns {
     out
 }
 
-/// Unwraps a series so that no step exceeds 180 degrees.
-fn unwrap_near(series: &mut [f64]) {
-    for i in 1..series.len() {
-        series[i] = series[i - 1] + wrap_degrees(series[i] - series[i - 1]);
-    }
-}
-
-/// Chooses per frame the Euler twin nearer the previous frame, unwrapped.
+/// Chooses per frame the Euler twin nearer the previous frame, unwrapped
+/// (three columns, one per rotation channel of a joint).
 fn remove_twin_flips(cols: &mut [Vec<f64>]) {
-    for f in 1..cols[0].len() {
-        let prev = [cols[0][f - 1], cols[1][f - 1], cols[2][f - 1]];
-        let raw = [cols[0][f], cols[1][f], cols[2][f]];
-        let pick = nearest_equivalent(raw, prev);
-        for (col, v) in cols.iter_mut().zip(pick) {
-            col[f] = v;
+    let mut triples: Vec<[f64; 3]> = (0..cols[0].len())
+        .map(|f| [cols[0][f], cols[1][f], cols[2][f]])
+        .collect();
+    unwrap_removing_twins(&mut triples, None);
+    for (f, t) in triples.iter().enumerate() {
+        for (col, v) in cols.iter_mut().zip(t) {
+            col[f] = *v;
         }
     }
-}
-
-/// Range (max - min) of a series.
-pub(super) fn range(series: &[f64]) -> f64 {
-    let (lo, hi) = series
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-            (lo.min(v), hi.max(v))
-        });
-    if hi >= lo { hi - lo } else { 0.0 }
 }
 
 /// Indices of the columns whose range is at least `epsilon` times the
@@ -88,7 +76,7 @@ pub(super) fn range(series: &[f64]) -> f64 {
 pub(super) fn select_by_range(cols: &[Vec<f64>], epsilon: f64, energy_share: f64) -> Vec<usize> {
     let ranges: Vec<f64> = cols.iter().map(|c| range(c)).collect();
     let r_max = ranges.iter().copied().fold(0.0, f64::max);
-    if r_max <= 1e-9 {
+    if r_max <= STILL_RANGE_DEG {
         return Vec::new();
     }
     let mut kept: Vec<usize> = (0..cols.len())
@@ -118,6 +106,7 @@ pub(super) fn select_by_range(cols: &[Vec<f64>], epsilon: f64, energy_share: f64
 mod tests {
     use super::*;
     use crate::domain::bvh::{self, BvhLimits};
+    use crate::domain::motion::wrap_degrees;
 
     fn two_joint_clip(frames: &[[f64; 9]]) -> Bvh {
         let mut text = String::from(

@@ -10,7 +10,9 @@ use nalgebra::{Quaternion, UnitQuaternion};
 
 use crate::domain::bvh::Bvh;
 use crate::domain::motion::rotation::{euler_to_quat, joint_rotation_order, quat_to_euler};
-use crate::domain::motion::{clip_from_columns, continuous_euler, unwrapped_columns};
+use crate::domain::motion::{
+    clip_from_columns, continuous_euler, resample_linear, unwrapped_columns,
+};
 
 use super::connect::check_same_skeleton;
 use super::{DEFAULT_MAX_FRAMES, EditError};
@@ -56,27 +58,6 @@ pub struct BlendReport {
     /// Frames of each input.
     pub source_frames: Vec<usize>,
     pub rotation: BlendRotation,
-}
-
-/// Linear resampling of one series to `frames` samples spanning the same
-/// first and last frame.
-fn resample(series: &[f64], frames: usize) -> Vec<f64> {
-    let len = series.len();
-    if len == frames {
-        return series.to_vec();
-    }
-    if len == 1 || frames == 1 {
-        return vec![series[0]; frames];
-    }
-    let scale = (len - 1) as f64 / (frames - 1) as f64;
-    (0..frames)
-        .map(|f| {
-            let u = f as f64 * scale;
-            let k = (u.floor() as usize).min(len - 2);
-            let t = u - k as f64;
-            series[k] + (series[k + 1] - series[k]) * t
-        })
-        .collect()
 }
 
 fn mix(qs: &[UnitQuaternion<f64>], w: &[f64], how: BlendRotation) -> UnitQuaternion<f64> {
@@ -163,7 +144,7 @@ pub fn blend(clips: &[(&Bvh, f64)], o: &BlendOptions) -> Result<(Bvh, BlendRepor
         .map(|b| {
             continuous_euler(b)
                 .iter()
-                .map(|c| resample(c, frames))
+                .map(|c| resample_linear(c, frames))
                 .collect()
         })
         .collect();
@@ -173,7 +154,7 @@ pub fn blend(clips: &[(&Bvh, f64)], o: &BlendOptions) -> Result<(Bvh, BlendRepor
     // file back even where its triples flip to the twin.
     let own: Vec<Vec<f64>> = unwrapped_columns(layout)
         .iter()
-        .map(|c| resample(c, frames))
+        .map(|c| resample_linear(c, frames))
         .collect();
     let channels = layout.channel_count();
     // Weighted means first; rotation triples are overwritten below.

@@ -10,12 +10,10 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::domain::bvh::{Axis, Bvh};
-use crate::domain::evaluate::moving_channels;
-use crate::domain::motion::rotation::{
-    euler_to_quat, euler_twin, joint_rotation_order, nearest_equivalent, quat_to_euler,
-};
+use crate::domain::motion::rotation::{euler_to_quat, joint_rotation_order, quat_to_euler};
 use crate::domain::motion::{
-    clip_from_columns, continuous_euler, motion_root, root_position_channels,
+    align_to_pose, clip_from_columns, continuous_euler, motion_root, moving_rotation_channels,
+    root_position_channels,
 };
 
 use super::seam::{
@@ -114,49 +112,6 @@ pub(crate) fn check_same_skeleton(clips: &[&Bvh]) -> Result<(), EditError> {
         }
     }
     Ok(())
-}
-
-/// Brings `cols2` onto the branches of `cols1`'s last frame: per joint the
-/// Euler twin when nearer, then 360-degree shifts per channel.
-fn align_branches(layout: &Bvh, cols1: &[Vec<f64>], cols2: &mut [Vec<f64>]) {
-    let last = cols1[0].len() - 1;
-    let offsets = layout.channel_offsets();
-    for (j, joint) in layout.joints.iter().enumerate() {
-        let Some((_, pos)) = joint_rotation_order(joint) else {
-            continue;
-        };
-        let idx = pos.map(|p| offsets[j] + p);
-        let end = idx.map(|c| cols1[c][last]);
-        let start = idx.map(|c| cols2[c][0]);
-        let near = nearest_equivalent(start, end);
-        let plain = nearest_equivalent_plain(start, end);
-        if dist(near, end) < dist(plain, end) {
-            for f in 0..cols2[idx[0]].len() {
-                let t = euler_twin(idx.map(|c| cols2[c][f]));
-                for k in 0..3 {
-                    cols2[idx[k]][f] = t[k];
-                }
-            }
-        }
-    }
-    for (c, (_, ch)) in layout.channel_layout().iter().enumerate() {
-        if ch.is_rotation() {
-            let turns = ((cols1[c][last] - cols2[c][0]) / 360.0).round();
-            cols2[c].iter_mut().for_each(|v| *v += 360.0 * turns);
-        }
-    }
-}
-
-fn nearest_equivalent_plain(t: [f64; 3], near: [f64; 3]) -> [f64; 3] {
-    let mut out = t;
-    for k in 0..3 {
-        out[k] += 360.0 * ((near[k] - t[k]) / 360.0).round();
-    }
-    out
-}
-
-fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
-    (0..3).map(|k| (a[k] - b[k]).powi(2)).sum()
 }
 
 /// Turns clip 2's motion root about the vertical by `turn` (radians) around
@@ -280,7 +235,8 @@ pub fn connect(
     }
     let cols1 = continuous_euler(first);
     let mut cols2 = continuous_euler(second);
-    align_branches(first, &cols1, &mut cols2);
+    let last_pose: Vec<f64> = cols1.iter().map(|c| c[l1 - 1]).collect();
+    align_to_pose(first, &last_pose, &mut cols2);
 
     let root = motion_root(first);
     let mut heading_turn_deg = 0.0;
@@ -341,7 +297,7 @@ pub fn connect(
         .collect();
     // Moving channels of the joined clip: a channel that only one clip moves
     // still counts when its move is large against the joined range.
-    let channels = moving_channels(first, &out, 0..l1 + l2, 0.1);
+    let channels = moving_rotation_channels(first, &out, 0..l1 + l2, 0.1);
     let root_pos = root_position_channels(first);
     let calm = Calm {
         channels: &channels,

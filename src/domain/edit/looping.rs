@@ -5,11 +5,12 @@
 //! the cycle's net displacement each time, so a walk keeps walking.
 
 use crate::domain::bvh::{Axis, Bvh};
-use crate::domain::motion::{clip_from_columns, continuous_euler, root_position_channels};
+use crate::domain::motion::{
+    clip_from_columns, continuous_euler, moving_rotation_channels, root_position_channels,
+};
 
 use super::seam::{Calm, SeamWindow, repair, resolve, score};
 use super::{DEFAULT_MAX_FRAMES, EditError, INERTIALIZATION_FRAMES, SeamMethod, SeamScores};
-use crate::domain::evaluate::moving_channels;
 
 /// Correction lengths (frames) `auto` tries after `m`, in order, when no
 /// method leaves a calm seam with the shorter one (`n` grows alike).
@@ -207,7 +208,7 @@ pub fn loop_clip(cycle: &Bvh, o: &LoopOptions) -> Result<(Bvh, LoopReport), Edit
             }
         })
         .collect();
-    let moving = moving_channels(cycle, &cols, 0..len, 0.1);
+    let moving = moving_rotation_channels(cycle, &cols, 0..len, 0.1);
     let calm = Calm {
         channels: &moving,
         root: &root,

@@ -19,6 +19,7 @@
 mod blend;
 mod connect;
 mod inertialize;
+pub mod interpolate;
 mod looping;
 mod seam;
 #[cfg(test)]
@@ -32,8 +33,8 @@ pub use seam::{
     CALM_FACTOR, CALM_SHARE, CALM_SLACK_DEG, MethodScore, SeamMethod, SeamScores, choose_method,
 };
 
+use crate::domain::edit::interpolate::InterpolateError;
 use crate::domain::evaluate::EvaluateError;
-use crate::domain::interpolate::InterpolateError;
 
 /// Why an edit could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -3,8 +3,8 @@
 //! and the scores of every method on it.
 
 use crate::domain::bvh::Bvh;
+use crate::domain::edit::interpolate::{Interpolation, SplineEnds, interpolate};
 use crate::domain::evaluate::{evaluate_columns, seam_score_columns};
-use crate::domain::interpolate::{Interpolation, SplineEnds, interpolate};
 
 use super::EditError;
 use super::inertialize::inertialize;

@@ -1,6 +1,6 @@
 //! Making angle channels comparable: continuous Euler series within a clip
-//! (no 360-degree wraps, no twin flips) and the same 360-degree branch and
-//! Euler twin across clips.
+//! (no 360-degree wraps, no twin flips) and, across clips, one clip brought
+//! onto the 360-degree branches and Euler twins of a pose it continues.
 //!
 //! A joint's Euler triple can flip mid-clip to its twin
 //! `(a + 180, 180 - b, c + 180)` (the same rotation), so a plain unwrap still
@@ -10,28 +10,11 @@
 
 use crate::domain::bvh::Bvh;
 
-use super::rotation::{EulerOrder, euler_to_quat, euler_twin, joint_rotation_order, quat_to_euler};
-use super::{rotation_channels, unwrap_degrees};
-
-/// Mean of a series (0 for an empty one).
-pub fn mean(series: &[f64]) -> f64 {
-    if series.is_empty() {
-        0.0
-    } else {
-        series.iter().sum::<f64>() / series.len() as f64
-    }
-}
-
-/// Shifts a whole series (degrees) by the multiple of 360 that brings its
-/// mean within 180 of `reference_mean`.
-pub fn align_branch(series: &mut [f64], reference_mean: f64) {
-    let k = ((reference_mean - mean(series)) / 360.0).round();
-    if k != 0.0 {
-        for v in series.iter_mut() {
-            *v += 360.0 * k;
-        }
-    }
-}
+use super::angles::unwrap_degrees;
+use super::rotation::{
+    EulerOrder, euler_to_quat, euler_twin, joint_rotation_order, quat_to_euler, twin_is_nearer,
+};
+use super::rotation_channels;
 
 /// For each joint with a full rotation triple: its order and the frame-row
 /// columns of its three rotation channels (listed order).
@@ -83,61 +66,28 @@ pub fn continuous_euler(bvh: &Bvh) -> Vec<Vec<f64>> {
     cols
 }
 
-/// Aligns clips of one skeleton (`layout`), given as columns
-/// (`clips[k][c][frame]`, continuous within each clip as from
-/// [`continuous_euler`] or `unwrapped_columns`), to the first clip: per
-/// joint, a clip whose mean triple is nearer the reference's as its twin
-/// is converted to the twin triple on every frame; then each rotation
-/// channel is shifted by the multiple of 360 that puts its mean within 180
-/// of the reference channel's mean. Position channels are left alone.
-pub fn align_clips(layout: &Bvh, clips: &mut [Vec<Vec<f64>>]) {
-    let Some((reference, rest)) = clips.split_first_mut() else {
-        return;
-    };
-    let means: Vec<f64> = reference.iter().map(|c| mean(c)).collect();
-    for clip in rest.iter_mut() {
-        align_to_means(layout, &means, clip);
-    }
-}
-
-/// Aligns one clip's columns (continuous, laid out as `layout`) to
-/// per-channel reference means (degrees for rotation channels, e.g. a
-/// fitted model's mean pose): the twin choice per joint and the 360-degree
-/// branch per rotation channel, as [`align_clips`] does. Channels without a
-/// reference mean are left alone.
-#[allow(clippy::needless_range_loop)]
-pub fn align_to_means(layout: &Bvh, means: &[f64], clip: &mut [Vec<f64>]) {
-    for (_, _, c) in rotation_triples(layout) {
-        if c.iter().any(|&ci| ci >= clip.len() || ci >= means.len()) {
-            continue;
-        }
-        let target = c.map(|ci| means[ci]);
-        let own = c.map(|ci| mean(&clip[ci]));
-        // The twin of the mean triple is the mean of the twin series.
-        if branch_distance(euler_twin(own), target) < branch_distance(own, target) {
-            let frames = c.iter().map(|&ci| clip[ci].len()).min().unwrap_or(0);
-            for f in 0..frames {
-                let t = euler_twin([clip[c[0]][f], clip[c[1]][f], clip[c[2]][f]]);
-                for i in 0..3 {
-                    clip[c[i]][f] = t[i];
+/// Brings a clip's columns (`clip[c][frame]`, continuous, laid out as
+/// `layout`) onto the branches of `pose` (one value per channel, degrees for
+/// rotations: e.g. the last frame of the clip this one continues): per
+/// joint, every frame becomes its Euler twin when the first frame's twin is
+/// nearer the pose's triple; then each rotation channel moves by the
+/// multiple of 360 that puts its first frame within 180 of the pose.
+/// Position channels are left alone.
+pub fn align_to_pose(layout: &Bvh, pose: &[f64], clip: &mut [Vec<f64>]) {
+    for (_, _, idx) in rotation_triples(layout) {
+        let end = idx.map(|c| pose[c]);
+        let start = idx.map(|c| clip[c][0]);
+        if twin_is_nearer(start, end) {
+            for f in 0..clip[idx[0]].len() {
+                let t = euler_twin(idx.map(|c| clip[c][f]));
+                for k in 0..3 {
+                    clip[idx[k]][f] = t[k];
                 }
             }
         }
     }
     for c in rotation_channels(layout) {
-        if let (Some(col), Some(&m)) = (clip.get_mut(c), means.get(c)) {
-            align_branch(col, m);
-        }
+        let turns = ((pose[c] - clip[c][0]) / 360.0).round();
+        clip[c].iter_mut().for_each(|v| *v += 360.0 * turns);
     }
-}
-
-/// Summed squared distance (degrees) from `t`, each angle moved to its
-/// 360-degree branch nearest `target`, to `target`.
-fn branch_distance(t: [f64; 3], target: [f64; 3]) -> f64 {
-    (0..3)
-        .map(|i| {
-            let d = t[i] - target[i];
-            (d - 360.0 * (d / 360.0).round()).powi(2)
-        })
-        .sum()
 }

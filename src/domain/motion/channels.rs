@@ -2,9 +2,11 @@
 //! which carry the body's translation, readable labels, and the motion table
 //! as unwrapped columns.
 
+use std::ops::Range;
+
 use crate::domain::bvh::Bvh;
 
-use super::{unwrap_degrees, wrap_degrees};
+use super::angles::{STILL_RANGE_DEG, range, unwrap_degrees, wrap_degrees};
 
 /// Frame-row indices of every rotation channel, in file order.
 pub fn rotation_channels(bvh: &Bvh) -> Vec<usize> {
@@ -23,6 +25,31 @@ pub fn position_channels(bvh: &Bvh) -> Vec<usize> {
         .enumerate()
         .filter(|(_, (_, c))| c.is_position())
         .map(|(i, _)| i)
+        .collect()
+}
+
+/// Frame-row indices of the moving rotation channels of columns laid out
+/// as `bvh`'s: range over `frames` above [`STILL_RANGE_DEG`] and at least
+/// `epsilon` times the largest rotation-channel range (degrees). Empty when
+/// nothing moves.
+pub fn moving_rotation_channels(
+    bvh: &Bvh,
+    cols: &[Vec<f64>],
+    frames: Range<usize>,
+    epsilon: f64,
+) -> Vec<usize> {
+    let ranges: Vec<(usize, f64)> = rotation_channels(bvh)
+        .into_iter()
+        .map(|c| (c, range(&cols[c][frames.clone()])))
+        .collect();
+    let r_max = ranges.iter().map(|r| r.1).fold(0.0, f64::max);
+    if r_max <= STILL_RANGE_DEG {
+        return Vec::new();
+    }
+    ranges
+        .into_iter()
+        .filter(|&(_, r)| r > STILL_RANGE_DEG && r / r_max >= epsilon)
+        .map(|(c, _)| c)
         .collect()
 }
 

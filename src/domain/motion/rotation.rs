@@ -163,6 +163,21 @@ pub fn euler_twin(t: [f64; 3]) -> [f64; 3] {
 /// Among `t`, its twin and their 360-degree shifts, the triple nearest to
 /// `near` (summed squared degrees).
 pub fn nearest_equivalent(t: [f64; 3], near: [f64; 3]) -> [f64; 3] {
+    let (plain, twin) = shifted_candidates(t, near);
+    if twin.1 < plain.1 { twin.0 } else { plain.0 }
+}
+
+/// Whether `t`'s twin, moved to its 360-degree branches nearest `near`, is
+/// strictly nearer `near` than `t` moved the same way (the choice
+/// [`nearest_equivalent`] makes).
+pub fn twin_is_nearer(t: [f64; 3], near: [f64; 3]) -> bool {
+    let (plain, twin) = shifted_candidates(t, near);
+    twin.1 < plain.1
+}
+
+/// `t` and its twin, each with every angle on its 360-degree branch nearest
+/// `near`, with their summed squared distance (degrees squared) to `near`.
+fn shifted_candidates(t: [f64; 3], near: [f64; 3]) -> (([f64; 3], f64), ([f64; 3], f64)) {
     let shift = |x: [f64; 3]| -> [f64; 3] {
         let mut out = x;
         for i in 0..3 {
@@ -173,7 +188,7 @@ pub fn nearest_equivalent(t: [f64; 3], near: [f64; 3]) -> [f64; 3] {
     let dist = |x: &[f64; 3]| -> f64 { (0..3).map(|i| (x[i] - near[i]).powi(2)).sum() };
     let a = shift(t);
     let b = shift(euler_twin(t));
-    if dist(&b) < dist(&a) { b } else { a }
+    ((a, dist(&a)), (b, dist(&b)))
 }
 
 fn principal_euler(order: EulerOrder, q: &UnitQuaternion<f64>) -> [f64; 3] {

@@ -12,7 +12,7 @@
 //! for callers that know the slopes (the seam editor can estimate them).
 //!
 //! ```
-//! use motionsmith::domain::interpolate::{lagrange, CubicSpline, SplineEnds};
+//! use motionsmith::domain::edit::interpolate::{lagrange, CubicSpline, SplineEnds};
 //! let xs = [0.0, 1.0, 3.0];
 //! let ys = [1.0, 2.0, 10.0]; // 1 + x^2
 //! assert!((lagrange(&xs, &ys, 2.0).unwrap() - 5.0).abs() < 1e-12);
