@@ -9,6 +9,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use motionsmith::domain::bvh::Bvh;
 use motionsmith::domain::cycle::{CycleOptions, find_cycle};
+use motionsmith::domain::interrupt::Never;
 use motionsmith::domain::synth::{WalkerParams, walker};
 use std::hint::black_box;
 use std::time::Duration;
@@ -36,18 +37,21 @@ fn cycle(c: &mut Criterion) {
     };
     for frames in [1_000, 4_000, 16_000, 36_000] {
         let walk = clip(frames);
-        let check = find_cycle(&walk, &CycleOptions::default()).expect("periodic");
+        let check = find_cycle(&walk, &CycleOptions::default(), &Never).expect("periodic");
         assert!(
             (check.period_frames as f64 - 33.3).abs() <= 1.0,
             "{check:?}"
         );
         group.bench_function(format!("find_cycle_{frames}_frames_default"), |b| {
             b.iter(|| {
-                black_box(find_cycle(black_box(&walk), &CycleOptions::default()).expect("periodic"))
+                black_box(
+                    find_cycle(black_box(&walk), &CycleOptions::default(), &Never)
+                        .expect("periodic"),
+                )
             })
         });
         group.bench_function(format!("find_cycle_{frames}_frames_no_trim"), |b| {
-            b.iter(|| black_box(find_cycle(black_box(&walk), &literal).expect("periodic")))
+            b.iter(|| black_box(find_cycle(black_box(&walk), &literal, &Never).expect("periodic")))
         });
     }
     group.finish();

@@ -21,10 +21,11 @@ use motionsmith::api::{self, AppState};
 use motionsmith::cache::model_bytes;
 use motionsmith::config::Config;
 use motionsmith::domain::bvh::{self, BvhLimits};
-use motionsmith::domain::features::FeatureParams;
+use motionsmith::domain::gait::FeatureParams;
+use motionsmith::domain::gait::{self, TrainingClip, TrainingOptions};
+use motionsmith::domain::interrupt::Never;
 use motionsmith::domain::pca::{PcaParams, Solver};
 use motionsmith::domain::rng::SplitMix64;
-use motionsmith::domain::training::{self, TrainingClip, TrainingOptions};
 use nalgebra::DMatrix;
 use std::hint::black_box;
 use tower::ServiceExt;
@@ -63,7 +64,7 @@ fn real_walks() -> Option<Vec<Walk>> {
     };
     let root = PathBuf::from(dir).join("bandai-namco-2");
     let table = std::fs::read_to_string(root.join("labels.csv")).expect("labels.csv");
-    let table = training::parse_labels_csv(&table).expect("labels");
+    let table = gait::parse_labels_csv(&table).expect("labels");
     let mut names: Vec<String> = std::fs::read_dir(root.join("walk"))
         .expect("walk folder")
         .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
@@ -74,9 +75,7 @@ fn real_walks() -> Option<Vec<Walk>> {
             .into_iter()
             .map(|n| {
                 let text = std::fs::read_to_string(root.join("walk").join(&n)).expect("walk");
-                let mut labels = training::labels_for(&table, &n)
-                    .cloned()
-                    .unwrap_or_default();
+                let mut labels = gait::labels_for(&table, &n).cloned().unwrap_or_default();
                 labels.remove("content");
                 (n, text, labels)
             })
@@ -98,10 +97,11 @@ fn gait(c: &mut Criterion) {
                 labels: l.clone(),
             })
             .collect();
-        training::train(
+        gait::train(
             &clips,
             &TrainingOptions::default(),
             &FeatureParams::default(),
+            &Never,
         )
         .expect("train")
     };
@@ -153,7 +153,7 @@ fn gait(c: &mut Criterion) {
     // The same walk already cut to one cycle: what the model costs without
     // cycle extraction.
     let parsed = bvh::parse(walk, &BvhLimits::default()).expect("walk");
-    let cut = training::cycle_of("walk", &parsed, training::CycleMode::Auto).expect("cycle");
+    let cut = gait::cycle_of("walk", &parsed, gait::CycleMode::Auto, &Never).expect("cycle");
     let cut_text = bvh::write(&cut.bvh);
     let emphasize_cut = serde_json::json!({
         "model_id": id, "bvh": cut_text, "cycle": "whole",
@@ -169,7 +169,7 @@ fn gait(c: &mut Criterion) {
     group.bench_function("cycle_extraction_of_one_walk", |b| {
         b.iter(|| {
             black_box(
-                training::cycle_of("walk", black_box(&parsed), training::CycleMode::Auto)
+                gait::cycle_of("walk", black_box(&parsed), gait::CycleMode::Auto, &Never)
                     .expect("cycle"),
             )
         })

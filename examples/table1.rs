@@ -19,6 +19,7 @@ use motionsmith::domain::cycle::{CycleOptions, extract_cycle};
 use motionsmith::domain::edit::{
     ConnectOptions, LoopOptions, MethodScore, SeamMethod, SeamScores, connect, loop_clip,
 };
+use motionsmith::domain::interrupt::Never;
 
 const METHODS: [SeamMethod; 4] = [
     SeamMethod::None,
@@ -136,7 +137,7 @@ fn cycles(dir: &Path, content: &str) -> BTreeMap<String, Bvh> {
                 continue;
             }
         };
-        match extract_cycle(&clip, &CycleOptions::default()) {
+        match extract_cycle(&clip, &CycleOptions::default(), &Never) {
             Ok((cycle, _)) => {
                 let name = path
                     .file_stem()

@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use lru::LruCache;
 
-use crate::domain::training::GaitModel;
+use crate::domain::gait::GaitModel;
 
 /// A cached model and what it costs.
 #[derive(Debug, Clone)]
@@ -304,9 +304,10 @@ pub fn model_bytes(m: &GaitModel) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::domain::features::FeatureParams;
-    use crate::domain::training::tests::synthetic_set;
-    use crate::domain::training::{TrainingOptions, train};
+    use crate::domain::gait::FeatureParams;
+    use crate::domain::gait::tests::synthetic_set;
+    use crate::domain::gait::{TrainingOptions, train};
+    use crate::domain::interrupt::Never;
 
     fn models(n: usize) -> Vec<Arc<GaitModel>> {
         let clips = synthetic_set();
@@ -316,7 +317,9 @@ mod tests {
                     components: Some(2 + i),
                     ..TrainingOptions::default()
                 };
-                Arc::new(train(&clips[..8], &options, &FeatureParams::default()).expect("train"))
+                Arc::new(
+                    train(&clips[..8], &options, &FeatureParams::default(), &Never).expect("train"),
+                )
             })
             .collect()
     }

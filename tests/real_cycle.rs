@@ -4,6 +4,7 @@
 
 use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
 use motionsmith::domain::cycle::{self, CycleOptions, CycleReport};
+use motionsmith::domain::interrupt::Never;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -63,7 +64,7 @@ fn every_real_walk_has_a_stride_between_0_7_and_1_7_s_and_the_cut_closes() {
     let mut bad = Vec::new();
     for (name, style, clip) in &walks {
         let report: CycleReport =
-            cycle::find_cycle(clip, &opts).unwrap_or_else(|e| panic!("{name}: {e}"));
+            cycle::find_cycle(clip, &opts, &Never).unwrap_or_else(|e| panic!("{name}: {e}"));
         if !(0.7..=1.7).contains(&report.period_s) {
             bad.push(format!(
                 "{name}: {:.3} s from frame {}",
@@ -126,7 +127,7 @@ fn at_least_13_of_the_14_real_runs_have_a_stride_between_0_45_and_1_s() {
     assert_eq!(runs.len(), 14);
     let mut good = 0;
     for (name, _, clip) in &runs {
-        match cycle::find_cycle(clip, &CycleOptions::default()) {
+        match cycle::find_cycle(clip, &CycleOptions::default(), &Never) {
             Ok(r) => {
                 eprintln!(
                     "{name}: {} frames, period {:.3} s from frame {}, score {:.3}, seam {:.2}",
@@ -152,7 +153,7 @@ fn real_right_hand_waves_use_mostly_the_right_arm_and_mostly_find_a_period() {
     let mut good = 0;
     let (mut arm_total, mut used_total, mut arm_majority) = (0, 0, 0);
     for (name, _, clip) in &waves {
-        match cycle::find_cycle(clip, &CycleOptions::default()) {
+        match cycle::find_cycle(clip, &CycleOptions::default(), &Never) {
             Ok(r) => {
                 let arm = r.channels_used.iter().filter(|l| is_right_arm(l)).count();
                 eprintln!(
@@ -198,7 +199,7 @@ fn with_an_energy_share_of_0_9_the_waves_are_measured_on_the_waving_arm() {
     };
     let (mut arm_total, mut used_total, mut arm_majority, mut good) = (0, 0, 0, 0);
     for (name, _, clip) in &waves {
-        let Ok(r) = cycle::find_cycle(clip, &opts) else {
+        let Ok(r) = cycle::find_cycle(clip, &opts, &Never) else {
             continue;
         };
         let arm = r.channels_used.iter().filter(|l| is_right_arm(l)).count();

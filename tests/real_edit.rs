@@ -9,6 +9,7 @@ use motionsmith::domain::cycle::{CycleOptions, extract_cycle};
 use motionsmith::domain::edit::{
     BlendOptions, ConnectOptions, LoopOptions, SeamMethod, blend, connect, loop_clip,
 };
+use motionsmith::domain::interrupt::Never;
 use motionsmith::domain::motion::{
     continuous_euler, motion_root, root_position_channels, rotation_channels,
 };
@@ -94,7 +95,7 @@ fn every_walk_loops_three_cycles_without_a_seam_jump_and_keeps_walking() {
     let mut worst = (1.0f64, String::new());
     for path in &paths {
         let walk = load(path);
-        let (cycle, _) = extract_cycle(&walk, &CycleOptions::default())
+        let (cycle, _) = extract_cycle(&walk, &CycleOptions::default(), &Never)
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let o = LoopOptions {
             cycles: 3,

@@ -9,13 +9,13 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use motionsmith::domain::bvh::{self, BvhLimits};
-use motionsmith::domain::emphasis::{self, EmphasisRequest, FeatureShift};
-use motionsmith::domain::features::FeatureParams;
+use motionsmith::domain::gait::{
+    self, CycleMode, EmphasisRequest, FeatureParams, FeatureShift, GaitModel, Representation,
+    TrainingClip, TrainingOptions,
+};
+use motionsmith::domain::interrupt::Never;
 use motionsmith::domain::motion::{root_position_channels, unwrapped_columns};
 use motionsmith::domain::pca::{Centering, PcaParams, Solver};
-use motionsmith::domain::training::{
-    self, CycleMode, GaitModel, Representation, TrainingClip, TrainingOptions,
-};
 use nalgebra::DMatrix;
 
 fn data_dir() -> Option<PathBuf> {
@@ -26,7 +26,7 @@ fn data_dir() -> Option<PathBuf> {
 /// The walks with their labels, in file order.
 fn walks(root: &std::path::Path) -> Vec<TrainingClip> {
     let table = std::fs::read_to_string(root.join("labels.csv")).expect("labels.csv");
-    let table = training::parse_labels_csv(&table).expect("labels parse");
+    let table = gait::parse_labels_csv(&table).expect("labels parse");
     let mut names: Vec<String> = std::fs::read_dir(root.join("walk"))
         .expect("walk folder")
         .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
@@ -37,7 +37,7 @@ fn walks(root: &std::path::Path) -> Vec<TrainingClip> {
         .iter()
         .map(|n| {
             let text = std::fs::read_to_string(root.join("walk").join(n)).expect("walk");
-            let mut labels = training::labels_for(&table, n).cloned().unwrap_or_default();
+            let mut labels = gait::labels_for(&table, n).cloned().unwrap_or_default();
             labels.remove("content");
             TrainingClip {
                 name: format!("walk/{n}"),
@@ -55,10 +55,11 @@ fn default_model(root: &std::path::Path) -> &'static (Vec<TrainingClip>, GaitMod
     static MODEL: OnceLock<(Vec<TrainingClip>, GaitModel)> = OnceLock::new();
     MODEL.get_or_init(|| {
         let clips = walks(root);
-        let model = training::train(
+        let model = gait::train(
             &clips,
             &TrainingOptions::default(),
             &FeatureParams::default(),
+            &Never,
         )
         .expect("train");
         (clips, model)
@@ -147,7 +148,8 @@ fn the_real_walks_give_gender_and_age_axes_with_held_out_auc_of_at_least_0_95() 
             representation,
             ..TrainingOptions::default()
         };
-        let model = training::train(&clips, &options, &FeatureParams::default()).expect("train");
+        let model =
+            gait::train(&clips, &options, &FeatureParams::default(), &Never).expect("train");
         describe(&model, &format!("{representation:?}"));
         for attribute in ["gender", "age"] {
             let auc = feature_auc(&model, attribute);
@@ -171,7 +173,7 @@ fn the_uncentred_euler_pca_makes_component_one_the_mean_walk() {
         centering: Centering::None,
         ..TrainingOptions::default()
     };
-    let model = training::train(&clips, &options, &FeatureParams::default()).expect("train");
+    let model = gait::train(&clips, &options, &FeatureParams::default(), &Never).expect("train");
     let v1 = &model.pca.components[0];
     let m = &model.mean_vector;
     let cos = v1.iter().zip(m).map(|(a, b)| a * b).sum::<f64>()
@@ -196,7 +198,7 @@ fn exact_and_randomized_pca_agree_on_the_real_walks() {
     let rows: Vec<Vec<f64>> = clips
         .iter()
         .map(|c| {
-            let cycle = training::cycle_of(&c.name, &c.bvh, CycleMode::Auto).expect("cycle");
+            let cycle = gait::cycle_of(&c.name, &c.bvh, CycleMode::Auto, &Never).expect("cycle");
             model.vectorise(&cycle.bvh, &c.name).expect("vector")
         })
         .collect();
@@ -240,10 +242,11 @@ fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_ind
         .position(|c| c.labels.get("style").is_some_and(|s| s == "normal"))
         .expect("a normal walk");
     let held = clips.remove(held);
-    let model = training::train(
+    let model = gait::train(
         &clips,
         &TrainingOptions::default(),
         &FeatureParams::default(),
+        &Never,
     )
     .expect("train");
     let req = EmphasisRequest {
@@ -254,8 +257,8 @@ fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_ind
         }],
         ..EmphasisRequest::default()
     };
-    let out = emphasis::emphasize(&model, Some(&held.bvh), &req).expect("emphasize");
-    let toward_female = |s: &BTreeMap<String, emphasis::FeatureScore>| {
+    let out = gait::emphasize(&model, Some(&held.bvh), &req, &Never).expect("emphasize");
+    let toward_female = |s: &BTreeMap<String, gait::FeatureScore>| {
         let g = &s["gender"];
         if g.toward == "female" {
             g.value
@@ -277,7 +280,7 @@ fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_ind
     let text = bvh::write(&out.bvh);
     let back = bvh::parse(&text, &BvhLimits::default()).expect("output parses");
     assert!(back.same_skeleton(&held.bvh));
-    let again = emphasis::score(&model, &back, Some(CycleMode::Whole)).expect("score");
+    let again = gait::score(&model, &back, Some(CycleMode::Whole), &Never).expect("score");
     let moved_again = toward_female(&again.features) - toward_female(&out.before.features);
     eprintln!(
         "held-out normal walk: +3 toward female moved {moved:.9} in model space, {moved_again:.3} after writing"
@@ -288,13 +291,14 @@ fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_ind
     );
 
     // Four cycles travel four strides; speed 1.25 shortens the cycle.
-    let four = emphasis::emphasize(
+    let four = gait::emphasize(
         &model,
         Some(&held.bvh),
         &EmphasisRequest {
             cycles: 4,
             ..req.clone()
         },
+        &Never,
     )
     .expect("four");
     let root = root_position_channels(&four.bvh);
@@ -327,13 +331,14 @@ fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_ind
             );
         }
     }
-    let fast = emphasis::emphasize(
+    let fast = gait::emphasize(
         &model,
         Some(&held.bvh),
         &EmphasisRequest {
             speed: 1.25,
             ..req.clone()
         },
+        &Never,
     )
     .expect("fast");
     let expected = fast.input_cycle_frames as f64 / 1.25;
@@ -356,7 +361,7 @@ fn an_old_plus_two_walk_comes_back_without_an_input_clip() {
         cycles: 2,
         ..EmphasisRequest::default()
     };
-    let out = emphasis::emphasize(model, None, &req).expect("emphasize");
+    let out = gait::emphasize(model, None, &req, &Never).expect("emphasize");
     let age = &out.after.features["age"];
     let value = if age.toward == "old" {
         age.value

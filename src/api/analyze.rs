@@ -23,12 +23,12 @@ use super::input::{BodyKind, Budget, blocking, body_bytes, parse_clip};
 use super::models::ModelProblems;
 use crate::cache::ModelCache;
 use crate::domain::bvh::BvhLimits;
-use crate::domain::features::FeatureParams;
-use crate::domain::interrupt::Interrupt;
-use crate::domain::pca::Centering;
-use crate::domain::training::{
+use crate::domain::gait::FeatureParams;
+use crate::domain::gait::{
     self, CycleMode, GaitModel, Representation, TrainingClip, TrainingOptions,
 };
+use crate::domain::interrupt::Interrupt;
+use crate::domain::pca::Centering;
 
 /// Most clips in one training request.
 pub const MAX_MOTIONS: usize = 10_000;
@@ -90,7 +90,7 @@ pub enum RepresentationDoc {
 #[into_params(parameter_in = Query)]
 pub struct AnalyzeOptions {
     /// Frames per normalised cycle (default: the set's mean cycle length),
-    /// 4 to 1000 (`training::MIN_FRAMES..=MAX_FRAMES`).
+    /// 4 to 1000 (`gait::MIN_FRAMES..=MAX_FRAMES`).
     #[param(minimum = 4, maximum = 1000)]
     #[schema(minimum = 4, maximum = 1000)]
     pub frames: Option<usize>,
@@ -372,11 +372,11 @@ pub fn train_model(
     stop: &dyn Interrupt,
 ) -> Result<(String, Arc<GaitModel>), ApiError> {
     let clips = parse_motions(motions, limits)?;
-    let id = training::model_id(&clips, options);
+    let id = gait::model_id(&clips, options);
     if let Some(model) = cache.and_then(|c| c.get(&id)) {
         return Ok((id, model));
     }
-    let model = Arc::new(training::train_with(
+    let model = Arc::new(gait::train(
         &clips,
         options,
         &FeatureParams::default(),
@@ -462,11 +462,11 @@ pub fn apply_labels(motions: &mut [MotionInput], text: &str) -> Result<(), ApiEr
         serde_json::from_str(text)
             .map_err(|e| ApiError::bad_request(format!("labels JSON: {e}")).in_field("labels"))?
     } else {
-        training::parse_labels_csv(text)
+        gait::parse_labels_csv(text)
             .map_err(|e| ApiError::bad_request(format!("labels CSV: {e}")).in_field("labels"))?
     };
     for m in motions {
-        if let Some(l) = training::labels_for(&table, &m.name) {
+        if let Some(l) = gait::labels_for(&table, &m.name) {
             m.labels = l.clone();
         }
     }

@@ -125,8 +125,7 @@ impl CycleParams {
     ) -> Result<ClipAnswer<CycleReportBody>, ApiError> {
         let curve = curve_query || self.curve.unwrap_or(false);
         let plot = self.plot.unwrap_or(false);
-        let (cycle, report) =
-            cycle::extract_cycle_with(clip, &self.options(curve || plot), interrupt)?;
+        let (cycle, report) = cycle::extract_cycle(clip, &self.options(curve || plot), interrupt)?;
         let svg = plot
             .then(|| plot::cycle_plot(&report, clip.frame_time))
             .flatten();

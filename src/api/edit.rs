@@ -17,7 +17,7 @@ use super::output::{ClipAnswer, ClipResponse, FormatParam, OutputFormat};
 use super::plots::{PlotParam, plot_requested};
 use super::problems::ClipProblems;
 use crate::domain::bvh::{Bvh, BvhLimits};
-use crate::domain::cycle::{CycleOptions, extract_cycle_with};
+use crate::domain::cycle::{CycleOptions, extract_cycle};
 use crate::domain::edit::{
     self, BlendOptions, BlendRotation, ConnectOptions, EditError, LoopOptions, MethodScore,
     SeamMethod, SeamScores,
@@ -220,7 +220,7 @@ impl LoopParams {
             ..LoopOptions::default()
         };
         let (cycle, start) = if self.extract_cycle.unwrap_or(false) {
-            let (cycle, report) = extract_cycle_with(&clip, &CycleOptions::default(), interrupt)
+            let (cycle, report) = extract_cycle(&clip, &CycleOptions::default(), interrupt)
                 .map_err(|e| ApiError::unprocessable(e.to_string()).with_type("cycle/not-found"))?;
             (cycle, Some(report.start_frame))
         } else {

@@ -19,11 +19,11 @@ use super::input::{Budget, JsonBody, parse_clip};
 use super::models::{ModelProblems, resolve};
 use super::output::{ClipAnswer, FormatParam, OutputFormat};
 use crate::domain::bvh::BvhLimits;
-use crate::domain::emphasis::{
+use crate::domain::gait::{
     self, ComponentShift, EmphasisMode, EmphasisRequest, FeatureScore, FeatureShift,
 };
+use crate::domain::gait::{CycleMode, GaitModel};
 use crate::domain::interrupt::{Interrupt, Never};
-use crate::domain::training::{CycleMode, GaitModel};
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
@@ -207,7 +207,7 @@ impl EmphasizeBody {
             cycles: self.cycles.unwrap_or(1),
             cycle: self.cycle,
         };
-        let out = emphasis::emphasize_with(model, input.as_ref(), &req, stop)?;
+        let out = gait::emphasize(model, input.as_ref(), &req, stop)?;
         let report = EmphasizeReport {
             features_before: values(&out.before.features),
             features_after: values(&out.after.features),
@@ -240,7 +240,7 @@ impl ScoreBody {
         stop: &dyn Interrupt,
     ) -> Result<ScoreResponse, ApiError> {
         let clip = parse_clip(&self.bvh, limits).map_err(|e| e.in_field("bvh"))?;
-        let s = emphasis::score_with(model, &clip, self.cycle, stop)?;
+        let s = gait::score(model, &clip, self.cycle, stop)?;
         Ok(ScoreResponse {
             features: values(&s.features),
             scores: s.scores,

@@ -224,7 +224,7 @@ where
 /// async fn extract(budget: Budget, ClipInput { bvh, options }: ClipInput<CycleParams>)
 ///     -> Result<Response, ApiError>
 /// {
-///     budget.run(move |stop| cycle::extract_cycle_with(&bvh, &options, stop)).await
+///     budget.run(move |stop| cycle::extract_cycle(&bvh, &options, stop)).await
 /// }
 /// ```
 #[derive(Debug, Clone)]

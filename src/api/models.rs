@@ -29,9 +29,10 @@ use super::problems::{
 use crate::cache::{CacheError, ModelCache};
 use crate::config::Config;
 use crate::domain::bvh::{self, BvhLimits};
-use crate::domain::emphasis::EmphasisError;
-use crate::domain::features::FeatureParams;
-use crate::domain::training::{self, GaitModel, TrainingClip, TrainingError, TrainingOptions};
+use crate::domain::gait::EmphasisError;
+use crate::domain::gait::FeatureParams;
+use crate::domain::gait::{self, GaitModel, TrainingClip, TrainingError, TrainingOptions};
+use crate::domain::interrupt::Never;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
@@ -114,7 +115,7 @@ pub fn preload(cache: &ModelCache, dir: &Path, limits: &BvhLimits) -> Result<Str
     let table = if labels_text.is_empty() {
         BTreeMap::new()
     } else {
-        training::parse_labels_csv(&labels_text).map_err(|e| format!("labels.csv: {e}"))?
+        gait::parse_labels_csv(&labels_text).map_err(|e| format!("labels.csv: {e}"))?
     };
     let folder = if dir.join("walk").is_dir() {
         dir.join("walk")
@@ -135,17 +136,15 @@ pub fn preload(cache: &ModelCache, dir: &Path, limits: &BvhLimits) -> Result<Str
             .unwrap_or_default();
         let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
         let bvh = bvh::parse(&text, limits).map_err(|e| format!("{name}: {e}"))?;
-        let mut labels = training::labels_for(&table, &name)
-            .cloned()
-            .unwrap_or_default();
+        let mut labels = gait::labels_for(&table, &name).cloned().unwrap_or_default();
         // `content` names the action of the whole folder: no contrast to learn.
         labels.remove("content");
         clips.push(TrainingClip { name, bvh, labels });
     }
     let options = TrainingOptions::default();
-    let id = training::model_id(&clips, &options);
-    let model =
-        training::train(&clips, &options, &FeatureParams::default()).map_err(|e| e.to_string())?;
+    let id = gait::model_id(&clips, &options);
+    let model = gait::train(&clips, &options, &FeatureParams::default(), &Never)
+        .map_err(|e| e.to_string())?;
     cache.pin(&id, Arc::new(model)).map_err(|e| e.to_string())?;
     Ok(id)
 }

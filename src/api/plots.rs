@@ -23,8 +23,8 @@ use super::error::ApiError;
 use super::input::blocking;
 use super::models::{ModelProblems, resolve};
 use super::output::{ClipFormat, OutputFormat};
+use crate::domain::gait::GaitModel;
 use crate::domain::plot::{self, PlotError};
-use crate::domain::training::GaitModel;
 
 /// Media type of the answers.
 pub const SVG: &str = "image/svg+xml";

@@ -12,9 +12,9 @@ use serde::de::DeserializeOwned;
 use crate::api::edit::{Method, Rotation};
 use crate::api::emphasize::{ComponentShiftIn, FeatureShiftIn};
 use crate::domain::bvh::BvhLimits;
-use crate::domain::emphasis::EmphasisMode;
+use crate::domain::gait::EmphasisMode;
+use crate::domain::gait::{CycleMode, Representation};
 use crate::domain::pca::Centering;
-use crate::domain::training::{CycleMode, Representation};
 
 /// The operations the binary runs without a server.
 #[derive(Debug, Subcommand)]

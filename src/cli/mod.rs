@@ -38,8 +38,8 @@ use crate::api::inspect::InspectResponse;
 use crate::api::models;
 use crate::api::output::ClipAnswer;
 use crate::domain::bvh::{self, Bvh, BvhLimits};
+use crate::domain::gait::GaitModel;
 use crate::domain::interrupt::Never;
-use crate::domain::training::GaitModel;
 
 /// Exit code: the input was refused.
 pub const EXIT_INPUT: u8 = 1;

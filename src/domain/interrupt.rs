@@ -8,6 +8,12 @@
 //! either finishes exactly as without the interrupt or stops with
 //! [`Interrupted`].
 //!
+//! The convention: each interruptible operation is one function whose last
+//! parameter is `interrupt: &dyn Interrupt` (`cycle::find_cycle`,
+//! `cycle::extract_cycle`, `gait::cycle_of`, `gait::train`, `gait::score`,
+//! `gait::emphasize`); a caller without a budget passes [`Never`]. There
+//! are no `foo` / `foo_with` pairs.
+//!
 //! ```
 //! use motionsmith::domain::interrupt::{Interrupt, Never};
 //! assert!(!Never.interrupted());

@@ -5,13 +5,11 @@
 pub mod bvh;
 pub mod cycle;
 pub mod edit;
-pub mod emphasis;
 pub mod evaluate;
-pub mod features;
+pub mod gait;
 pub mod interrupt;
 pub mod motion;
 pub mod pca;
 pub mod plot;
 pub mod rng;
 pub mod synth;
-pub mod training;

@@ -16,13 +16,14 @@ use motionsmith::config::Config;
 use motionsmith::domain::bvh::Axis;
 use motionsmith::domain::cycle::{self, CycleOptions};
 use motionsmith::domain::edit::{ConnectOptions, LoopOptions, connect, loop_clip};
-use motionsmith::domain::features::FeatureParams;
+use motionsmith::domain::gait::FeatureParams;
+use motionsmith::domain::gait::{
+    self, CycleMode, GaitModel, Representation, TrainingClip, TrainingOptions,
+};
+use motionsmith::domain::interrupt::Never;
 use motionsmith::domain::plot;
 use motionsmith::domain::rng::SplitMix64;
 use motionsmith::domain::synth::{self, StyleShift, SynthMotion, WalkerParams};
-use motionsmith::domain::training::{
-    self, CycleMode, GaitModel, Representation, TrainingClip, TrainingOptions,
-};
 
 use crate::helpers::get;
 
@@ -75,8 +76,9 @@ fn model() -> &'static (String, Arc<GaitModel>) {
             representation: Representation::Euler,
             ..TrainingOptions::default()
         };
-        let id = training::model_id(&clips, &options);
-        let model = training::train(&clips, &options, &FeatureParams::default()).expect("trains");
+        let id = gait::model_id(&clips, &options);
+        let model =
+            gait::train(&clips, &options, &FeatureParams::default(), &Never).expect("trains");
         (id, Arc::new(model))
     })
 }
@@ -364,6 +366,7 @@ fn edit_examples() -> Vec<(&'static str, String)> {
             include_curve: true,
             ..CycleOptions::default()
         },
+        &Never,
     )
     .expect("a cycle");
     let autocorrelation = plot::cycle_plot(&report, walk.frame_time).expect("curve");
@@ -602,6 +605,7 @@ async fn extract_cycle_plot_is_the_autocorrelation_with_the_period_marked() {
             include_curve: true,
             ..CycleOptions::default()
         },
+        &Never,
     )
     .expect("a cycle");
     let curve = report.curve.as_ref().expect("curve");

@@ -201,15 +201,10 @@ impl From<Interrupted> for CycleError {
     }
 }
 
-/// Finds one cycle in a clip's rotation channels.
-pub fn find_cycle(bvh: &Bvh, opts: &CycleOptions) -> Result<CycleReport, CycleError> {
-    find_cycle_with(bvh, opts, &Never)
-}
-
-/// [`find_cycle`] that asks `interrupt` once per start frame searched and
-/// stops with [`CycleError::Interrupted`] when told to; otherwise the same
-/// answer.
-pub fn find_cycle_with(
+/// Finds one cycle in a clip's rotation channels. Asks `interrupt` once
+/// per start frame searched and stops with [`CycleError::Interrupted`] when
+/// told to.
+pub fn find_cycle(
     bvh: &Bvh,
     opts: &CycleOptions,
     interrupt: &dyn Interrupt,
@@ -227,18 +222,14 @@ pub fn find_cycle_with(
 }
 
 /// Finds one cycle and cuts it out: frames `[start_frame, start_frame +
-/// period_frames)` of `bvh`, values as in the file.
-pub fn extract_cycle(bvh: &Bvh, opts: &CycleOptions) -> Result<(Bvh, CycleReport), CycleError> {
-    extract_cycle_with(bvh, opts, &Never)
-}
-
-/// [`extract_cycle`] with an [`Interrupt`] (see [`find_cycle_with`]).
-pub fn extract_cycle_with(
+/// period_frames)` of `bvh`, values as in the file. `interrupt` as for
+/// [`find_cycle`].
+pub fn extract_cycle(
     bvh: &Bvh,
     opts: &CycleOptions,
     interrupt: &dyn Interrupt,
 ) -> Result<(Bvh, CycleReport), CycleError> {
-    let report = find_cycle_with(bvh, opts, interrupt)?;
+    let report = find_cycle(bvh, opts, interrupt)?;
     let clip = bvh.slice_frames(
         report.start_frame,
         report.start_frame + report.period_frames,

@@ -41,7 +41,7 @@ fn walker_grid(noise: f64, seed0: u64) -> Vec<(f64, f64, usize, CycleReport, usi
                     min_period_s: 0.15,
                     ..options_up_to(6.5)
                 };
-                let report = find_cycle(&clip, &opts)
+                let report = find_cycle(&clip, &opts, &Never)
                     .unwrap_or_else(|e| panic!("fps {fps} period {period} lead {lead}: {e}"));
                 out.push((fps, period, lead, report, clip.frames));
             }
@@ -90,7 +90,7 @@ fn with_a_degree_of_noise_the_start_is_past_nine_tenths_of_the_lead_in() {
 #[test]
 fn a_non_integer_period_is_refined_to_a_fraction_of_a_frame() {
     let clip = walk(30.0, 37.4, 20, 5.0, 0.0, 1);
-    let report = find_cycle(&clip, &CycleOptions::default()).expect("periodic");
+    let report = find_cycle(&clip, &CycleOptions::default(), &Never).expect("periodic");
     assert!(
         (report.period_frames_refined - 37.4).abs() < 0.25,
         "{report:?}"
@@ -108,7 +108,7 @@ fn a_synthetic_run_and_a_wave_of_the_right_hand_are_found() {
         ..WalkerParams::default()
     })
     .expect("valid");
-    let report = find_cycle(&run, &CycleOptions::default()).expect("periodic");
+    let report = find_cycle(&run, &CycleOptions::default(), &Never).expect("periodic");
     assert!(
         (report.period_frames as f64 - 21.0).abs() <= 1.0,
         "{report:?}"
@@ -123,7 +123,7 @@ fn a_synthetic_run_and_a_wave_of_the_right_hand_are_found() {
         ..WalkerParams::default()
     })
     .expect("valid");
-    let report = find_cycle(&wave, &CycleOptions::default()).expect("periodic");
+    let report = find_cycle(&wave, &CycleOptions::default(), &Never).expect("periodic");
     assert!(
         (report.period_frames as f64 - 40.0).abs() <= 1.0,
         "{report:?}"
@@ -153,7 +153,7 @@ fn a_cmu_skeleton_at_120_fps_is_found_too() {
         ..WalkerParams::cmu()
     })
     .expect("valid");
-    let report = find_cycle(&clip, &CycleOptions::default()).expect("periodic");
+    let report = find_cycle(&clip, &CycleOptions::default(), &Never).expect("periodic");
     assert!(
         (report.period_frames as f64 - 128.0).abs() <= 1.0,
         "{report:?}"
@@ -164,7 +164,7 @@ fn a_cmu_skeleton_at_120_fps_is_found_too() {
 #[test]
 fn the_extracted_clip_is_the_reported_frames_of_the_input() {
     let clip = walk(30.0, 32.0, 40, 4.0, 0.5, 3);
-    let (cycle, report) = extract_cycle(&clip, &CycleOptions::default()).expect("periodic");
+    let (cycle, report) = extract_cycle(&clip, &CycleOptions::default(), &Never).expect("periodic");
     assert_eq!(cycle.frames, report.period_frames);
     assert_eq!(cycle.joints, clip.joints);
     assert_eq!(cycle.frame(0), clip.frame(report.start_frame));
@@ -178,7 +178,7 @@ fn the_extracted_clip_is_the_reported_frames_of_the_input() {
 fn synthetic_cycles_close_and_the_cut_adjustment_keeps_the_score() {
     for (i, period) in [28.0, 33.3, 41.7].into_iter().enumerate() {
         let clip = walk(30.0, period, 30, 5.0, 0.5, 40 + i as u64);
-        let report = find_cycle(&clip, &CycleOptions::default()).expect("periodic");
+        let report = find_cycle(&clip, &CycleOptions::default(), &Never).expect("periodic");
         assert!(report.seam_ratio <= 3.0, "{report:?}");
         let plain = find_cycle(
             &clip,
@@ -186,6 +186,7 @@ fn synthetic_cycles_close_and_the_cut_adjustment_keeps_the_score() {
                 refine_cut: false,
                 ..CycleOptions::default()
             },
+            &Never,
         )
         .expect("periodic");
         assert_eq!(plain.start_frame, report.search_start_frame);
@@ -204,7 +205,7 @@ fn the_curve_is_returned_on_request_and_peaks_at_the_period() {
         refine_cut: false,
         ..CycleOptions::default()
     };
-    let report = find_cycle(&clip, &opts).expect("periodic");
+    let report = find_cycle(&clip, &opts, &Never).expect("periodic");
     let curve = report.curve.as_ref().expect("asked for");
     assert!((curve[0] - 1.0).abs() < 1e-9);
     assert!((curve[report.period_frames] - report.score).abs() < 1e-9);
@@ -213,7 +214,7 @@ fn the_curve_is_returned_on_request_and_peaks_at_the_period() {
         "half a stride is anti-correlated"
     );
     assert_eq!(
-        find_cycle(&clip, &CycleOptions::default())
+        find_cycle(&clip, &CycleOptions::default(), &Never)
             .expect("periodic")
             .curve,
         None
@@ -233,8 +234,8 @@ fn an_euler_twin_flip_does_not_shrink_the_channel_selection() {
             row[first + i] = crate::domain::motion::wrap_degrees(t[i]);
         }
     }
-    let a = find_cycle(&clip, &CycleOptions::default()).expect("periodic");
-    let b = find_cycle(&flipped, &CycleOptions::default()).expect("periodic");
+    let a = find_cycle(&clip, &CycleOptions::default(), &Never).expect("periodic");
+    let b = find_cycle(&flipped, &CycleOptions::default(), &Never).expect("periodic");
     assert_eq!(a.channels_used, b.channels_used);
     assert_eq!(a.period_frames, b.period_frames);
 }
@@ -294,7 +295,7 @@ fn a_single_slow_sweep_of_every_joint_is_not_periodic() {
             .collect();
         clip.set_channel_series(c, &series);
     }
-    let err = find_cycle(&clip, &CycleOptions::default()).expect_err("a sweep");
+    let err = find_cycle(&clip, &CycleOptions::default(), &Never).expect_err("a sweep");
     assert!(
         matches!(
             err,
@@ -307,7 +308,7 @@ fn a_single_slow_sweep_of_every_joint_is_not_periodic() {
 #[test]
 fn a_clip_too_short_for_two_cycles_says_so() {
     let clip = walk(30.0, 32.0, 0, 0.5, 0.0, 1);
-    match find_cycle(&clip, &CycleOptions::default()) {
+    match find_cycle(&clip, &CycleOptions::default(), &Never) {
         Err(CycleError::TooShort { frames, needed }) => {
             assert_eq!(frames, 16);
             assert!(needed > frames);
@@ -404,7 +405,7 @@ fn bad_options_and_bad_columns_are_refused_with_the_field_named() {
 fn a_huge_period_range_on_a_long_clip_stays_bounded() {
     // max_period_s far beyond the clip: lags are capped by half the clip.
     let clip = walk(30.0, 30.0, 0, 12.0, 0.3, 8);
-    let report = find_cycle(&clip, &options_up_to(1.0e6)).expect("periodic");
+    let report = find_cycle(&clip, &options_up_to(1.0e6), &Never).expect("periodic");
     assert!(
         (report.period_frames as f64 - 30.0).abs() <= 1.0,
         "{report:?}"
@@ -467,20 +468,20 @@ fn an_interrupt_stops_the_search_and_no_interrupt_changes_nothing() {
     use std::sync::atomic::{AtomicBool, AtomicUsize};
     let clip = walk(30.0, 33.0, 20, 6.0, 0.2, 77);
     let opts = CycleOptions::default();
-    let plain = find_cycle(&clip, &opts).expect("a cycle");
+    let plain = find_cycle(&clip, &opts, &Never).expect("a cycle");
     // Allowed to run to the end: the same answer as without an interrupt.
     let patient = StopAfter(AtomicUsize::new(usize::MAX));
-    assert_eq!(find_cycle_with(&clip, &opts, &patient), Ok(plain.clone()));
+    assert_eq!(find_cycle(&clip, &opts, &patient), Ok(plain.clone()));
     // A raised flag stops at the first check; a budget of a few start
     // frames stops part way.
     let flag = AtomicBool::new(true);
     assert_eq!(
-        find_cycle_with(&clip, &opts, &flag),
+        find_cycle(&clip, &opts, &flag),
         Err(CycleError::Interrupted)
     );
     let impatient = StopAfter(AtomicUsize::new(5));
     assert_eq!(
-        extract_cycle_with(&clip, &opts, &impatient).map(|(_, r)| r),
+        extract_cycle(&clip, &opts, &impatient).map(|(_, r)| r),
         Err(CycleError::Interrupted)
     );
 }

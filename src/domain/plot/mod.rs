@@ -11,7 +11,7 @@
 //!   the seams marked (figs. 9, 11, 13).
 //!
 //! [`model`] derives the data of the first four from a trained
-//! [`GaitModel`](crate::domain::training::GaitModel); [`cycle_plot`],
+//! [`GaitModel`](crate::domain::gait::GaitModel); [`cycle_plot`],
 //! [`loop_plot`] and [`connect_plot`] draw the last two from an extraction
 //! report or from the clips of an edit. Each series is one `<g class="series ...">` element, the vertical
 //! markers are `<line class="marker">`, both axes carry a label with its

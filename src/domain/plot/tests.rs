@@ -8,12 +8,13 @@ use super::*;
 use crate::domain::bvh::Axis;
 use crate::domain::cycle::{self, CycleOptions};
 use crate::domain::edit::{ConnectOptions, LoopOptions, connect, loop_clip};
-use crate::domain::features::FeatureParams;
-use crate::domain::rng::SplitMix64;
-use crate::domain::synth::{self, StyleShift, WalkerParams};
-use crate::domain::training::{
+use crate::domain::gait::FeatureParams;
+use crate::domain::gait::{
     self, CycleMode, GaitModel, Representation, TrainingClip, TrainingOptions,
 };
+use crate::domain::interrupt::Never;
+use crate::domain::rng::SplitMix64;
+use crate::domain::synth::{self, StyleShift, WalkerParams};
 
 /// What a test reads back from an SVG document.
 struct Parsed {
@@ -275,7 +276,7 @@ fn trained(components: Option<usize>) -> GaitModel {
         components,
         ..TrainingOptions::default()
     };
-    training::train(&clips, &options, &FeatureParams::default()).expect("trains")
+    gait::train(&clips, &options, &FeatureParams::default(), &Never).expect("trains")
 }
 
 #[test]
@@ -359,6 +360,7 @@ fn cycle_plot_marks_the_extracted_period() {
             include_curve: true,
             ..CycleOptions::default()
         },
+        &Never,
     )
     .expect("cycle");
     let svg = cycle_plot(&report, clip.frame_time).expect("curve present");
@@ -369,7 +371,7 @@ fn cycle_plot_marks_the_extracted_period() {
         report.period_frames_refined
     )));
     assert!((report.period_frames_refined - 32.0).abs() < 1.0);
-    let (_, no_curve) = cycle::extract_cycle(&clip, &CycleOptions::default()).unwrap();
+    let (_, no_curve) = cycle::extract_cycle(&clip, &CycleOptions::default(), &Never).unwrap();
     assert_eq!(cycle_plot(&no_curve, clip.frame_time), None);
 }
 

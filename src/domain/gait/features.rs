@@ -22,12 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::domain::rng::SplitMix64;
 
-/// Labels of one attribute, one entry per clip (`None`: not labelled).
-#[derive(Debug, Clone, PartialEq)]
-pub struct LabelColumn {
-    pub attribute: String,
-    pub values: Vec<Option<String>>,
-}
+use super::labels::LabelColumn;
 
 /// Settings of the attribute analysis.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
