@@ -90,7 +90,7 @@ pub enum RepresentationDoc {
 #[into_params(parameter_in = Query)]
 pub struct AnalyzeOptions {
     /// Frames per normalised cycle (default: the set's mean cycle length),
-    /// 4 to 1000 (`gait::MIN_FRAMES..=MAX_FRAMES`).
+    /// 4 to 1000 (`training::MIN_FRAMES..=MAX_FRAMES`).
     #[param(minimum = 4, maximum = 1000)]
     #[schema(minimum = 4, maximum = 1000)]
     pub frames: Option<usize>,

@@ -7,7 +7,7 @@ use motionsmith::domain::synth::{
     SkeletonKind, StyleShift, SynthError, SynthMotion, WalkerParams, style_vector, walker,
 };
 
-use super::{angle_diff, walk};
+use super::{ZXY6, angle_diff, walk};
 
 #[test]
 fn walker_clips_parse_back_exactly_through_write_and_parse() {
@@ -38,15 +38,7 @@ fn bandai_skeleton_has_the_real_names_and_six_zxy_channels_per_joint() {
     for name in ["Hips", "Chest", "LowerArm_R", "Toes_L", "UpperLeg_R"] {
         assert!(clip.joint_index(name).is_some(), "{name}");
     }
-    let want = [
-        Channel::X_POSITION,
-        Channel::Y_POSITION,
-        Channel::Z_POSITION,
-        Channel::Z_ROTATION,
-        Channel::X_ROTATION,
-        Channel::Y_ROTATION,
-    ];
-    assert!(clip.joints.iter().all(|j| j.channels == want));
+    assert!(clip.joints.iter().all(|j| j.channels == ZXY6));
     assert!((clip.frame_time - 1.0 / 30.0).abs() < 1e-15);
     assert_eq!(motion_root(&clip), 1, "Hips carries the translation");
 }

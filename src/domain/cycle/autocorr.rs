@@ -400,7 +400,7 @@ impl BlockFft {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::domain::rng::SplitMix64;
 
@@ -416,7 +416,7 @@ mod tests {
     }
 
     /// Pearson coefficient written out with two-pass means, as the definition reads.
-    fn direct_pearson(x: &[f64], s: usize, tau: usize) -> f64 {
+    pub(in crate::domain::cycle) fn direct_pearson(x: &[f64], s: usize, tau: usize) -> f64 {
         let a = &x[s..x.len() - tau];
         let b = &x[s + tau..];
         let n = a.len() as f64;

@@ -260,6 +260,7 @@ fn coarse_to_fine(
 
 #[cfg(test)]
 mod tests {
+    use super::super::autocorr::tests::direct_pearson;
     use super::*;
     use crate::domain::interrupt::Never;
     use crate::domain::rng::SplitMix64;
@@ -296,17 +297,16 @@ mod tests {
         })
     }
 
-    /// Pearson coefficient of `x[s..end-tau]` and `x[s+tau..end]`, two-pass.
-    fn pearson(x: &[f64], s: usize, tau: usize) -> f64 {
-        let a = &x[s..x.len() - tau];
-        let b = &x[s + tau..];
-        let n = a.len() as f64;
-        let ma = a.iter().sum::<f64>() / n;
-        let mb = b.iter().sum::<f64>() / n;
-        let cov: f64 = a.iter().zip(b).map(|(p, q)| (p - ma) * (q - mb)).sum();
-        let va: f64 = a.iter().map(|p| (p - ma).powi(2)).sum();
-        let vb: f64 = b.iter().map(|q| (q - mb).powi(2)).sum();
-        cov / (va * vb).sqrt()
+    /// The peak rule with its longest period capped to what `upto` lags
+    /// can show.
+    fn rule_up_to(plan: &Plan, upto: usize) -> PeakRule {
+        PeakRule {
+            max_period: plan
+                .rule
+                .max_period
+                .min(upto.saturating_sub(plan.rule.half_window + 1)),
+            ..plan.rule
+        }
     }
 
     /// The method written literally: every S, every lag, two-pass Pearson.
@@ -316,15 +316,11 @@ mod tests {
         for s in 0..=plan.last_start(frames)? {
             let upto = plan.usable_lags(frames, s);
             let curve: Vec<f64> = (0..=upto)
-                .map(|tau| cols.iter().map(|x| pearson(x, s, tau)).sum::<f64>() / cols.len() as f64)
+                .map(|tau| {
+                    cols.iter().map(|x| direct_pearson(x, s, tau)).sum::<f64>() / cols.len() as f64
+                })
                 .collect();
-            let rule = PeakRule {
-                max_period: plan
-                    .rule
-                    .max_period
-                    .min(upto.saturating_sub(plan.rule.half_window + 1)),
-                ..plan.rule
-            };
+            let rule = rule_up_to(plan, upto);
             if let Some(peak) = first_peak(&curve, &rule) {
                 let rank = if plan.balanced {
                     let t = peak.lag;
@@ -408,13 +404,7 @@ mod tests {
                     continue;
                 };
                 let whole = sums.mean_curve(&sig, upto);
-                let rule = PeakRule {
-                    max_period: plan
-                        .rule
-                        .max_period
-                        .min(upto.saturating_sub(plan.rule.half_window + 1)),
-                    ..plan.rule
-                };
+                let rule = rule_up_to(&plan, upto);
                 let want = first_peak(&whole, &rule);
                 let got = evaluate(&sig, &sums, &plan, &mut hint).map(|f| f.peak);
                 assert_eq!(got, want, "case {case}, start {}", sums.start);

@@ -378,9 +378,9 @@ mod emphasize {
 
     use crate::domain::bvh;
     use crate::domain::gait::{
-        ComponentShift, CycleMode, EmphasisError, EmphasisMode, EmphasisRequest, FeatureParams,
-        FeatureScore, FeatureShift, GaitModel, TrainingClip, TrainingOptions, emphasize, score,
-        train,
+        ComponentShift, CycleMode, Emphasis, EmphasisError, EmphasisMode, EmphasisRequest,
+        FeatureParams, FeatureScore, FeatureShift, GaitModel, TrainingClip, TrainingOptions,
+        emphasize, score, train,
     };
     use crate::domain::interrupt::Never;
     use crate::domain::motion::{root_position_channels, rotation_channels};
@@ -399,6 +399,11 @@ mod emphasize {
         )
         .expect("train");
         (model, held)
+    }
+
+    /// The held-out clip emphasised as `req` asks, without an interrupt.
+    fn emphasized(model: &GaitModel, held: &TrainingClip, req: &EmphasisRequest) -> Emphasis {
+        emphasize(model, Some(&held.bvh), req, &Never).expect("emphasize")
     }
 
     fn toward(scores: &BTreeMap<String, FeatureScore>, attribute: &str, group: &str) -> f64 {
@@ -420,7 +425,7 @@ mod emphasize {
     #[test]
     fn a_shift_of_three_moves_the_feature_by_exactly_three_and_keeps_the_residual() {
         let (model, held) = model_and_held_out();
-        let out = emphasize(&model, Some(&held.bvh), &female(3.0), &Never).expect("emphasize");
+        let out = emphasized(&model, &held, &female(3.0));
         let moved = toward(&out.after.features, "gender", "female")
             - toward(&out.before.features, "gender", "female");
         assert!((moved - 3.0).abs() < 1e-9, "moved {moved}");
@@ -457,7 +462,7 @@ mod emphasize {
             mode: EmphasisMode::Scale,
             ..EmphasisRequest::default()
         };
-        let out = emphasize(&model, Some(&held.bvh), &req, &Never).expect("emphasize");
+        let out = emphasized(&model, &held, &req);
         assert!((out.after.scores[1] - 2.0 * out.before.scores[1]).abs() < 1e-9);
         assert!((out.after.scores[0] - out.before.scores[0]).abs() < 1e-9);
     }
@@ -465,16 +470,14 @@ mod emphasize {
     #[test]
     fn four_cycles_travel_four_strides_and_the_loop_has_no_seam_jump() {
         let (model, held) = model_and_held_out();
-        let out = emphasize(
+        let out = emphasized(
             &model,
-            Some(&held.bvh),
+            &held,
             &EmphasisRequest {
                 cycles: 4,
                 ..female(2.0)
             },
-            &Never,
-        )
-        .expect("emphasize");
+        );
         let t = out.output_cycle_frames;
         assert_eq!(out.bvh.frames, 4 * t);
         let cols = crate::domain::motion::unwrapped_columns(&out.bvh);
@@ -504,16 +507,14 @@ mod emphasize {
     #[test]
     fn speed_one_and_a_quarter_shortens_the_cycle_to_four_fifths() {
         let (model, held) = model_and_held_out();
-        let out = emphasize(
+        let out = emphasized(
             &model,
-            Some(&held.bvh),
+            &held,
             &EmphasisRequest {
                 speed: 1.25,
                 ..EmphasisRequest::default()
             },
-            &Never,
-        )
-        .expect("emphasize");
+        );
         let expected = out.input_cycle_frames as f64 / 1.25;
         assert!((out.output_cycle_frames as f64 - expected).abs() <= 1.0);
         assert!(out.after.duration_s < out.before.duration_s);

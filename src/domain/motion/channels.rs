@@ -4,26 +4,25 @@
 
 use std::ops::Range;
 
-use crate::domain::bvh::Bvh;
+use crate::domain::bvh::{Bvh, Channel};
 
 use super::angles::{STILL_RANGE_DEG, range, unwrap_degrees, wrap_degrees};
 
 /// Frame-row indices of every rotation channel, in file order.
 pub fn rotation_channels(bvh: &Bvh) -> Vec<usize> {
-    bvh.channel_layout()
-        .iter()
-        .enumerate()
-        .filter(|(_, (_, c))| c.is_rotation())
-        .map(|(i, _)| i)
-        .collect()
+    channels_where(bvh, Channel::is_rotation)
 }
 
 /// Frame-row indices of every position channel, in file order.
 pub fn position_channels(bvh: &Bvh) -> Vec<usize> {
+    channels_where(bvh, Channel::is_position)
+}
+
+fn channels_where(bvh: &Bvh, keep: impl Fn(Channel) -> bool) -> Vec<usize> {
     bvh.channel_layout()
         .iter()
         .enumerate()
-        .filter(|(_, (_, c))| c.is_position())
+        .filter(|(_, (_, c))| keep(*c))
         .map(|(i, _)| i)
         .collect()
 }
@@ -129,7 +128,7 @@ pub fn channel_label(bvh: &Bvh, index: usize) -> String {
 }
 
 /// The frame-row index of the channel named by joint and channel, if any.
-pub fn find_channel(bvh: &Bvh, joint: &str, channel: crate::domain::bvh::Channel) -> Option<usize> {
+pub fn find_channel(bvh: &Bvh, joint: &str, channel: Channel) -> Option<usize> {
     let j = bvh.joint_index(joint)?;
     let pos = bvh.joints[j].channels.iter().position(|&c| c == channel)?;
     Some(bvh.channel_offsets()[j] + pos)
