@@ -80,6 +80,17 @@ pub(crate) fn synthetic_set() -> Vec<TrainingClip> {
         .collect()
 }
 
+/// A model of `clips` with the default options, without an interrupt.
+fn trained_with_defaults(clips: &[TrainingClip]) -> super::GaitModel {
+    super::train(
+        clips,
+        &super::TrainingOptions::default(),
+        &super::FeatureParams::default(),
+        &crate::domain::interrupt::Never,
+    )
+    .expect("train")
+}
+
 /// Training: the planted directions are found, typed errors, interrupts.
 mod train {
     use crate::domain::gait::{
@@ -90,7 +101,7 @@ mod train {
     use crate::domain::motion::rotation_channels;
     use crate::domain::synth::{self, SkeletonKind, StyleShift, WalkerParams};
 
-    use super::{planted, synthetic_set};
+    use super::{planted, synthetic_set, trained_with_defaults};
 
     /// The planted direction in the model's vector layout (Euler), unit length.
     fn planted_direction(model: &GaitModel, styles: &[StyleShift]) -> Vec<f64> {
@@ -174,13 +185,7 @@ mod train {
     #[test]
     fn the_rotation_vector_representation_names_the_same_features() {
         let clips = synthetic_set();
-        let model = train(
-            &clips,
-            &TrainingOptions::default(),
-            &FeatureParams::default(),
-            &Never,
-        )
-        .expect("train");
+        let model = trained_with_defaults(&clips);
         for (attribute, positive) in [("gender", "female"), ("age", "old")] {
             let f = model
                 .features
@@ -293,12 +298,9 @@ mod train {
 
 /// The model: its id, export and import, stored labels.
 mod model {
-    use crate::domain::gait::{
-        FeatureParams, GaitModel, Representation, TrainingOptions, model_id, train,
-    };
-    use crate::domain::interrupt::Never;
+    use crate::domain::gait::{GaitModel, Representation, TrainingOptions, model_id};
 
-    use super::synthetic_set;
+    use super::{synthetic_set, trained_with_defaults};
 
     #[test]
     fn the_same_inputs_give_the_same_model_id_and_other_options_another() {
@@ -317,13 +319,7 @@ mod model {
     #[test]
     fn a_model_survives_export_and_import_unchanged() {
         let clips = synthetic_set();
-        let model = train(
-            &clips[..12],
-            &TrainingOptions::default(),
-            &FeatureParams::default(),
-            &Never,
-        )
-        .expect("train");
+        let model = trained_with_defaults(&clips[..12]);
         model.validate().expect("valid");
         let text = serde_json::to_string(&model).expect("json");
         let back: GaitModel = serde_json::from_str(&text).expect("parse");
@@ -336,13 +332,7 @@ mod model {
         let mut clips = synthetic_set();
         clips.truncate(12);
         clips[3].labels.insert("gender".into(), String::new());
-        let model = train(
-            &clips,
-            &TrainingOptions::default(),
-            &FeatureParams::default(),
-            &Never,
-        )
-        .expect("train");
+        let model = trained_with_defaults(&clips);
         let groups = model.clip_groups("gender").expect("labels are stored");
         let expected: Vec<Option<String>> = clips
             .iter()
@@ -379,31 +369,25 @@ mod emphasize {
     use crate::domain::bvh;
     use crate::domain::gait::{
         ComponentShift, CycleMode, Emphasis, EmphasisError, EmphasisMode, EmphasisRequest,
-        FeatureParams, FeatureScore, FeatureShift, GaitModel, TrainingClip, TrainingOptions,
-        emphasize, score, train,
+        FeatureScore, FeatureShift, GaitModel, TrainingClip, emphasize, score,
     };
     use crate::domain::interrupt::Never;
     use crate::domain::motion::{root_position_channels, rotation_channels};
 
-    use super::synthetic_set;
+    use super::{synthetic_set, trained_with_defaults};
 
     /// A model of 39 walkers and the held-out 40th (a young male).
     fn model_and_held_out() -> (GaitModel, TrainingClip) {
         let mut clips = synthetic_set();
         let held = clips.remove(clips.len() - 1);
-        let model = train(
-            &clips,
-            &TrainingOptions::default(),
-            &FeatureParams::default(),
-            &Never,
-        )
-        .expect("train");
+        let model = trained_with_defaults(&clips);
         (model, held)
     }
 
     /// The held-out clip emphasised as `req` asks, without an interrupt.
-    fn emphasized(model: &GaitModel, held: &TrainingClip, req: &EmphasisRequest) -> Emphasis {
-        emphasize(model, Some(&held.bvh), req, &Never).expect("emphasize")
+    fn held_out_emphasized(req: &EmphasisRequest) -> Emphasis {
+        let (model, held) = model_and_held_out();
+        emphasize(&model, Some(&held.bvh), req, &Never).expect("emphasize")
     }
 
     fn toward(scores: &BTreeMap<String, FeatureScore>, attribute: &str, group: &str) -> f64 {
@@ -425,7 +409,7 @@ mod emphasize {
     #[test]
     fn a_shift_of_three_moves_the_feature_by_exactly_three_and_keeps_the_residual() {
         let (model, held) = model_and_held_out();
-        let out = emphasized(&model, &held, &female(3.0));
+        let out = emphasize(&model, Some(&held.bvh), &female(3.0), &Never).expect("emphasize");
         let moved = toward(&out.after.features, "gender", "female")
             - toward(&out.before.features, "gender", "female");
         assert!((moved - 3.0).abs() < 1e-9, "moved {moved}");
@@ -453,7 +437,6 @@ mod emphasize {
 
     #[test]
     fn scale_mode_multiplies_the_named_components() {
-        let (model, held) = model_and_held_out();
         let req = EmphasisRequest {
             components: vec![ComponentShift {
                 index: 2,
@@ -462,22 +445,17 @@ mod emphasize {
             mode: EmphasisMode::Scale,
             ..EmphasisRequest::default()
         };
-        let out = emphasized(&model, &held, &req);
+        let out = held_out_emphasized(&req);
         assert!((out.after.scores[1] - 2.0 * out.before.scores[1]).abs() < 1e-9);
         assert!((out.after.scores[0] - out.before.scores[0]).abs() < 1e-9);
     }
 
     #[test]
     fn four_cycles_travel_four_strides_and_the_loop_has_no_seam_jump() {
-        let (model, held) = model_and_held_out();
-        let out = emphasized(
-            &model,
-            &held,
-            &EmphasisRequest {
-                cycles: 4,
-                ..female(2.0)
-            },
-        );
+        let out = held_out_emphasized(&EmphasisRequest {
+            cycles: 4,
+            ..female(2.0)
+        });
         let t = out.output_cycle_frames;
         assert_eq!(out.bvh.frames, 4 * t);
         let cols = crate::domain::motion::unwrapped_columns(&out.bvh);
@@ -506,15 +484,10 @@ mod emphasize {
 
     #[test]
     fn speed_one_and_a_quarter_shortens_the_cycle_to_four_fifths() {
-        let (model, held) = model_and_held_out();
-        let out = emphasized(
-            &model,
-            &held,
-            &EmphasisRequest {
-                speed: 1.25,
-                ..EmphasisRequest::default()
-            },
-        );
+        let out = held_out_emphasized(&EmphasisRequest {
+            speed: 1.25,
+            ..EmphasisRequest::default()
+        });
         let expected = out.input_cycle_frames as f64 / 1.25;
         assert!((out.output_cycle_frames as f64 - expected).abs() <= 1.0);
         assert!(out.after.duration_s < out.before.duration_s);
