@@ -26,9 +26,8 @@
 
 use std::ops::Range;
 
-use nalgebra::{Unit, UnitQuaternion, Vector3};
-
-use crate::domain::bvh::{Axis, Bvh, Channel};
+use crate::domain::bvh::Bvh;
+use crate::domain::motion::rotation::channels_rotation;
 use crate::domain::motion::{continuous_euler, moving_rotation_channels};
 
 /// Why a clip could not be evaluated.
@@ -284,8 +283,8 @@ pub(crate) fn seam_score_columns(bvh: &Bvh, cols: &[Vec<f64>], frame: usize) -> 
         let off = offsets[j];
         let n = joint.channels.len();
         let at = |f: usize| -> Vec<f64> { (off..off + n).map(|c| cols[c][f]).collect() };
-        let a = joint_quaternion(&joint.channels, &at(frame - 1));
-        let b = joint_quaternion(&joint.channels, &at(frame));
+        let a = channels_rotation(&joint.channels, &at(frame - 1));
+        let b = channels_rotation(&joint.channels, &at(frame));
         angles.push(a.angle_to(&b).to_degrees());
     }
     let mean = if angles.is_empty() {
@@ -302,27 +301,10 @@ pub(crate) fn seam_score_columns(bvh: &Bvh, cols: &[Vec<f64>], frame: usize) -> 
     })
 }
 
-/// A joint's rotation from its channel values (degrees) in the joint's own
-/// channel order: BVH composes the listed rotations left to right.
-pub(crate) fn joint_quaternion(channels: &[Channel], values: &[f64]) -> UnitQuaternion<f64> {
-    let mut q = UnitQuaternion::identity();
-    for (ch, &v) in channels.iter().zip(values) {
-        if ch.is_rotation() {
-            let axis = match ch.axis {
-                Axis::X => Vector3::x_axis(),
-                Axis::Y => Vector3::y_axis(),
-                Axis::Z => Vector3::z_axis(),
-            };
-            q *= UnitQuaternion::from_axis_angle(&Unit::new_unchecked(*axis), v.to_radians());
-        }
-    }
-    q
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::domain::bvh::Joint;
+    use crate::domain::bvh::{Channel, Joint};
     use std::f64::consts::TAU;
 
     #[test]
@@ -511,15 +493,5 @@ mod tests {
         assert!(clean.max_velocity_jump < 1e-9);
         assert_eq!(seam_score(&bvh, 1), None);
         assert_eq!(seam_score(&bvh, 19), None);
-    }
-
-    #[test]
-    fn joint_quaternion_composes_channels_in_file_order() {
-        let q = joint_quaternion(&[Channel::Z_ROTATION, Channel::X_ROTATION], &[90.0, 90.0]);
-        // R = Rz(90) Rx(90): the y axis goes to z under Rx, z stays under Rz.
-        let v = q * Vector3::y();
-        assert!((v - Vector3::z()).norm() < 1e-12);
-        let v = q * Vector3::x();
-        assert!((v - Vector3::y()).norm() < 1e-12);
     }
 }

@@ -21,7 +21,7 @@
 
 use nalgebra::{Unit, UnitQuaternion, Vector3};
 
-use crate::domain::bvh::{Axis, Bvh, Joint};
+use crate::domain::bvh::{Axis, Bvh, Channel, Joint};
 
 /// One of the six Tait-Bryan orders, named by the order in which the
 /// rotation channels are listed in the file (`Zxy` for
@@ -226,22 +226,23 @@ pub fn joint_quaternions(bvh: &Bvh, joint: usize) -> Vec<UnitQuaternion<f64>> {
         return Vec::new();
     };
     let first = bvh.channel_offsets()[joint];
-    let rot: Vec<(usize, Axis)> = j
-        .channels
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| c.is_rotation())
-        .map(|(i, c)| (first + i, c.axis))
-        .collect();
+    let last = first + j.channels.len();
     (0..bvh.frames)
-        .map(|f| {
-            let row = bvh.frame(f);
-            rot.iter()
-                .fold(UnitQuaternion::identity(), |acc, &(c, axis)| {
-                    acc * axis_quat(axis, row[c])
-                })
-        })
+        .map(|f| channels_rotation(&j.channels, &bvh.frame(f)[first..last]))
         .collect()
+}
+
+/// A joint's local rotation from its channel values (degrees), in the
+/// joint's own channel order: BVH composes the listed rotations left to
+/// right; position channels are skipped.
+pub fn channels_rotation(channels: &[Channel], values: &[f64]) -> UnitQuaternion<f64> {
+    channels
+        .iter()
+        .zip(values)
+        .filter(|(c, _)| c.is_rotation())
+        .fold(UnitQuaternion::identity(), |acc, (c, &v)| {
+            acc * axis_quat(c.axis, v)
+        })
 }
 
 /// The angle (degrees, in [0, 180]) of the rotation taking `a` to `b`;
@@ -330,7 +331,6 @@ mod tests {
 
     #[test]
     fn joint_rotation_order_reads_channel_positions() {
-        use crate::domain::bvh::Channel;
         let joint = Joint {
             name: "Hips".into(),
             parent: None,
@@ -354,5 +354,15 @@ mod tests {
             ..joint
         };
         assert_eq!(joint_rotation_order(&only_two), None);
+    }
+
+    #[test]
+    fn channels_rotation_composes_channels_in_file_order() {
+        let q = channels_rotation(&[Channel::Z_ROTATION, Channel::X_ROTATION], &[90.0, 90.0]);
+        // R = Rz(90) Rx(90): the y axis goes to z under Rx, z stays under Rz.
+        let v = q * Vector3::y();
+        assert!((v - Vector3::z()).norm() < 1e-12);
+        let v = q * Vector3::x();
+        assert!((v - Vector3::y()).norm() < 1e-12);
     }
 }
