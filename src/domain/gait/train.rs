@@ -124,51 +124,59 @@ fn joint_bases(
     cycles: &[(String, CycleClip)],
     names: &[String],
 ) -> Result<Vec<JointBasis>, TrainingError> {
+    names.iter().map(|name| joint_basis(cycles, name)).collect()
+}
+
+fn joint_basis(cycles: &[(String, CycleClip)], name: &str) -> Result<JointBasis, TrainingError> {
     let (first_name, first) = &cycles[0];
-    names
-        .iter()
-        .map(|name| {
-            let missing = || TrainingError::MissingJoint {
-                clip: first_name.clone(),
-                joint: name.clone(),
-            };
-            let j = first.bvh.joint_index(name).ok_or_else(missing)?;
-            let (order, slots) = joint_rotation_order(&first.bvh.joints[j]).ok_or_else(missing)?;
-            let off = first.bvh.channel_offsets()[j];
-            let start = slots.map(|s| first.bvh.value(0, off + s));
-            let triples = aligned_triples(&first.bvh, j, slots, start);
-            let n = triples.len() as f64;
-            let reference_euler = [0, 1, 2].map(|a| triples.iter().map(|t| t[a]).sum::<f64>() / n);
-            // Hemisphere-aligned quaternion average over every cycle frame.
-            let mut acc = nalgebra::Vector4::zeros();
-            let mut anchor: Option<nalgebra::Vector4<f64>> = None;
-            for (clip, c) in cycles {
-                let basis = JointBasis {
-                    joint: name.clone(),
-                    order: order.name().to_string(),
-                    reference_euler,
-                    mean_rotation: [1.0, 0.0, 0.0, 0.0],
-                };
-                let (jj, o, sl) = locate(&c.bvh, clip, &basis, Representation::Rotvec)?;
-                let off = c.bvh.channel_offsets()[jj];
-                for f in 0..c.bvh.frames {
-                    let row = c.bvh.frame(f);
-                    let q = euler_to_quat(o, sl.map(|s| row[off + s]))
-                        .into_inner()
-                        .coords;
-                    let a = *anchor.get_or_insert(q);
-                    acc += if q.dot(&a) < 0.0 { -q } else { q };
-                }
-            }
-            let mean = UnitQuaternion::from_quaternion(Quaternion::from(acc));
-            Ok(JointBasis {
-                joint: name.clone(),
-                order: order.name().to_string(),
-                reference_euler,
-                mean_rotation: quat_array(&mean),
-            })
-        })
-        .collect()
+    let missing = || TrainingError::MissingJoint {
+        clip: first_name.clone(),
+        joint: name.to_string(),
+    };
+    let j = first.bvh.joint_index(name).ok_or_else(missing)?;
+    let (order, slots) = joint_rotation_order(&first.bvh.joints[j]).ok_or_else(missing)?;
+    let mut basis = JointBasis {
+        joint: name.to_string(),
+        order: order.name().to_string(),
+        reference_euler: reference_euler(&first.bvh, j, slots),
+        mean_rotation: [1.0, 0.0, 0.0, 0.0],
+    };
+    basis.mean_rotation = mean_rotation(cycles, &basis)?;
+    Ok(basis)
+}
+
+/// The mean over the first cycle of a joint's continuous Euler triple
+/// (degrees): the branch every clip's triples are brought near.
+fn reference_euler(first: &Bvh, joint: usize, slots: [usize; 3]) -> [f64; 3] {
+    let off = first.channel_offsets()[joint];
+    let start = slots.map(|s| first.value(0, off + s));
+    let triples = aligned_triples(first, joint, slots, start);
+    let n = triples.len() as f64;
+    [0, 1, 2].map(|a| triples.iter().map(|t| t[a]).sum::<f64>() / n)
+}
+
+/// Hemisphere-aligned quaternion average (w, x, y, z) of a joint's rotation
+/// over every frame of every cycle.
+fn mean_rotation(
+    cycles: &[(String, CycleClip)],
+    basis: &JointBasis,
+) -> Result<[f64; 4], TrainingError> {
+    let mut acc = nalgebra::Vector4::zeros();
+    let mut anchor: Option<nalgebra::Vector4<f64>> = None;
+    for (clip, c) in cycles {
+        let (j, order, slots) = locate(&c.bvh, clip, basis, Representation::Rotvec)?;
+        let off = c.bvh.channel_offsets()[j];
+        for f in 0..c.bvh.frames {
+            let row = c.bvh.frame(f);
+            let q = euler_to_quat(order, slots.map(|s| row[off + s]))
+                .into_inner()
+                .coords;
+            let a = *anchor.get_or_insert(q);
+            acc += if q.dot(&a) < 0.0 { -q } else { q };
+        }
+    }
+    let mean = UnitQuaternion::from_quaternion(Quaternion::from(acc));
+    Ok(quat_array(&mean))
 }
 
 /// Stage 3: frames per normalised cycle, F (asked for, or the mean cycle
