@@ -72,7 +72,10 @@ fn remove_twin_flips(cols: &mut [Vec<f64>]) {
 /// Indices of the columns whose range is at least `epsilon` times the
 /// largest range, and, of those, the fewest largest whose squared ranges
 /// add up to `energy_share` of their sum (1 keeps them all); in column
-/// order, empty when nothing moves.
+/// order, empty when nothing moves. Unlike
+/// `motion::moving_rotation_channels` (evaluation, seams) a column is not
+/// dropped for being still on its own (SPEC section 2 keeps every column
+/// with R_i / R_max >= epsilon).
 pub(super) fn select_by_range(cols: &[Vec<f64>], epsilon: f64, energy_share: f64) -> Vec<usize> {
     let ranges: Vec<f64> = cols.iter().map(|c| range(c)).collect();
     let r_max = ranges.iter().copied().fold(0.0, f64::max);

@@ -136,7 +136,8 @@ pub fn find_channel(bvh: &Bvh, joint: &str, channel: Channel) -> Option<usize> {
 
 /// All channels as columns (`cols[c][frame]`), rotation channels unwrapped
 /// along time (degrees; no step over 180 between frames). Position columns
-/// are the file's values.
+/// are the file's values. Euler twin flips stay: see
+/// [`continuous_euler`](super::continuous_euler) for columns without them.
 pub fn unwrapped_columns(bvh: &Bvh) -> Vec<Vec<f64>> {
     let mut cols = bvh.columns();
     for c in rotation_channels(bvh) {

@@ -1,10 +1,18 @@
 //! The motion model over a parsed clip: typed channels, angle wrapping and
 //! unwrapping, continuous Euler channels and branch alignment, linear
 //! resampling, Euler <-> quaternion conversion in each joint's own channel
-//! order, and forward kinematics. Each primitive exists once, here; where
-//! two variants are needed they stand side by side, named for what differs
-//! ([`unwrap_degrees`] and [`unwrap_degrees_stepwise`]; [`unwrapped_columns`]
-//! and [`continuous_euler`], which also removes Euler twin flips).
+//! order, and forward kinematics.
+//!
+//! Each primitive exists once, here. Where two variants are needed they
+//! stand side by side, named for what differs:
+//! - one series: [`unwrap_degrees`] (whole turns per sample) and
+//!   [`unwrap_degrees_stepwise`] (sums wrapped steps; cycle extraction);
+//! - one joint's triples: [`unwrap_removing_twins`] (picks among the triple
+//!   and its twin, exact);
+//! - a whole clip: [`unwrapped_columns`] (plain unwrap, twin flips stay) and
+//!   [`continuous_euler`] (through quaternions, no twin flips);
+//! - resampling: [`resample_linear`] (open stretch) and
+//!   [`resample_cycle_linear`] (one period with its drift).
 //!
 //! All angles are degrees; time is measured in frames unless a name says
 //! seconds.
