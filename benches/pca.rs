@@ -23,10 +23,11 @@ use motionsmith::api::{self, AppState};
 use motionsmith::cache::model_bytes;
 use motionsmith::config::Config;
 use motionsmith::domain::bvh::{self, BvhLimits};
-use motionsmith::domain::features::FeatureParams;
+use motionsmith::domain::gait::FeatureParams;
+use motionsmith::domain::gait::{self, TrainingClip, TrainingOptions};
+use motionsmith::domain::interrupt::Never;
 use motionsmith::domain::pca::{PcaParams, Solver};
 use motionsmith::domain::rng::SplitMix64;
-use motionsmith::domain::training::{self, TrainingClip, TrainingOptions};
 use nalgebra::DMatrix;
 use std::hint::black_box;
 use tower::ServiceExt;
@@ -75,10 +76,11 @@ fn gait(c: &mut Criterion) {
                 labels: w.labels.clone(),
             })
             .collect();
-        training::train(
+        gait::train(
             &clips,
             &TrainingOptions::default(),
             &FeatureParams::default(),
+            &Never,
         )
         .expect("train")
     };
@@ -130,7 +132,7 @@ fn gait(c: &mut Criterion) {
     // The same walk already cut to one cycle: what the model costs without
     // cycle extraction.
     let parsed = bvh::parse(walk, &BvhLimits::default()).expect("walk");
-    let cut = training::cycle_of("walk", &parsed, training::CycleMode::Auto).expect("cycle");
+    let cut = gait::cycle_of("walk", &parsed, gait::CycleMode::Auto, &Never).expect("cycle");
     let cut_text = bvh::write(&cut.bvh);
     let emphasize_cut = serde_json::json!({
         "model_id": id, "bvh": cut_text, "cycle": "whole",
@@ -146,7 +148,7 @@ fn gait(c: &mut Criterion) {
     group.bench_function("cycle_extraction_of_one_walk", |b| {
         b.iter(|| {
             black_box(
-                training::cycle_of("walk", black_box(&parsed), training::CycleMode::Auto)
+                gait::cycle_of("walk", black_box(&parsed), gait::CycleMode::Auto, &Never)
                     .expect("cycle"),
             )
         })

@@ -12,13 +12,13 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use motionsmith::domain::bvh::{self, BvhLimits};
-use motionsmith::domain::emphasis::{self, EmphasisRequest, FeatureShift};
-use motionsmith::domain::features::FeatureParams;
+use motionsmith::domain::gait::{
+    self, CycleMode, EmphasisRequest, FeatureParams, FeatureShift, GaitModel, Representation,
+    TrainingClip, TrainingOptions,
+};
+use motionsmith::domain::interrupt::Never;
 use motionsmith::domain::motion::{root_position_channels, unwrapped_columns};
 use motionsmith::domain::pca::{Centering, PcaParams, Solver};
-use motionsmith::domain::training::{
-    self, CycleMode, GaitModel, Representation, TrainingClip, TrainingOptions,
-};
 use nalgebra::DMatrix;
 
 use common::data::{data_dir, labelled_walks};
@@ -42,10 +42,11 @@ fn default_model(root: &Path) -> &'static (Vec<TrainingClip>, GaitModel) {
     static MODEL: OnceLock<(Vec<TrainingClip>, GaitModel)> = OnceLock::new();
     MODEL.get_or_init(|| {
         let clips = walks(root);
-        let model = training::train(
+        let model = gait::train(
             &clips,
             &TrainingOptions::default(),
             &FeatureParams::default(),
+            &Never,
         )
         .expect("train");
         (clips, model)
@@ -131,7 +132,8 @@ fn the_real_walks_give_gender_and_age_axes_with_held_out_auc_of_at_least_0_95() 
             representation,
             ..TrainingOptions::default()
         };
-        let model = training::train(&clips, &options, &FeatureParams::default()).expect("train");
+        let model =
+            gait::train(&clips, &options, &FeatureParams::default(), &Never).expect("train");
         describe(&model, &format!("{representation:?}"));
         for attribute in ["gender", "age"] {
             let auc = feature_auc(&model, attribute);
@@ -152,7 +154,7 @@ fn the_uncentred_euler_pca_makes_component_one_the_mean_walk() {
         centering: Centering::None,
         ..TrainingOptions::default()
     };
-    let model = training::train(&clips, &options, &FeatureParams::default()).expect("train");
+    let model = gait::train(&clips, &options, &FeatureParams::default(), &Never).expect("train");
     let v1 = &model.pca.components[0];
     let m = &model.mean_vector;
     let cos = v1.iter().zip(m).map(|(a, b)| a * b).sum::<f64>()
@@ -174,7 +176,7 @@ fn exact_and_randomized_pca_agree_on_the_real_walks() {
     let rows: Vec<Vec<f64>> = clips
         .iter()
         .map(|c| {
-            let cycle = training::cycle_of(&c.name, &c.bvh, CycleMode::Auto).expect("cycle");
+            let cycle = gait::cycle_of(&c.name, &c.bvh, CycleMode::Auto, &Never).expect("cycle");
             model.vectorise(&cycle.bvh, &c.name).expect("vector")
         })
         .collect();
@@ -215,10 +217,11 @@ fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_ind
         .position(|c| c.labels.get("style").is_some_and(|s| s == "normal"))
         .expect("a normal walk");
     let held = clips.remove(held);
-    let model = training::train(
+    let model = gait::train(
         &clips,
         &TrainingOptions::default(),
         &FeatureParams::default(),
+        &Never,
     )
     .expect("train");
     let req = EmphasisRequest {
@@ -229,8 +232,8 @@ fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_ind
         }],
         ..EmphasisRequest::default()
     };
-    let out = emphasis::emphasize(&model, Some(&held.bvh), &req).expect("emphasize");
-    let toward_female = |s: &BTreeMap<String, emphasis::FeatureScore>| {
+    let out = gait::emphasize(&model, Some(&held.bvh), &req, &Never).expect("emphasize");
+    let toward_female = |s: &BTreeMap<String, gait::FeatureScore>| {
         let g = &s["gender"];
         if g.toward == "female" {
             g.value
@@ -252,7 +255,7 @@ fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_ind
     let text = bvh::write(&out.bvh);
     let back = bvh::parse(&text, &BvhLimits::default()).expect("output parses");
     assert!(back.same_skeleton(&held.bvh));
-    let again = emphasis::score(&model, &back, Some(CycleMode::Whole)).expect("score");
+    let again = gait::score(&model, &back, Some(CycleMode::Whole), &Never).expect("score");
     let moved_again = toward_female(&again.features) - toward_female(&out.before.features);
     eprintln!(
         "held-out normal walk: +3 toward female moved {moved:.9} in model space, {moved_again:.3} after writing"
@@ -263,13 +266,14 @@ fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_ind
     );
 
     // Four cycles travel four strides; speed 1.25 shortens the cycle.
-    let four = emphasis::emphasize(
+    let four = gait::emphasize(
         &model,
         Some(&held.bvh),
         &EmphasisRequest {
             cycles: 4,
             ..req.clone()
         },
+        &Never,
     )
     .expect("four");
     let root = root_position_channels(&four.bvh);
@@ -302,13 +306,14 @@ fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_ind
             );
         }
     }
-    let fast = emphasis::emphasize(
+    let fast = gait::emphasize(
         &model,
         Some(&held.bvh),
         &EmphasisRequest {
             speed: 1.25,
             ..req.clone()
         },
+        &Never,
     )
     .expect("fast");
     let expected = fast.input_cycle_frames as f64 / 1.25;
@@ -328,7 +333,7 @@ fn an_old_plus_two_walk_comes_back_without_an_input_clip() {
         cycles: 2,
         ..EmphasisRequest::default()
     };
-    let out = emphasis::emphasize(model, None, &req).expect("emphasize");
+    let out = gait::emphasize(model, None, &req, &Never).expect("emphasize");
     let age = &out.after.features["age"];
     let value = if age.toward == "old" {
         age.value

@@ -26,10 +26,9 @@
 
 use std::ops::Range;
 
-use nalgebra::{Unit, UnitQuaternion, Vector3};
-
-use crate::domain::bvh::{Axis, Bvh, Channel};
-use crate::domain::motion::continuous_euler;
+use crate::domain::bvh::Bvh;
+use crate::domain::motion::rotation::channels_rotation;
+use crate::domain::motion::{continuous_euler, moving_rotation_channels};
 
 /// Why a clip could not be evaluated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -120,45 +119,6 @@ pub fn smoothness(series: &[f64], frames: Range<usize>, margin: usize) -> Option
     Some(sum / (hi - lo) as f64)
 }
 
-/// The clip's motion table as columns, rotation channels continuous along
-/// time (no 360-degree wraps, no Euler twin flips; degrees).
-pub(crate) fn unwrapped_columns(bvh: &Bvh) -> Vec<Vec<f64>> {
-    continuous_euler(bvh)
-}
-
-/// Frame-row indices of the moving rotation channels: range (over `frames`)
-/// at least `epsilon` times the largest rotation-channel range.
-pub(crate) fn moving_channels(
-    bvh: &Bvh,
-    cols: &[Vec<f64>],
-    frames: Range<usize>,
-    epsilon: f64,
-) -> Vec<usize> {
-    let layout = bvh.channel_layout();
-    let ranges: Vec<(usize, f64)> = layout
-        .iter()
-        .enumerate()
-        .filter(|(_, (_, ch))| ch.is_rotation())
-        .map(|(c, _)| {
-            let s = &cols[c][frames.clone()];
-            let max = s.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-            let min = s.iter().cloned().fold(f64::INFINITY, f64::min);
-            (c, max - min)
-        })
-        .collect();
-    let r_max = ranges.iter().map(|r| r.1).fold(0.0, f64::max);
-    // Quaternion round trips leave ~1e-14 degrees of noise on still channels.
-    const STILL_DEG: f64 = 1e-9;
-    if r_max <= STILL_DEG {
-        return Vec::new();
-    }
-    ranges
-        .into_iter()
-        .filter(|&(_, r)| r > STILL_DEG && r / r_max >= epsilon)
-        .map(|(c, _)| c)
-        .collect()
-}
-
 /// What to evaluate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EvaluateOptions {
@@ -226,7 +186,7 @@ pub fn evaluate(bvh: &Bvh, opts: &EvaluateOptions) -> Result<Evaluation, Evaluat
             });
         }
     }
-    let cols = unwrapped_columns(bvh);
+    let cols = continuous_euler(bvh);
     evaluate_columns(bvh, &cols, frames, smooth, opts.margin, opts.epsilon)
 }
 
@@ -239,7 +199,7 @@ pub(crate) fn evaluate_columns(
     margin: usize,
     epsilon: f64,
 ) -> Result<Evaluation, EvaluateError> {
-    let moving = moving_channels(bvh, cols, frames.clone(), epsilon);
+    let moving = moving_rotation_channels(bvh, cols, frames.clone(), epsilon);
     if moving.is_empty() {
         return Err(EvaluateError::NoMovingChannels);
     }
@@ -288,7 +248,7 @@ pub struct SeamScore {
 /// Scores the seam before `frame`; needs two frames before it and one after
 /// (`2 <= frame < frames - 1`), else `None`.
 pub fn seam_score(bvh: &Bvh, frame: usize) -> Option<SeamScore> {
-    let cols = unwrapped_columns(bvh);
+    let cols = continuous_euler(bvh);
     seam_score_columns(bvh, &cols, frame)
 }
 
@@ -323,8 +283,8 @@ pub(crate) fn seam_score_columns(bvh: &Bvh, cols: &[Vec<f64>], frame: usize) -> 
         let off = offsets[j];
         let n = joint.channels.len();
         let at = |f: usize| -> Vec<f64> { (off..off + n).map(|c| cols[c][f]).collect() };
-        let a = joint_quaternion(&joint.channels, &at(frame - 1));
-        let b = joint_quaternion(&joint.channels, &at(frame));
+        let a = channels_rotation(&joint.channels, &at(frame - 1));
+        let b = channels_rotation(&joint.channels, &at(frame));
         angles.push(a.angle_to(&b).to_degrees());
     }
     let mean = if angles.is_empty() {
@@ -341,27 +301,10 @@ pub(crate) fn seam_score_columns(bvh: &Bvh, cols: &[Vec<f64>], frame: usize) -> 
     })
 }
 
-/// A joint's rotation from its channel values (degrees) in the joint's own
-/// channel order: BVH composes the listed rotations left to right.
-pub(crate) fn joint_quaternion(channels: &[Channel], values: &[f64]) -> UnitQuaternion<f64> {
-    let mut q = UnitQuaternion::identity();
-    for (ch, &v) in channels.iter().zip(values) {
-        if ch.is_rotation() {
-            let axis = match ch.axis {
-                Axis::X => Vector3::x_axis(),
-                Axis::Y => Vector3::y_axis(),
-                Axis::Z => Vector3::z_axis(),
-            };
-            q *= UnitQuaternion::from_axis_angle(&Unit::new_unchecked(*axis), v.to_radians());
-        }
-    }
-    q
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::domain::bvh::Joint;
+    use crate::domain::bvh::{Channel, Joint};
     use std::f64::consts::TAU;
 
     #[test]
@@ -550,15 +493,5 @@ mod tests {
         assert!(clean.max_velocity_jump < 1e-9);
         assert_eq!(seam_score(&bvh, 1), None);
         assert_eq!(seam_score(&bvh, 19), None);
-    }
-
-    #[test]
-    fn joint_quaternion_composes_channels_in_file_order() {
-        let q = joint_quaternion(&[Channel::Z_ROTATION, Channel::X_ROTATION], &[90.0, 90.0]);
-        // R = Rz(90) Rx(90): the y axis goes to z under Rx, z stays under Rz.
-        let v = q * Vector3::y();
-        assert!((v - Vector3::z()).norm() < 1e-12);
-        let v = q * Vector3::x();
-        assert!((v - Vector3::y()).norm() < 1e-12);
     }
 }

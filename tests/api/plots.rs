@@ -16,13 +16,14 @@ use motionsmith::config::Config;
 use motionsmith::domain::bvh::{Axis, Bvh};
 use motionsmith::domain::cycle::{self, CycleOptions, CycleReport};
 use motionsmith::domain::edit::{ConnectOptions, LoopOptions, connect, loop_clip};
-use motionsmith::domain::features::FeatureParams;
+use motionsmith::domain::gait::FeatureParams;
+use motionsmith::domain::gait::{
+    self, CycleMode, GaitModel, Representation, TrainingClip, TrainingOptions,
+};
+use motionsmith::domain::interrupt::Never;
 use motionsmith::domain::plot;
 use motionsmith::domain::synth::{
     self, LabelledWalkers, PlantedAttribute, StyleShift, SynthMotion, WalkerParams, WalkerVariation,
-};
-use motionsmith::domain::training::{
-    self, CycleMode, GaitModel, Representation, TrainingClip, TrainingOptions,
 };
 
 use crate::helpers::get;
@@ -78,8 +79,9 @@ fn model() -> &'static (String, Arc<GaitModel>) {
             representation: Representation::Euler,
             ..TrainingOptions::default()
         };
-        let id = training::model_id(&clips, &options);
-        let model = training::train(&clips, &options, &FeatureParams::default()).expect("trains");
+        let id = gait::model_id(&clips, &options);
+        let model =
+            gait::train(&clips, &options, &FeatureParams::default(), &Never).expect("trains");
         (id, Arc::new(model))
     })
 }
@@ -353,7 +355,7 @@ fn cycle_with_curve(walk: &Bvh) -> (Bvh, CycleReport) {
         include_curve: true,
         ..CycleOptions::default()
     };
-    cycle::extract_cycle(walk, &options).expect("a cycle")
+    cycle::extract_cycle(walk, &options, &Never).expect("a cycle")
 }
 
 /// The autocorrelation of a walk from a stand, and a loop and a connect of

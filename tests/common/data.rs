@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use motionsmith::domain::training;
+use motionsmith::domain::gait;
 
 /// The data set's folder, or `None` with a skip note when
 /// `MOTIONSMITH_DATA` is unset.
@@ -48,14 +48,12 @@ pub struct LabelledWalk {
 /// `root/labels.csv` (without `content`, which is `walk` for all of them).
 pub fn labelled_walks(root: &Path) -> Vec<LabelledWalk> {
     let table = std::fs::read_to_string(root.join("labels.csv")).expect("labels.csv");
-    let table = training::parse_labels_csv(&table).expect("labels parse");
+    let table = gait::parse_labels_csv(&table).expect("labels parse");
     clips_in(&root.join("walk"))
         .iter()
         .map(|path| {
             let name = file_name(path);
-            let mut labels = training::labels_for(&table, &name)
-                .cloned()
-                .unwrap_or_default();
+            let mut labels = gait::labels_for(&table, &name).cloned().unwrap_or_default();
             labels.remove("content");
             LabelledWalk {
                 text: std::fs::read_to_string(path).expect("readable walk"),

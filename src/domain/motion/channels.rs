@@ -2,27 +2,53 @@
 //! which carry the body's translation, readable labels, and the motion table
 //! as unwrapped columns.
 
-use crate::domain::bvh::Bvh;
+use std::ops::Range;
 
-use super::{unwrap_degrees, wrap_degrees};
+use crate::domain::bvh::{Bvh, Channel};
+
+use super::angles::{STILL_RANGE_DEG, range, unwrap_degrees, wrap_degrees};
 
 /// Frame-row indices of every rotation channel, in file order.
 pub fn rotation_channels(bvh: &Bvh) -> Vec<usize> {
-    bvh.channel_layout()
-        .iter()
-        .enumerate()
-        .filter(|(_, (_, c))| c.is_rotation())
-        .map(|(i, _)| i)
-        .collect()
+    channels_where(bvh, Channel::is_rotation)
 }
 
 /// Frame-row indices of every position channel, in file order.
 pub fn position_channels(bvh: &Bvh) -> Vec<usize> {
+    channels_where(bvh, Channel::is_position)
+}
+
+fn channels_where(bvh: &Bvh, keep: impl Fn(Channel) -> bool) -> Vec<usize> {
     bvh.channel_layout()
         .iter()
         .enumerate()
-        .filter(|(_, (_, c))| c.is_position())
+        .filter(|(_, (_, c))| keep(*c))
         .map(|(i, _)| i)
+        .collect()
+}
+
+/// Frame-row indices of the moving rotation channels of columns laid out
+/// as `bvh`'s: range over `frames` above [`STILL_RANGE_DEG`] and at least
+/// `epsilon` times the largest rotation-channel range (degrees). Empty when
+/// nothing moves.
+pub fn moving_rotation_channels(
+    bvh: &Bvh,
+    cols: &[Vec<f64>],
+    frames: Range<usize>,
+    epsilon: f64,
+) -> Vec<usize> {
+    let ranges: Vec<(usize, f64)> = rotation_channels(bvh)
+        .into_iter()
+        .map(|c| (c, range(&cols[c][frames.clone()])))
+        .collect();
+    let r_max = ranges.iter().map(|r| r.1).fold(0.0, f64::max);
+    if r_max <= STILL_RANGE_DEG {
+        return Vec::new();
+    }
+    ranges
+        .into_iter()
+        .filter(|&(_, r)| r > STILL_RANGE_DEG && r / r_max >= epsilon)
+        .map(|(c, _)| c)
         .collect()
 }
 
@@ -102,7 +128,7 @@ pub fn channel_label(bvh: &Bvh, index: usize) -> String {
 }
 
 /// The frame-row index of the channel named by joint and channel, if any.
-pub fn find_channel(bvh: &Bvh, joint: &str, channel: crate::domain::bvh::Channel) -> Option<usize> {
+pub fn find_channel(bvh: &Bvh, joint: &str, channel: Channel) -> Option<usize> {
     let j = bvh.joint_index(joint)?;
     let pos = bvh.joints[j].channels.iter().position(|&c| c == channel)?;
     Some(bvh.channel_offsets()[j] + pos)
@@ -110,7 +136,8 @@ pub fn find_channel(bvh: &Bvh, joint: &str, channel: crate::domain::bvh::Channel
 
 /// All channels as columns (`cols[c][frame]`), rotation channels unwrapped
 /// along time (degrees; no step over 180 between frames). Position columns
-/// are the file's values.
+/// are the file's values. Euler twin flips stay: see
+/// [`continuous_euler`](super::continuous_euler) for columns without them.
 pub fn unwrapped_columns(bvh: &Bvh) -> Vec<Vec<f64>> {
     let mut cols = bvh.columns();
     for c in rotation_channels(bvh) {

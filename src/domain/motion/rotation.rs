@@ -21,7 +21,7 @@
 
 use nalgebra::{Unit, UnitQuaternion, Vector3};
 
-use crate::domain::bvh::{Axis, Bvh, Joint};
+use crate::domain::bvh::{Axis, Bvh, Channel, Joint};
 
 /// One of the six Tait-Bryan orders, named by the order in which the
 /// rotation channels are listed in the file (`Zxy` for
@@ -163,6 +163,21 @@ pub fn euler_twin(t: [f64; 3]) -> [f64; 3] {
 /// Among `t`, its twin and their 360-degree shifts, the triple nearest to
 /// `near` (summed squared degrees).
 pub fn nearest_equivalent(t: [f64; 3], near: [f64; 3]) -> [f64; 3] {
+    let (plain, twin) = shifted_candidates(t, near);
+    if twin.1 < plain.1 { twin.0 } else { plain.0 }
+}
+
+/// Whether `t`'s twin, moved to its 360-degree branches nearest `near`, is
+/// strictly nearer `near` than `t` moved the same way (the choice
+/// [`nearest_equivalent`] makes).
+pub fn twin_is_nearer(t: [f64; 3], near: [f64; 3]) -> bool {
+    let (plain, twin) = shifted_candidates(t, near);
+    twin.1 < plain.1
+}
+
+/// `t` and its twin, each with every angle on its 360-degree branch nearest
+/// `near`, with their summed squared distance (degrees squared) to `near`.
+fn shifted_candidates(t: [f64; 3], near: [f64; 3]) -> (([f64; 3], f64), ([f64; 3], f64)) {
     let shift = |x: [f64; 3]| -> [f64; 3] {
         let mut out = x;
         for i in 0..3 {
@@ -173,7 +188,7 @@ pub fn nearest_equivalent(t: [f64; 3], near: [f64; 3]) -> [f64; 3] {
     let dist = |x: &[f64; 3]| -> f64 { (0..3).map(|i| (x[i] - near[i]).powi(2)).sum() };
     let a = shift(t);
     let b = shift(euler_twin(t));
-    if dist(&b) < dist(&a) { b } else { a }
+    ((a, dist(&a)), (b, dist(&b)))
 }
 
 fn principal_euler(order: EulerOrder, q: &UnitQuaternion<f64>) -> [f64; 3] {
@@ -211,22 +226,23 @@ pub fn joint_quaternions(bvh: &Bvh, joint: usize) -> Vec<UnitQuaternion<f64>> {
         return Vec::new();
     };
     let first = bvh.channel_offsets()[joint];
-    let rot: Vec<(usize, Axis)> = j
-        .channels
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| c.is_rotation())
-        .map(|(i, c)| (first + i, c.axis))
-        .collect();
+    let last = first + j.channels.len();
     (0..bvh.frames)
-        .map(|f| {
-            let row = bvh.frame(f);
-            rot.iter()
-                .fold(UnitQuaternion::identity(), |acc, &(c, axis)| {
-                    acc * axis_quat(axis, row[c])
-                })
-        })
+        .map(|f| channels_rotation(&j.channels, &bvh.frame(f)[first..last]))
         .collect()
+}
+
+/// A joint's local rotation from its channel values (degrees), in the
+/// joint's own channel order: BVH composes the listed rotations left to
+/// right; position channels are skipped.
+pub fn channels_rotation(channels: &[Channel], values: &[f64]) -> UnitQuaternion<f64> {
+    channels
+        .iter()
+        .zip(values)
+        .filter(|(c, _)| c.is_rotation())
+        .fold(UnitQuaternion::identity(), |acc, (c, &v)| {
+            acc * axis_quat(c.axis, v)
+        })
 }
 
 /// The angle (degrees, in [0, 180]) of the rotation taking `a` to `b`;
@@ -315,7 +331,6 @@ mod tests {
 
     #[test]
     fn joint_rotation_order_reads_channel_positions() {
-        use crate::domain::bvh::Channel;
         let joint = Joint {
             name: "Hips".into(),
             parent: None,
@@ -339,5 +354,15 @@ mod tests {
             ..joint
         };
         assert_eq!(joint_rotation_order(&only_two), None);
+    }
+
+    #[test]
+    fn channels_rotation_composes_channels_in_file_order() {
+        let q = channels_rotation(&[Channel::Z_ROTATION, Channel::X_ROTATION], &[90.0, 90.0]);
+        // R = Rz(90) Rx(90): the y axis goes to z under Rx, z stays under Rz.
+        let v = q * Vector3::y();
+        assert!((v - Vector3::z()).norm() < 1e-12);
+        let v = q * Vector3::x();
+        assert!((v - Vector3::y()).norm() < 1e-12);
     }
 }

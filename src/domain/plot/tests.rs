@@ -2,18 +2,16 @@
 //! labelled with units and only finite coordinates; the model plots are
 //! checked against a synthetic training set with a planted style shift.
 
-use std::collections::BTreeMap;
-
 use super::*;
 use crate::domain::bvh::Axis;
 use crate::domain::cycle::{self, CycleOptions};
 use crate::domain::edit::{ConnectOptions, LoopOptions, connect, loop_clip};
-use crate::domain::features::FeatureParams;
-use crate::domain::rng::SplitMix64;
-use crate::domain::synth::{self, StyleShift, WalkerParams};
-use crate::domain::training::{
+use crate::domain::gait::FeatureParams;
+use crate::domain::gait::{
     self, CycleMode, GaitModel, Representation, TrainingClip, TrainingOptions,
 };
+use crate::domain::interrupt::Never;
+use crate::domain::synth::{self, StyleShift, WalkerParams};
 
 /// What a test reads back from an SVG document.
 struct Parsed {
@@ -237,36 +235,38 @@ fn autocorrelation_marks_the_period_in_frames_and_seconds() {
 const SHIFT: f64 = 8.0;
 
 fn trained(components: Option<usize>) -> GaitModel {
-    let mut rng = SplitMix64::new(7);
-    let clips: Vec<TrainingClip> = (0..12)
-        .map(|i| {
-            let female = i % 2 == 0;
-            let mut styles = vec![
-                StyleShift::new("Spine", Axis::X, 2.0 * rng.normal()),
-                StyleShift::new("LowerLeg_R", Axis::X, 2.0 * rng.normal()),
-            ];
-            if female {
-                styles.push(StyleShift::new("UpperArm_L", Axis::Z, SHIFT));
-            }
-            let bvh = synth::walker(&WalkerParams {
-                frames: 32,
-                period_frames: 32.0,
-                amplitude_scale: 0.9 + 0.2 * rng.next_f64(),
-                styles,
-                seed: i as u64,
-                ..WalkerParams::default()
-            })
-            .expect("walker");
-            let mut labels = BTreeMap::new();
-            labels.insert(
-                "gender".to_string(),
-                if female { "female" } else { "male" }.to_string(),
-            );
-            TrainingClip {
-                name: format!("w{i}"),
-                bvh,
-                labels,
-            }
+    let spec = synth::LabelledWalkers {
+        base: WalkerParams {
+            frames: 32,
+            period_frames: 32.0,
+            amplitude_scale: 0.9,
+            seed: 0,
+            ..WalkerParams::default()
+        },
+        attributes: vec![synth::PlantedAttribute::new(
+            "gender",
+            "female",
+            vec![StyleShift::new("UpperArm_L", Axis::Z, SHIFT)],
+            "male",
+        )],
+        variation: synth::WalkerVariation {
+            seed: 7,
+            offsets: vec![
+                StyleShift::new("Spine", Axis::X, 2.0),
+                StyleShift::new("LowerLeg_R", Axis::X, 2.0),
+            ],
+            amplitude_spread: 0.2,
+            ..synth::WalkerVariation::default()
+        },
+    };
+    let clips: Vec<TrainingClip> = synth::labelled_walkers(12, &spec)
+        .expect("walkers")
+        .into_iter()
+        .enumerate()
+        .map(|(i, w)| TrainingClip {
+            name: format!("w{i}"),
+            bvh: w.clip,
+            labels: w.labels,
         })
         .collect();
     let options = TrainingOptions {
@@ -275,7 +275,7 @@ fn trained(components: Option<usize>) -> GaitModel {
         components,
         ..TrainingOptions::default()
     };
-    training::train(&clips, &options, &FeatureParams::default()).expect("trains")
+    gait::train(&clips, &options, &FeatureParams::default(), &Never).expect("trains")
 }
 
 #[test]
@@ -359,6 +359,7 @@ fn cycle_plot_marks_the_extracted_period() {
             include_curve: true,
             ..CycleOptions::default()
         },
+        &Never,
     )
     .expect("cycle");
     let svg = cycle_plot(&report, clip.frame_time).expect("curve present");
@@ -369,7 +370,7 @@ fn cycle_plot_marks_the_extracted_period() {
         report.period_frames_refined
     )));
     assert!((report.period_frames_refined - 32.0).abs() < 1.0);
-    let (_, no_curve) = cycle::extract_cycle(&clip, &CycleOptions::default()).unwrap();
+    let (_, no_curve) = cycle::extract_cycle(&clip, &CycleOptions::default(), &Never).unwrap();
     assert_eq!(cycle_plot(&no_curve, clip.frame_time), None);
 }
 
