@@ -10,8 +10,11 @@
 //! `bandai-namco-2/{walk,run,wave-right-hand}` in name order. Entries of a
 //! set that did not run (no data) are kept as they are in the file.
 
+#[allow(dead_code)]
+mod common;
+
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use axum::Router;
 use axum::body::Body;
@@ -24,6 +27,8 @@ use motionsmith::domain::synth::{self, StyleShift, SynthMotion, WalkerParams};
 use serde_json::{Value, json};
 use sha2::{Digest, Sha256};
 use tower::ServiceExt;
+
+use common::data::{clips_in, data_dir};
 
 const HASH_FILE: &str = "tests/characterisation.sha256";
 
@@ -347,24 +352,8 @@ async fn synthetic_answers() -> Answers {
     r.answers
 }
 
-fn data_dir() -> Option<PathBuf> {
-    let dir = PathBuf::from(std::env::var_os("MOTIONSMITH_DATA")?).join("bandai-namco-2");
-    assert!(
-        dir.is_dir(),
-        "MOTIONSMITH_DATA is set but {} is not a folder",
-        dir.display()
-    );
-    Some(dir)
-}
-
 fn every_tenth(dir: &Path, action: &str) -> Vec<(String, String)> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir.join(action))
-        .expect("the action folder reads")
-        .map(|e| e.expect("entry").path())
-        .filter(|p| p.extension().is_some_and(|x| x == "bvh"))
-        .collect();
-    files.sort();
-    files
+    clips_in(&dir.join(action))
         .iter()
         .step_by(10)
         .map(|p| {

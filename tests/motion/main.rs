@@ -9,6 +9,10 @@ use motionsmith::domain::bvh::{Bvh, Channel, Joint};
 use motionsmith::domain::motion;
 use motionsmith::domain::synth::{WalkerParams, walker};
 
+#[allow(dead_code)]
+#[path = "../common/mod.rs"]
+mod common;
+
 mod angles;
 mod fk;
 mod real;

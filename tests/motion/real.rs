@@ -5,21 +5,13 @@ use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
 use motionsmith::domain::motion::rotation::{EulerOrder, joint_quaternions};
 use motionsmith::domain::motion::{self, fk, motion_root, root_position_channels};
 
+use crate::common::data::{clips_in, data_dir};
+
 fn real_clips() -> Option<Vec<(String, Bvh)>> {
-    let Some(root) = std::env::var_os("MOTIONSMITH_DATA") else {
-        println!("skipped: MOTIONSMITH_DATA not set");
-        return None;
-    };
-    let base = std::path::Path::new(&root).join("bandai-namco-2");
+    let base = data_dir()?;
     let mut out = Vec::new();
     for sub in ["walk", "run", "wave-right-hand"] {
-        let mut paths: Vec<_> = std::fs::read_dir(base.join(sub))
-            .expect("data folder readable")
-            .map(|e| e.expect("dir entry").path())
-            .filter(|p| p.extension().is_some_and(|e| e == "bvh"))
-            .collect();
-        paths.sort();
-        for p in paths {
+        for p in clips_in(&base.join(sub)) {
             let text = std::fs::read_to_string(&p).expect("clip readable");
             let clip = bvh::parse(&text, &BvhLimits::default()).expect("clip parses");
             out.push((p.display().to_string(), clip));
