@@ -3,7 +3,8 @@
 
 use clap::Parser;
 use motionsmith::api::{self, AppState};
-use motionsmith::config::{Cli, Command, Config, LogFormat};
+use motionsmith::cli::command::{Cli, Command};
+use motionsmith::config::{Config, LogFormat};
 use std::process::ExitCode;
 use tracing_subscriber::EnvFilter;
 

@@ -502,7 +502,7 @@ fn flags_mirror_the_endpoints_json_options() {
         collect_properties(&all[schema], &all, &mut names);
         names
     };
-    let cli = motionsmith::config::Cli::command();
+    let cli = motionsmith::cli::command::Cli::command();
     let cases = [
         ("extract-cycle", "CycleRequest", &["bvh"][..]),
         ("loop", "LoopRequest", &["bvh"]),

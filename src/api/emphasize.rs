@@ -1,260 +1,23 @@
-//! `POST /v1/emphasize` and `POST /v1/score`: a clip against a gait model.
-//!
-//! Both name the model by `model_id` (this replica's cache) or carry the
-//! exported `model` inline, so no replica needs sticky sessions.
-
-use std::collections::BTreeMap;
+//! `POST /v1/emphasize` and `POST /v1/score`: a clip against a gait model
+//! ([`crate::ops::gait`]), the model named by `model_id` (this replica's
+//! cache) or carried inline.
 
 use axum::extract::State;
 use axum::response::{IntoResponse, Response};
-use serde::{Deserialize, Serialize};
-use utoipa::ToSchema;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::AppState;
-use super::analyze::CycleModeDoc;
-use super::error::ApiError;
-use super::input::{Budget, JsonBody, parse_clip};
+use super::input::{Budget, JsonBody};
 use super::models::{ModelProblems, resolve};
-use super::output::{ClipAnswer, FormatParam, OutputFormat};
-use crate::domain::bvh::BvhLimits;
-use crate::domain::emphasis::{
-    self, ComponentShift, EmphasisMode, EmphasisRequest, FeatureScore, FeatureShift,
-};
-use crate::domain::interrupt::{Interrupt, Never};
-use crate::domain::training::{CycleMode, GaitModel};
+use super::output::{FormatParam, OutputFormat};
+use crate::ops::gait::{EmphasizeBody, EmphasizeReport, ScoreBody, ScoreResponse};
+use crate::ops::problem::Problem;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
         .routes(routes!(emphasize))
         .routes(routes!(score))
-}
-
-/// Move toward a group: `{"attribute": "gender", "toward": "female", "amount": 3}`
-/// is 3 standard deviations toward the female group.
-#[derive(Debug, Clone, Deserialize, ToSchema)]
-pub struct FeatureShiftIn {
-    pub attribute: String,
-    pub toward: String,
-    pub amount: f64,
-}
-
-/// Move along (shift) or multiply (scale) a component, numbered from 1.
-#[derive(Debug, Clone, Deserialize, ToSchema)]
-pub struct ComponentShiftIn {
-    pub index: usize,
-    pub amount: f64,
-}
-
-/// `shift` or `scale` (mirrors the domain's `EmphasisMode`, which cannot
-/// derive `ToSchema`; never constructed).
-#[allow(dead_code)]
-#[derive(ToSchema)]
-#[schema(as = EmphasisMode, rename_all = "lowercase")]
-pub enum EmphasisModeDoc {
-    Shift,
-    Scale,
-}
-
-/// The emphasize request.
-#[derive(Debug, Clone, Deserialize, ToSchema)]
-pub struct EmphasizeBody {
-    /// A model cached here (from `analyze` or `import`).
-    #[serde(default)]
-    pub model_id: Option<String>,
-    /// Or the exported model itself.
-    #[serde(default)]
-    #[schema(value_type = Option<Object>)]
-    pub model: Option<GaitModel>,
-    /// The clip to emphasise; without it, the model's mean walk.
-    #[serde(default)]
-    pub bvh: Option<String>,
-    #[serde(default)]
-    pub features: Vec<FeatureShiftIn>,
-    #[serde(default)]
-    pub components: Vec<ComponentShiftIn>,
-    /// Cycle duration factor (default 1): 1.25 plays the cycle in 1/1.25 of
-    /// its time.
-    #[serde(default)]
-    pub speed: Option<f64>,
-    /// `shift` (default: standard deviations along an axis) or `scale`
-    /// (the paper's s_k -> amount * s_k).
-    #[serde(default)]
-    #[schema(value_type = Option<EmphasisModeDoc>)]
-    pub mode: Option<EmphasisMode>,
-    /// Looped cycles in the output (default 1), the body advancing.
-    #[serde(default)]
-    pub cycles: Option<usize>,
-    /// How to cut the input: `auto` (extract one cycle) or `whole`
-    /// (default: the model's training setting).
-    #[serde(default)]
-    #[schema(value_type = Option<CycleModeDoc>)]
-    pub cycle: Option<CycleMode>,
-}
-
-/// Where a clip sits on an attribute axis.
-#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-pub struct FeatureValue {
-    /// Standard deviations of the training clips from their mean, toward `toward`.
-    pub value: f64,
-    pub toward: String,
-    /// The group whose mean is nearest.
-    pub group: String,
-}
-
-impl From<&FeatureScore> for FeatureValue {
-    fn from(s: &FeatureScore) -> Self {
-        FeatureValue {
-            value: s.value,
-            toward: s.toward.clone(),
-            group: s.group.clone(),
-        }
-    }
-}
-
-/// The speed feature of a clip.
-#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-pub struct SpeedValue {
-    /// Cycle duration, seconds.
-    pub duration_s: f64,
-    /// In standard deviations of the training durations.
-    pub value: f64,
-}
-
-/// What emphasize did.
-#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-pub struct EmphasizeReport {
-    pub scores_before: Vec<f64>,
-    pub scores_after: Vec<f64>,
-    pub features_before: BTreeMap<String, FeatureValue>,
-    pub features_after: BTreeMap<String, FeatureValue>,
-    /// Frames of the input cycle and of one output cycle.
-    pub input_cycle_frames: usize,
-    pub output_cycle_frames: usize,
-    pub cycles: usize,
-}
-
-/// The score request.
-#[derive(Debug, Clone, Deserialize, ToSchema)]
-pub struct ScoreBody {
-    #[serde(default)]
-    pub model_id: Option<String>,
-    #[serde(default)]
-    #[schema(value_type = Option<Object>)]
-    pub model: Option<GaitModel>,
-    pub bvh: String,
-    /// `auto` or `whole` (default: the model's training setting).
-    #[serde(default)]
-    #[schema(value_type = Option<CycleModeDoc>)]
-    pub cycle: Option<CycleMode>,
-}
-
-/// Where a clip sits in the model.
-#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-pub struct ScoreResponse {
-    /// Scores on each component (numbered from 1).
-    pub scores: Vec<f64>,
-    pub features: BTreeMap<String, FeatureValue>,
-    pub speed: SpeedValue,
-    /// Norm of the part of the clip outside the kept components.
-    pub residual_norm: f64,
-}
-
-impl EmphasizeBody {
-    /// The operation behind `POST /v1/emphasize` (and `motionsmith
-    /// emphasize`) once the model is resolved: parses `bvh` if given and
-    /// emphasises it (or the model's mean walk).
-    pub fn emphasize(
-        &self,
-        model: &GaitModel,
-        limits: &BvhLimits,
-    ) -> Result<ClipAnswer<EmphasizeReport>, ApiError> {
-        self.emphasize_with(model, limits, &Never)
-    }
-
-    /// [`EmphasizeBody::emphasize`] whose cycle search stops on `stop`.
-    pub fn emphasize_with(
-        &self,
-        model: &GaitModel,
-        limits: &BvhLimits,
-        stop: &dyn Interrupt,
-    ) -> Result<ClipAnswer<EmphasizeReport>, ApiError> {
-        let input = match &self.bvh {
-            Some(text) => Some(parse_clip(text, limits).map_err(|e| e.in_field("bvh"))?),
-            None => None,
-        };
-        let req = EmphasisRequest {
-            features: self
-                .features
-                .iter()
-                .map(|f| FeatureShift {
-                    attribute: f.attribute.clone(),
-                    toward: f.toward.clone(),
-                    amount: f.amount,
-                })
-                .collect(),
-            components: self
-                .components
-                .iter()
-                .map(|c| ComponentShift {
-                    index: c.index,
-                    amount: c.amount,
-                })
-                .collect(),
-            speed: self.speed.unwrap_or(1.0),
-            mode: self.mode.unwrap_or_default(),
-            cycles: self.cycles.unwrap_or(1),
-            cycle: self.cycle,
-        };
-        let out = emphasis::emphasize_with(model, input.as_ref(), &req, stop)?;
-        let report = EmphasizeReport {
-            features_before: values(&out.before.features),
-            features_after: values(&out.after.features),
-            scores_before: out.before.scores,
-            scores_after: out.after.scores,
-            input_cycle_frames: out.input_cycle_frames,
-            output_cycle_frames: out.output_cycle_frames,
-            cycles: req.cycles,
-        };
-        Ok(ClipAnswer {
-            clip: out.bvh,
-            report,
-            plot: None,
-        })
-    }
-}
-
-impl ScoreBody {
-    /// The operation behind `POST /v1/score` (and `motionsmith score`) once
-    /// the model is resolved.
-    pub fn score(&self, model: &GaitModel, limits: &BvhLimits) -> Result<ScoreResponse, ApiError> {
-        self.score_with(model, limits, &Never)
-    }
-
-    /// [`ScoreBody::score`] whose cycle search stops on `stop`.
-    pub fn score_with(
-        &self,
-        model: &GaitModel,
-        limits: &BvhLimits,
-        stop: &dyn Interrupt,
-    ) -> Result<ScoreResponse, ApiError> {
-        let clip = parse_clip(&self.bvh, limits).map_err(|e| e.in_field("bvh"))?;
-        let s = emphasis::score_with(model, &clip, self.cycle, stop)?;
-        Ok(ScoreResponse {
-            features: values(&s.features),
-            scores: s.scores,
-            speed: SpeedValue {
-                duration_s: s.duration_s,
-                value: s.speed_value,
-            },
-            residual_norm: s.residual_norm,
-        })
-    }
-}
-
-fn values(m: &BTreeMap<String, FeatureScore>) -> BTreeMap<String, FeatureValue> {
-    m.iter().map(|(k, v)| (k.clone(), v.into())).collect()
 }
 
 /// Emphasise a clip's gait features (or generate from the mean walk).
@@ -270,7 +33,7 @@ fn values(m: &BTreeMap<String, FeatureScore>) -> BTreeMap<String, FeatureValue> 
     responses(
         (status = 200, description = "The emphasised clip and its scores",
             content(
-                (super::output::ClipResponse<EmphasizeReport> = "application/json"),
+                (crate::ops::answer::ClipResponse<EmphasizeReport> = "application/json"),
                 (String = "text/plain"),
             )
         ),
@@ -282,13 +45,10 @@ async fn emphasize(
     budget: Budget,
     format: OutputFormat,
     JsonBody(mut body): JsonBody<EmphasizeBody>,
-) -> Result<Response, ApiError> {
+) -> Result<Response, Problem> {
     let model = resolve(&state, body.model_id.as_deref(), body.model.take())?;
     budget
-        .run(move |stop| {
-            body.emphasize_with(&model, &state.limits, stop)?
-                .render(format)
-        })
+        .run(move |stop| body.emphasize(&model, &state.limits, stop)?.render(format))
         .await
 }
 
@@ -304,12 +64,12 @@ async fn score(
     State(state): State<AppState>,
     budget: Budget,
     JsonBody(mut body): JsonBody<ScoreBody>,
-) -> Result<Response, ApiError> {
+) -> Result<Response, Problem> {
     let model = resolve(&state, body.model_id.as_deref(), body.model.take())?;
     budget
         .run(move |stop| {
-            let answer = body.score_with(&model, &state.limits, stop)?;
-            Ok::<_, ApiError>(axum::Json(answer).into_response())
+            let answer = body.score(&model, &state.limits, stop)?;
+            Ok::<_, Problem>(axum::Json(answer).into_response())
         })
         .await
 }

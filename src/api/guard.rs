@@ -10,10 +10,10 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use tokio::sync::Semaphore;
 
-use super::error::ApiError;
+use crate::ops::problem::Problem;
 
 /// Seconds a shed client is told to wait.
-pub const RETRY_AFTER_SECS: u64 = 1;
+pub use crate::ops::problem::RETRY_AFTER_SECS;
 
 /// Refuses requests beyond `permits` in flight with 503 and `Retry-After`
 /// instead of queueing them.
@@ -45,7 +45,7 @@ pub async fn limit_concurrency(
             // kernel reset it, and the client then never sees the 503.
             let drain = axum::body::to_bytes(req.into_body(), DRAIN_BYTES);
             let _ = tokio::time::timeout(DRAIN_TIME, drain).await;
-            ApiError::unavailable(
+            Problem::unavailable(
                 "too many requests in flight; retry shortly",
                 RETRY_AFTER_SECS,
             )
@@ -87,7 +87,7 @@ pub async fn require_token(State(token): State<BearerToken>, req: Request, next:
             } else {
                 "this endpoint needs `Authorization: Bearer <token>`"
             };
-            let mut response = ApiError::unauthorized(detail).into_response();
+            let mut response = Problem::unauthorized(detail).into_response();
             response
                 .headers_mut()
                 .insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));

@@ -12,8 +12,8 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::AppState;
-use super::error::ApiError;
 use super::problems::{ProblemStatus, problem_responses};
+use crate::ops::problem::Problem;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
@@ -68,10 +68,10 @@ async fn healthz() -> Json<Health> {
         ReadyProblems,
     )
 )]
-async fn readyz(State(state): State<AppState>) -> Result<Json<Health>, ApiError> {
+async fn readyz(State(state): State<AppState>) -> Result<Json<Health>, Problem> {
     if state.shutting_down.load(Ordering::Relaxed) {
         return Err(
-            ApiError::unavailable("the service is shutting down", 1).with_type("shutting-down")
+            Problem::unavailable("the service is shutting down", 1).with_type("shutting-down")
         );
     }
     Ok(Json(Health {

@@ -16,7 +16,7 @@
 //!
 //! ```ignore
 //! async fn extract(format: OutputFormat, ClipInput { bvh, options }: ClipInput<CycleOptions>)
-//!     -> Result<Response, ApiError>
+//!     -> Result<Response, Problem>
 //! {
 //!     blocking(move || {
 //!         let (clip, report) = domain::cycle::extract(&bvh, &options.into())?;
@@ -38,11 +38,11 @@ use axum::http::{HeaderMap, StatusCode, header};
 use serde::de::DeserializeOwned;
 
 use super::AppState;
-use super::error::ApiError;
 use super::guard::RETRY_AFTER_SECS;
 use super::layers::{BodyLimit, body_too_large};
-use crate::domain::bvh::{self, Bvh, BvhLimits};
-use crate::domain::interrupt::{Interrupt, Interrupted};
+use crate::domain::bvh::{self, Bvh};
+use crate::domain::interrupt::Interrupt;
+use crate::ops::problem::Problem;
 
 /// Media types accepted as a raw BVH body (besides a missing content type).
 pub const RAW_BVH_TYPES: [&str; 3] = [
@@ -72,7 +72,7 @@ pub enum BodyKind {
 impl BodyKind {
     /// Classifies the body by its `Content-Type`; 415 for anything the
     /// clip endpoints do not take.
-    pub fn of(headers: &HeaderMap) -> Result<BodyKind, ApiError> {
+    pub fn of(headers: &HeaderMap) -> Result<BodyKind, Problem> {
         let Some(value) = headers.get(header::CONTENT_TYPE) else {
             return Ok(BodyKind::RawBvh);
         };
@@ -93,8 +93,8 @@ impl BodyKind {
     }
 }
 
-fn unsupported(found: &str) -> ApiError {
-    ApiError::unsupported_media_type(format!(
+fn unsupported(found: &str) -> Problem {
+    Problem::unsupported_media_type(format!(
         "content type `{}` is not accepted: send application/json with a `bvh` field, \
          or the BVH itself as text/plain or application/octet-stream",
         found.chars().take(100).collect::<String>()
@@ -105,7 +105,7 @@ impl<O> FromRequest<AppState> for ClipInput<O>
 where
     O: DeserializeOwned + Send + 'static,
 {
-    type Rejection = ApiError;
+    type Rejection = Problem;
 
     async fn from_request(req: Request, state: &AppState) -> Result<Self, Self::Rejection> {
         let kind = BodyKind::of(req.headers())?;
@@ -122,7 +122,7 @@ where
                 blocking(move || {
                     let (text, options) = decode_envelope::<O>(&bytes)?;
                     let bvh = bvh::parse(&text, &limits)?;
-                    Ok::<_, ApiError>(ClipInput { bvh, options })
+                    Ok::<_, Problem>(ClipInput { bvh, options })
                 })
                 .await
             }
@@ -131,20 +131,20 @@ where
 }
 
 /// Splits `{"bvh": "...", ...options}` into the BVH text and the options.
-fn decode_envelope<O: DeserializeOwned>(bytes: &[u8]) -> Result<(String, O), ApiError> {
+fn decode_envelope<O: DeserializeOwned>(bytes: &[u8]) -> Result<(String, O), Problem> {
     let mut map: serde_json::Map<String, serde_json::Value> = serde_json::from_slice(bytes)?;
     let text = match map.remove("bvh") {
         Some(serde_json::Value::String(text)) => text,
         Some(_) => {
             return Err(
-                ApiError::unprocessable("`bvh` must be a string holding the BVH text")
+                Problem::unprocessable("`bvh` must be a string holding the BVH text")
                     .with_type("json/data"),
             );
         }
-        None => return Err(ApiError::unprocessable("missing field `bvh`").with_type("json/data")),
+        None => return Err(Problem::unprocessable("missing field `bvh`").with_type("json/data")),
     };
     let options = serde_json::from_value(serde_json::Value::Object(map)).map_err(|e| {
-        ApiError::unprocessable(format!("invalid options: {e}")).with_type("json/data")
+        Problem::unprocessable(format!("invalid options: {e}")).with_type("json/data")
     })?;
     Ok((text, options))
 }
@@ -159,13 +159,13 @@ impl<T> FromRequest<AppState> for JsonBody<T>
 where
     T: DeserializeOwned + Send + 'static,
 {
-    type Rejection = ApiError;
+    type Rejection = Problem;
 
     async fn from_request(req: Request, state: &AppState) -> Result<Self, Self::Rejection> {
         let is_json = req.headers().contains_key(header::CONTENT_TYPE)
             && matches!(BodyKind::of(req.headers()), Ok(BodyKind::Json));
         if !is_json {
-            return Err(ApiError::unsupported_media_type(
+            return Err(Problem::unsupported_media_type(
                 "this endpoint takes application/json",
             ));
         }
@@ -176,7 +176,7 @@ where
 }
 
 /// Buffers the body, within the route's body limit (413 above).
-pub async fn body_bytes(req: Request, state: &AppState) -> Result<Bytes, ApiError> {
+pub async fn body_bytes(req: Request, state: &AppState) -> Result<Bytes, Problem> {
     let limit = req
         .extensions()
         .get::<BodyLimit>()
@@ -186,32 +186,25 @@ pub async fn body_bytes(req: Request, state: &AppState) -> Result<Bytes, ApiErro
         .map_err(|r| body_rejection(r, limit))
 }
 
-fn body_rejection(rejection: BytesRejection, limit: usize) -> ApiError {
+fn body_rejection(rejection: BytesRejection, limit: usize) -> Problem {
     if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
         body_too_large(limit)
     } else {
-        ApiError::bad_request(rejection.body_text()).with_type("body")
+        Problem::bad_request(rejection.body_text()).with_type("body")
     }
-}
-
-/// Parses one BVH text with the service's limits. For use inside a
-/// [`blocking`] closure; name the field with [`ApiError::in_field`] when a
-/// request holds several clips.
-pub fn parse_clip(text: &str, limits: &BvhLimits) -> Result<Bvh, ApiError> {
-    bvh::parse(text, limits).map_err(ApiError::from)
 }
 
 /// Runs CPU-bound work on tokio's blocking pool. A panic inside becomes a
 /// logged 500, never a dropped connection.
-pub async fn blocking<T, E, F>(work: F) -> Result<T, ApiError>
+pub async fn blocking<T, E, F>(work: F) -> Result<T, Problem>
 where
     F: FnOnce() -> Result<T, E> + Send + 'static,
     T: Send + 'static,
-    E: Into<ApiError> + Send + 'static,
+    E: Into<Problem> + Send + 'static,
 {
     match tokio::task::spawn_blocking(work).await {
         Ok(result) => result.map_err(Into::into),
-        Err(join) => Err(ApiError::internal(format_args!(
+        Err(join) => Err(Problem::internal(format_args!(
             "blocking task failed: {join}"
         ))),
     }
@@ -222,7 +215,7 @@ where
 ///
 /// ```ignore
 /// async fn extract(budget: Budget, ClipInput { bvh, options }: ClipInput<CycleParams>)
-///     -> Result<Response, ApiError>
+///     -> Result<Response, Problem>
 /// {
 ///     budget.run(move |stop| cycle::extract_cycle_with(&bvh, &options, stop)).await
 /// }
@@ -285,11 +278,11 @@ impl Budget {
     ///
     /// Work that stops on the budget is answered 503 with `Retry-After`
     /// (type `/problems/cpu-budget`), whatever error it returned.
-    pub async fn run<T, E, F>(self, work: F) -> Result<T, ApiError>
+    pub async fn run<T, E, F>(self, work: F) -> Result<T, Problem>
     where
         F: FnOnce(&dyn Interrupt) -> Result<T, E> + Send + 'static,
         T: Send + 'static,
-        E: Into<ApiError> + Send + 'static,
+        E: Into<Problem> + Send + 'static,
     {
         let cancelled = Arc::new(AtomicBool::new(false));
         let _cancel_on_drop = CancelOnDrop(cancelled.clone());
@@ -306,7 +299,7 @@ impl Budget {
             if result.is_err() && stop.fired.load(Ordering::Relaxed) {
                 counts.stopped.fetch_add(1, Ordering::SeqCst);
             }
-            Ok::<_, ApiError>((result, stop.expired.load(Ordering::Relaxed)))
+            Ok::<_, Problem>((result, stop.expired.load(Ordering::Relaxed)))
         })
         .await?;
         match outcome {
@@ -331,8 +324,8 @@ impl FromRequestParts<AppState> for Budget {
 /// service is the origin, not a gateway waiting on one, and it chose to stop;
 /// the same budget is a wall-clock time, so a retry on a less busy replica
 /// can succeed (hence `Retry-After`, as for load shedding).
-fn over_budget(limit: Duration) -> ApiError {
-    ApiError::unavailable(
+fn over_budget(limit: Duration) -> Problem {
+    Problem::unavailable(
         format!(
             "the computation ran over its time budget of {} s and was stopped",
             limit.as_secs_f64()
@@ -340,16 +333,6 @@ fn over_budget(limit: Duration) -> ApiError {
         RETRY_AFTER_SECS,
     )
     .with_type("cpu-budget")
-}
-
-/// A domain computation stopped by its [`Interrupt`]. [`Budget::run`]
-/// replaces this with [`over_budget`] when the budget ran out; otherwise
-/// the request was dropped and nobody reads the answer.
-impl From<Interrupted> for ApiError {
-    fn from(_: Interrupted) -> Self {
-        ApiError::unavailable("the computation was stopped", RETRY_AFTER_SECS)
-            .with_type("cpu-budget")
-    }
 }
 
 /// What [`Budget::run`] hands the work: stop once past `until` or once the
@@ -391,6 +374,7 @@ impl Drop for CancelOnDrop {
 mod tests {
     use super::*;
     use crate::config::Config;
+    use crate::domain::interrupt::Interrupted;
     use axum::Router;
     use axum::body::Body;
     use axum::routing::post;
@@ -502,7 +486,7 @@ mod tests {
             .run(spin)
             .await
             .expect_err("the budget stops the work");
-        let p = err.problem();
+        let p = err.clone();
         assert_eq!(p.status, 503);
         assert_eq!(p.type_, "/problems/cpu-budget");
         assert!(p.detail.contains("0.05 s"), "{}", p.detail);
@@ -513,14 +497,14 @@ mod tests {
     #[tokio::test]
     async fn work_within_its_budget_keeps_its_answer_and_its_own_errors() {
         let ok = Budget::new(Some(Duration::from_secs(20)), Default::default())
-            .run(|_| Ok::<_, ApiError>(42))
+            .run(|_| Ok::<_, Problem>(42))
             .await;
         assert_eq!(ok.expect("within budget"), 42);
         let own = Budget::new(None, Default::default())
-            .run(|_| Err::<(), _>(ApiError::unprocessable("not periodic")))
+            .run(|_| Err::<(), _>(Problem::unprocessable("not periodic")))
             .await
             .expect_err("the work's own error");
-        assert_eq!(own.problem().status, 422);
+        assert_eq!(own.status, 422);
     }
 
     #[tokio::test]

@@ -2,92 +2,20 @@
 //! clip written back, which makes the endpoint a round-trip check.
 
 use axum::response::{IntoResponse, Response};
-use serde::{Deserialize, Serialize};
-use utoipa::ToSchema;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::AppState;
-use super::error::ApiError;
 use super::input::{ClipInput, blocking};
-use super::output::{ClipFormat, FormatParam, OutputFormat, bvh_text};
+use super::output::{FormatParam, OutputFormat, bvh_text};
 use super::problems::ClipProblems;
-use crate::domain::bvh::{self, Bvh};
+use crate::domain::bvh;
+use crate::ops::answer::ClipFormat;
+use crate::ops::inspect::{BvhRequest, InspectResponse, NoOptions};
+use crate::ops::problem::Problem;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new().routes(routes!(inspect))
-}
-
-/// JSON request of the one-clip endpoints that take no options.
-#[derive(Debug, Deserialize, ToSchema)]
-pub struct BvhRequest {
-    /// The clip as BVH text.
-    pub bvh: String,
-}
-
-/// Inspect takes no options.
-#[derive(Debug, Default, Deserialize)]
-pub struct NoOptions {}
-
-/// A clip's summary.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct InspectResponse {
-    /// Name of the root joint.
-    pub root: String,
-    /// Every joint in file (depth-first) order.
-    pub joints: Vec<JointSummary>,
-    /// Number of frames.
-    pub frames: usize,
-    /// Seconds per frame.
-    pub frame_time: f64,
-    /// `frames * frame_time`, in seconds.
-    pub duration_s: f64,
-    /// Channels per frame over all joints.
-    pub channel_count: usize,
-}
-
-/// One joint of a clip.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct JointSummary {
-    /// The name as the file spells it.
-    pub name: String,
-    /// Name of the parent joint; `null` for the root.
-    pub parent: Option<String>,
-    /// Offset from the parent, in the file's length unit.
-    pub offset: [f64; 3],
-    /// Channel names in file order (`Xposition` ... `Zrotation`).
-    pub channels: Vec<String>,
-    /// Offset of the joint's End Site, if it has one.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub end_site: Option<[f64; 3]>,
-}
-
-impl From<&Bvh> for InspectResponse {
-    fn from(clip: &Bvh) -> Self {
-        let joints = clip
-            .joints
-            .iter()
-            .map(|j| JointSummary {
-                name: j.name.clone(),
-                parent: j.parent.map(|p| clip.joints[p].name.clone()),
-                offset: j.offset,
-                channels: j.channels.iter().map(|c| c.name().to_string()).collect(),
-                end_site: j.end_site,
-            })
-            .collect();
-        InspectResponse {
-            root: clip
-                .joints
-                .first()
-                .map(|j| j.name.clone())
-                .unwrap_or_default(),
-            joints,
-            frames: clip.frames,
-            frame_time: clip.frame_time,
-            duration_s: clip.duration_s(),
-            channel_count: clip.channel_count(),
-        }
-    }
 }
 
 /// Summarise a clip.
@@ -121,9 +49,9 @@ impl From<&Bvh> for InspectResponse {
 async fn inspect(
     format: OutputFormat,
     ClipInput { bvh, .. }: ClipInput<NoOptions>,
-) -> Result<Response, ApiError> {
+) -> Result<Response, Problem> {
     blocking(move || {
-        Ok::<_, ApiError>(match format.0 {
+        Ok::<_, Problem>(match format.0 {
             ClipFormat::Bvh => bvh_text(bvh::write(&bvh)),
             ClipFormat::Json => axum::Json(InspectResponse::from(&bvh)).into_response(),
         })

@@ -15,8 +15,9 @@ use tower_http::cors::{AllowOrigin, Any, CorsLayer};
 use crate::config::Config;
 
 use super::REQUEST_ID;
-use super::error::{ApiError, PROBLEM_JSON};
+use super::error::{PROBLEM_JSON, problem_of};
 use super::guard;
+use crate::ops::problem::Problem;
 
 /// CORS for the configured origins; `None` (no CORS headers at all) when
 /// none are configured.
@@ -53,8 +54,8 @@ pub fn cors_layer(origins: &[String]) -> Option<CorsLayer> {
 pub struct BodyLimit(pub usize);
 
 /// The 413 answer for a body over `limit` bytes.
-pub fn body_too_large(limit: usize) -> ApiError {
-    ApiError::too_large(format!(
+pub fn body_too_large(limit: usize) -> Problem {
+    Problem::too_large(format!(
         "the request body is larger than the limit of {limit} bytes for this endpoint"
     ))
     .with_type("body-too-large")
@@ -99,7 +100,7 @@ pub async fn problem_for_bare_errors(response: Response, timeout: Duration) -> R
         return response;
     }
     let error = match status {
-        StatusCode::SERVICE_UNAVAILABLE => ApiError::unavailable(
+        StatusCode::SERVICE_UNAVAILABLE => Problem::unavailable(
             format!(
                 "the request took longer than the limit of {} s",
                 timeout.as_secs()
@@ -108,14 +109,14 @@ pub async fn problem_for_bare_errors(response: Response, timeout: Duration) -> R
         )
         .with_type("timeout"),
         StatusCode::PAYLOAD_TOO_LARGE => {
-            ApiError::too_large("the request body is larger than the configured limit")
+            Problem::too_large("the request body is larger than the configured limit")
                 .with_type("body-too-large")
         }
         StatusCode::METHOD_NOT_ALLOWED => {
-            ApiError::new(status, "this route does not take that method")
+            problem_of(status, "this route does not take that method")
         }
-        s if s.is_server_error() => ApiError::new(s, "the server failed to handle the request"),
-        s => ApiError::new(s, s.canonical_reason().unwrap_or("request refused")),
+        s if s.is_server_error() => problem_of(s, "the server failed to handle the request"),
+        s => problem_of(s, s.canonical_reason().unwrap_or("request refused")),
     };
     let (mut parts, _) = response.into_parts();
     let mut rendered = error.into_response();
@@ -131,7 +132,7 @@ pub async fn problem_for_bare_errors(response: Response, timeout: Duration) -> R
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::api::error::Problem;
+    use crate::ops::problem::Problem;
     use http_body_util::BodyExt;
 
     async fn problem_of(response: Response) -> (Response, Problem) {
@@ -170,7 +171,7 @@ mod tests {
     async fn successes_and_problem_documents_pass_unchanged() {
         let ok = problem_for_bare_errors("fine".into_response(), Duration::from_secs(1)).await;
         assert_eq!(ok.status(), StatusCode::OK);
-        let already = ApiError::unprocessable("kept").into_response();
+        let already = Problem::unprocessable("kept").into_response();
         let (_, p) = problem_of(already).await;
         assert_eq!(p.detail, "kept");
     }

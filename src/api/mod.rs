@@ -47,7 +47,7 @@ use utoipa_axum::router::OpenApiRouter;
 
 use crate::config::Config;
 use crate::domain::bvh::BvhLimits;
-use error::ApiError;
+use crate::ops::problem::Problem;
 
 /// Version of the HTTP API in the OpenAPI document; changes only with the
 /// API, not with every crate release.
@@ -93,10 +93,10 @@ impl AppState {
         license(name = "MIT OR Apache-2.0")
     ),
     components(schemas(
-        error::Problem,
-        output::ClipFormat,
-        synth::SynthSkeleton,
-        synth::SynthAction
+        crate::ops::problem::ProblemDocument,
+        crate::ops::answer::ClipFormat,
+        crate::ops::synth::SynthSkeleton,
+        crate::ops::synth::SynthAction
     )),
     tags(
         (name = "clips", description = "Operations on BVH clips"),
@@ -160,7 +160,7 @@ pub fn router(state: AppState) -> Router {
         .merge(docs::router(api))
         .merge(page::router())
         .merge(metrics::router(http_metrics.clone()))
-        .fallback(|| async { ApiError::not_found("no such route") })
+        .fallback(|| async { Problem::not_found("no such route") })
         .with_state(state)
         // The extractors' limit per route (it sets `DefaultBodyLimit`);
         // the outer layer caps any body at the largest limit.

@@ -7,25 +7,15 @@ use axum::http::request::Parts;
 use axum::http::{HeaderMap, HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
-use utoipa::{IntoParams, ToSchema};
+use utoipa::IntoParams;
 
-use super::error::ApiError;
 use super::input::blocking;
 use crate::domain::bvh::{self, Bvh};
+use crate::ops::answer::{ClipAnswer, ClipFormat, clip_json};
+use crate::ops::problem::Problem;
 
 /// Media type of BVH text answers.
 pub const BVH_TEXT: &str = "text/plain; charset=utf-8";
-
-/// The answer format a client asked for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, ToSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum ClipFormat {
-    /// `{"bvh": "...", "report": {...}}`.
-    #[default]
-    Json,
-    /// The BVH text alone (`text/plain`).
-    Bvh,
-}
 
 /// The `format` query parameter of clip-producing endpoints.
 #[derive(Debug, Clone, Deserialize, IntoParams)]
@@ -41,11 +31,11 @@ pub struct FormatParam {
 pub struct OutputFormat(pub ClipFormat);
 
 impl<S: Send + Sync> FromRequestParts<S> for OutputFormat {
-    type Rejection = ApiError;
+    type Rejection = Problem;
 
     async fn from_request_parts(parts: &mut Parts, _state: &S) -> Result<Self, Self::Rejection> {
         let Query(param) = Query::<FormatParam>::try_from_uri(&parts.uri).map_err(|_| {
-            ApiError::bad_request("`format` must be `json` or `bvh`").with_type("query")
+            Problem::bad_request("`format` must be `json` or `bvh`").with_type("query")
         })?;
         let format = param
             .format
@@ -97,19 +87,6 @@ fn preferred_by_accept(headers: &HeaderMap) -> ClipFormat {
     }
 }
 
-/// The JSON answer of a clip-producing endpoint.
-#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-pub struct ClipResponse<R> {
-    /// The resulting clip as BVH text.
-    pub bvh: String,
-    /// What the operation did.
-    pub report: R,
-    /// SVG chart of the operation, only when the request set `plot` (on
-    /// extract-cycle, loop and connect): see those operations.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub plot: Option<String>,
-}
-
 /// Renders a clip and its report in the asked format. Writing a long clip is
 /// CPU work: call this inside a [`blocking`] closure, or use
 /// [`clip_response`].
@@ -117,46 +94,16 @@ pub fn render_clip<R: Serialize>(
     format: OutputFormat,
     clip: &Bvh,
     report: &R,
-) -> Result<Response, ApiError> {
+) -> Result<Response, Problem> {
     render_clip_with_plot(format, clip, report, None)
-}
-
-/// What a clip-producing operation made: the clip, its report and, when the
-/// request set `plot`, an SVG chart. The shared operations (e.g.
-/// [`super::edit::LoopParams::loop_clip`]) return it; handlers render it,
-/// the CLI writes it.
-#[derive(Debug, Clone)]
-pub struct ClipAnswer<R> {
-    pub clip: Bvh,
-    pub report: R,
-    pub plot: Option<String>,
 }
 
 impl<R: Serialize> ClipAnswer<R> {
     /// The answer in the asked format (CPU work: call it in a blocking
     /// closure).
-    pub fn render(self, format: OutputFormat) -> Result<Response, ApiError> {
+    pub fn render(self, format: OutputFormat) -> Result<Response, Problem> {
         render_clip_with_plot(format, &self.clip, &self.report, self.plot)
     }
-
-    /// The bytes of the JSON answer `{"bvh", "report", "plot"?}`.
-    pub fn json(&self) -> Result<Vec<u8>, ApiError> {
-        clip_json(bvh::write(&self.clip), &self.report, self.plot.clone())
-    }
-}
-
-/// The bytes of the JSON answer of a clip-producing endpoint.
-pub fn clip_json<R: Serialize>(
-    text: String,
-    report: &R,
-    plot: Option<String>,
-) -> Result<Vec<u8>, ApiError> {
-    serde_json::to_vec(&ClipResponse {
-        bvh: text,
-        report,
-        plot,
-    })
-    .map_err(ApiError::internal)
 }
 
 /// [`render_clip`] with an optional SVG chart in the JSON answer's `plot`
@@ -166,7 +113,7 @@ pub fn render_clip_with_plot<R: Serialize>(
     clip: &Bvh,
     report: &R,
     plot: Option<String>,
-) -> Result<Response, ApiError> {
+) -> Result<Response, Problem> {
     let text = bvh::write(clip);
     match format.0 {
         ClipFormat::Bvh => Ok(bvh_text(text)),
@@ -179,7 +126,7 @@ pub async fn clip_response<R>(
     format: OutputFormat,
     clip: Bvh,
     report: R,
-) -> Result<Response, ApiError>
+) -> Result<Response, Problem>
 where
     R: Serialize + Send + 'static,
 {

@@ -14,7 +14,7 @@ use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 
 use super::AppState;
-use super::error::ApiError;
+use crate::ops::problem::Problem;
 
 /// The page's routes; merged beside the docs, outside `/v1` and its token.
 pub fn router() -> Router<AppState> {
@@ -76,13 +76,13 @@ async fn index() -> Response {
 }
 
 /// A script or stylesheet of the preview page.
-async fn asset(Path(file): Path<String>) -> Result<Response, ApiError> {
+async fn asset(Path(file): Path<String>) -> Result<Response, Problem> {
     ASSETS
         .iter()
         .find(|(name, _, _)| *name == file)
         .map(|&(_, media_type, body)| static_file(media_type, body))
         .ok_or_else(|| {
-            ApiError::not_found("the preview page has no such asset").with_type("page/no-asset")
+            Problem::not_found("the preview page has no such asset").with_type("page/no-asset")
         })
 }
 

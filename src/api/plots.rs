@@ -19,12 +19,13 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::AppState;
-use super::error::ApiError;
 use super::input::blocking;
 use super::models::{ModelProblems, resolve};
-use super::output::{ClipFormat, OutputFormat};
-use crate::domain::plot::{self, PlotError};
+use super::output::OutputFormat;
 use crate::domain::training::GaitModel;
+use crate::ops::answer::ClipFormat;
+use crate::ops::plots::{self, GroupMeansQuery, ImportanceQuery, ScoresQuery};
+use crate::ops::problem::Problem;
 
 /// Media type of the answers.
 pub const SVG: &str = "image/svg+xml";
@@ -37,58 +38,12 @@ pub fn router() -> OpenApiRouter<AppState> {
         .routes(routes!(group_means))
 }
 
-impl From<PlotError> for ApiError {
-    fn from(e: PlotError) -> Self {
-        let slug = match &e {
-            PlotError::NoComponent { .. } => "plots/no-component",
-            PlotError::NoAttribute { .. } => "plots/no-attribute",
-            PlotError::NoChannel { .. } | PlotError::NoRotationChannel => "plots/no-channel",
-            _ => "plots/unusable-model",
-        };
-        ApiError::unprocessable(e.to_string()).with_type(slug)
-    }
-}
-
 /// The model named in the path.
 #[derive(Debug, Deserialize, IntoParams)]
 #[into_params(parameter_in = Path)]
 pub struct ModelPath {
     /// Id of a cached model (from `POST /v1/analyze` or an import).
     pub id: String,
-}
-
-/// Components and colouring of the scores plot.
-#[derive(Debug, Default, Deserialize, IntoParams)]
-#[into_params(parameter_in = Query)]
-pub struct ScoresQuery {
-    /// Component on the x axis, from 1 (default 1).
-    pub x: Option<usize>,
-    /// Component on the y axis, from 1 (default 2).
-    pub y: Option<usize>,
-    /// Labelled attribute whose groups colour the points (e.g. `gender`);
-    /// without it, one series of all clips.
-    pub attribute: Option<String>,
-}
-
-/// The component of the importance plot.
-#[derive(Debug, Default, Deserialize, IntoParams)]
-#[into_params(parameter_in = Query)]
-pub struct ImportanceQuery {
-    /// Component, from 1 (default 1).
-    pub component: Option<usize>,
-}
-
-/// Channel and attribute of the group-means plot.
-#[derive(Debug, Default, Deserialize, IntoParams)]
-#[into_params(parameter_in = Query)]
-pub struct GroupMeansQuery {
-    /// Variable to plot as `Joint.axis` (e.g. `UpperArm_L.Zrotation`, or
-    /// `UpperArm_L.rz` for a rotation-vector model); default: the variable
-    /// that matters most to the attribute's component.
-    pub channel: Option<String>,
-    /// Labelled attribute whose groups are averaged (default: the model's
-    /// first attribute).
-    pub attribute: Option<String>,
 }
 
 /// The `plot` option of extract-cycle, loop and connect: whether to draw.
@@ -103,10 +58,10 @@ pub fn plot_requested(
     body: Option<bool>,
     query: Option<bool>,
     format: OutputFormat,
-) -> Result<bool, ApiError> {
+) -> Result<bool, Problem> {
     let plot = body.unwrap_or(false) || query.unwrap_or(false);
     if plot && format.0 == ClipFormat::Bvh {
-        return Err(ApiError::bad_request(
+        return Err(Problem::bad_request(
             "`plot` adds an SVG string to the JSON answer; it cannot be combined with \
              `format=bvh` (or an `Accept` preferring text/plain)",
         )
@@ -127,11 +82,11 @@ pub struct PlotParam {
 }
 
 impl<S: Send + Sync> FromRequestParts<S> for PlotParam {
-    type Rejection = ApiError;
+    type Rejection = Problem;
 
     async fn from_request_parts(parts: &mut Parts, _state: &S) -> Result<Self, Self::Rejection> {
         let Query(param) = Query::<PlotParam>::try_from_uri(&parts.uri).map_err(|_| {
-            ApiError::bad_request("`plot` must be `true` or `false`").with_type("query")
+            Problem::bad_request("`plot` must be `true` or `false`").with_type("query")
         })?;
         Ok(param)
     }
@@ -143,9 +98,9 @@ pub fn svg_response(body: String) -> Response {
 }
 
 /// Renders off the async threads (group means touch every variable).
-async fn render<F>(model: Arc<GaitModel>, draw: F) -> Result<Response, ApiError>
+async fn render<F>(model: Arc<GaitModel>, draw: F) -> Result<Response, Problem>
 where
-    F: FnOnce(&GaitModel) -> Result<String, PlotError> + Send + 'static,
+    F: FnOnce(&GaitModel) -> Result<String, Problem> + Send + 'static,
 {
     blocking(move || draw(&model)).await.map(svg_response)
 }
@@ -169,9 +124,9 @@ where
 async fn scree(
     State(state): State<AppState>,
     Path(ModelPath { id }): Path<ModelPath>,
-) -> Result<Response, ApiError> {
+) -> Result<Response, Problem> {
     let model = resolve(&state, Some(&id), None)?;
-    render(model, |m| Ok(plot::model::scree(m))).await
+    render(model, |m| Ok(plots::scree(m))).await
 }
 
 /// Training-clip scores on two components, coloured by a label.
@@ -196,50 +151,10 @@ async fn scores(
     State(state): State<AppState>,
     Path(ModelPath { id }): Path<ModelPath>,
     query: Result<Query<ScoresQuery>, QueryRejection>,
-) -> Result<Response, ApiError> {
+) -> Result<Response, Problem> {
     let model = resolve(&state, Some(&id), None)?;
     let Query(q) = query?;
-    let (x, y) = (q.x.unwrap_or(1), q.y.unwrap_or(2));
-    let groups = match &q.attribute {
-        Some(a) => Some(clip_groups(&model, a)?),
-        None => None,
-    };
-    render(model, move |m| {
-        let colour = q.attribute.as_deref().zip(groups.as_deref());
-        plot::model::scores(m, x, y, colour)
-    })
-    .await
-}
-
-/// Each training clip's group for `attribute`, in the model's clip order.
-///
-/// Models exported before the clips' labels were stored do not know them;
-/// their scores plot cannot be coloured truthfully and the request is
-/// refused rather than guessed.
-fn clip_groups(model: &GaitModel, attribute: &str) -> Result<Vec<Option<String>>, ApiError> {
-    if !model.features.iter().any(|f| f.attribute == attribute) {
-        let known: Vec<&str> = model
-            .features
-            .iter()
-            .map(|f| f.attribute.as_str())
-            .collect();
-        return Err(PlotError::NoAttribute {
-            attribute: attribute.to_string(),
-            known: if known.is_empty() {
-                "none (the model was trained without labels)".into()
-            } else {
-                known.join(", ")
-            },
-        }
-        .into());
-    }
-    model.clip_groups(attribute).ok_or_else(|| {
-        ApiError::unprocessable(format!(
-            "this model was exported without its training clips' labels, so the scores \
-             cannot be coloured by `{attribute}`; retrain it, or leave out `attribute`"
-        ))
-        .with_type("plots/no-clip-labels")
-    })
+    render(model, move |m| plots::scores(m, &q)).await
 }
 
 /// Per joint-axis importance of one component.
@@ -261,11 +176,10 @@ async fn importance(
     State(state): State<AppState>,
     Path(ModelPath { id }): Path<ModelPath>,
     query: Result<Query<ImportanceQuery>, QueryRejection>,
-) -> Result<Response, ApiError> {
+) -> Result<Response, Problem> {
     let model = resolve(&state, Some(&id), None)?;
     let Query(q) = query?;
-    let component = q.component.unwrap_or(1);
-    render(model, move |m| plot::model::importance(m, component)).await
+    render(model, move |m| plots::importance(m, &q)).await
 }
 
 /// Group-mean curves of one channel over the normalised cycle.
@@ -288,24 +202,8 @@ async fn group_means(
     State(state): State<AppState>,
     Path(ModelPath { id }): Path<ModelPath>,
     query: Result<Query<GroupMeansQuery>, QueryRejection>,
-) -> Result<Response, ApiError> {
+) -> Result<Response, Problem> {
     let model = resolve(&state, Some(&id), None)?;
     let Query(q) = query?;
-    let attribute = match q.attribute {
-        Some(a) => a,
-        None => model
-            .features
-            .first()
-            .map(|f| f.attribute.clone())
-            .ok_or_else(|| {
-                ApiError::unprocessable(
-                    "the model was trained without labels: it has no groups to average",
-                )
-                .with_type("plots/no-attribute")
-            })?,
-    };
-    render(model, move |m| {
-        plot::model::group_means(m, &attribute, q.channel.as_deref())
-    })
-    .await
+    render(model, move |m| plots::group_means(m, &q)).await
 }

@@ -9,12 +9,12 @@ use std::path::PathBuf;
 use clap::{Args, Subcommand};
 use serde::de::DeserializeOwned;
 
-use crate::api::edit::{Method, Rotation};
-use crate::api::emphasize::{ComponentShiftIn, FeatureShiftIn};
 use crate::domain::bvh::BvhLimits;
 use crate::domain::emphasis::EmphasisMode;
 use crate::domain::pca::Centering;
 use crate::domain::training::{CycleMode, Representation};
+use crate::ops::edit::{Method, Rotation};
+use crate::ops::gait::{ComponentShiftIn, FeatureShiftIn};
 
 /// The operations the binary runs without a server.
 #[derive(Debug, Subcommand)]
@@ -146,7 +146,8 @@ pub struct ExtractCycleArgs {
     #[arg(long)]
     pub epsilon: Option<f64>,
     /// Of those, keep the fewest largest channels whose squared ranges make
-    /// up this share of their sum, in (0, 1] (default 0.9; 1 keeps them all).
+    /// up this share of their sum, in (0, 1] (default 1: keeps them all, as
+    /// the paper does).
     #[arg(long)]
     pub energy_share: Option<f64>,
     /// Shortest period considered, seconds (default 0.25).
@@ -301,12 +302,14 @@ pub struct EvaluateArgs {
 #[derive(Debug, Clone, Args)]
 pub struct AnalyzeArgs {
     /// BVH files, or folders (every `.bvh` directly inside, in name order,
-    /// labelled by the folder's `labels.csv` unless `--labels` is given).
+    /// labelled by the `labels.csv` in the folder, else in its parent,
+    /// unless `--labels` is given).
     #[arg(required = true)]
     pub inputs: Vec<PathBuf>,
     /// Labels table: CSV like `bandai-namco-2/labels.csv` (a `file` column,
     /// then one column per attribute) or JSON `{file: {attribute: group}}`;
-    /// rows match the clips by file name.
+    /// rows match the clips by their path relative to the table's folder,
+    /// else by file name.
     #[arg(long, value_name = "FILE")]
     pub labels: Option<PathBuf>,
     /// Frames per normalised cycle (default: the set's mean cycle length).
@@ -392,7 +395,7 @@ pub struct ScoreArgs {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::{Cli, Command};
+    use crate::cli::command::{Cli, Command};
     use clap::Parser;
 
     fn operation(args: &[&str]) -> Operation {

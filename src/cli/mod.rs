@@ -1,11 +1,12 @@
 //! The offline subcommands (`motionsmith loop ...`): read clips from files
 //! or stdin, run the endpoint's own operation, write BVH or JSON.
 //!
-//! Each subcommand builds the endpoint's request type from its flags and
-//! calls the same function the handler calls (`LoopParams::loop_clip`,
-//! `ConnectRequest::connect`, ...), so for the same input and options the
-//! output is byte for byte the endpoint's answer. This module only does the
-//! I/O and turns failures into a message on stderr and an exit code:
+//! Each subcommand builds the operation's request type ([`crate::ops`])
+//! from its flags and calls the same function the endpoint's handler calls
+//! (`LoopParams::loop_clip`, `ConnectRequest::connect`, ...), so for the
+//! same input and options the output is byte for byte the endpoint's
+//! answer. This module only reads and writes files and turns failures into
+//! a message on stderr and an exit code:
 //!
 //! | code | meaning |
 //! |------|---------|
@@ -13,9 +14,10 @@
 //! | 1 | the input was refused (what the endpoint answers with a 4xx problem) |
 //! | 2 | usage error (unknown flag, bad flag value) |
 //! | 3 | a file could not be read or written |
-//! | 4 | internal error (the endpoint's 500) |
+//! | 4 | internal error (the endpoint's 500; its cause is printed) |
 
 pub mod args;
+pub mod command;
 
 use std::io::{IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
@@ -29,17 +31,18 @@ use args::{
     InspectArgs, JsonOutput, LoopArgs, ScoreArgs,
 };
 
-use crate::api::analyze::{self, AnalyzeOptions, AnalyzeResponse, MotionInput};
-use crate::api::cycle::CycleParams;
-use crate::api::edit::{BlendInput, BlendRequest, ConnectRequest, EvaluateParams, LoopParams};
-use crate::api::emphasize::{EmphasizeBody, ScoreBody};
-use crate::api::error::{ApiError, Problem};
-use crate::api::inspect::InspectResponse;
-use crate::api::models;
-use crate::api::output::ClipAnswer;
 use crate::domain::bvh::{self, Bvh, BvhLimits};
 use crate::domain::interrupt::Never;
 use crate::domain::training::GaitModel;
+use crate::ops::analyze::{self, AnalyzeOptions, AnalyzeResponse, MotionInput};
+use crate::ops::answer::ClipAnswer;
+use crate::ops::cycle::CycleParams;
+use crate::ops::edit::{BlendInput, BlendRequest, ConnectRequest, EvaluateParams, LoopParams};
+use crate::ops::gait::{EmphasizeBody, ScoreBody};
+use crate::ops::inspect::InspectResponse;
+use crate::ops::labels::{self, LabelTable};
+use crate::ops::models;
+use crate::ops::problem::Problem;
 
 /// Exit code: the input was refused.
 pub const EXIT_INPUT: u8 = 1;
@@ -80,7 +83,7 @@ enum Failure {
     /// The endpoint would answer this problem; `file` is the input it is
     /// about, when known.
     Input {
-        problem: Box<Problem>,
+        problem: Problem,
         file: Option<String>,
     },
     /// Flags that parse but do not fit together.
@@ -108,6 +111,10 @@ impl Failure {
 impl std::fmt::Display for Failure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
+            Failure::Input { problem, .. } if problem.cause.is_some() => {
+                let cause = problem.cause.as_deref().unwrap_or_default();
+                write!(f, "error: internal error: {cause}")
+            }
             Failure::Input { problem, file } => {
                 write!(
                     f,
@@ -133,31 +140,49 @@ impl std::fmt::Display for Failure {
     }
 }
 
-/// Which input each request field came from, to point an error at a file:
-/// `("first", a.bvh)` matches a detail starting with `first: `; the field
-/// `""` is the file of an error naming no field.
-struct Sources(Vec<(String, String)>);
+/// Which file each request field was read from, to point an error at
+/// the file its [`Problem::field`] names; `fallback` is the file of an
+/// error naming no field it knows (the one input of a one-clip operation).
+struct Sources {
+    fields: Vec<(String, String)>,
+    fallback: Option<String>,
+}
 
 impl Sources {
     fn one(path: &Path) -> Sources {
-        Sources(vec![(String::new(), display(path))])
+        Sources {
+            fields: Vec::new(),
+            fallback: Some(display(path)),
+        }
     }
 
-    fn failure(&self, error: ApiError) -> Failure {
-        let problem = error.problem();
-        let named = self.0.iter().find(|(field, _)| {
-            !field.is_empty()
-                && problem
-                    .detail
-                    .strip_prefix(field.as_str())
-                    .is_some_and(|rest| rest.starts_with(": "))
-        });
-        let file = named
-            .or_else(|| self.0.iter().find(|(field, _)| field.is_empty()))
+    fn fields(fields: Vec<(String, String)>) -> Sources {
+        Sources {
+            fields,
+            fallback: None,
+        }
+    }
+
+    /// Each clip of a list request (`motions[k].bvh`) from its file.
+    fn motions(paths: &[PathBuf]) -> Sources {
+        Sources::fields(
+            paths
+                .iter()
+                .enumerate()
+                .map(|(k, p)| (format!("motions[{k}].bvh"), display(p)))
+                .collect(),
+        )
+    }
+
+    fn failure(&self, problem: Problem) -> Failure {
+        let named = problem
+            .field
+            .as_deref()
+            .and_then(|field| self.fields.iter().find(|(name, _)| name == field))
             .map(|(_, file)| file.clone());
         Failure::Input {
-            problem: Box::new(problem),
-            file,
+            file: named.or_else(|| self.fallback.clone()),
+            problem,
         }
     }
 }
@@ -217,8 +242,8 @@ impl Reader {
         let bytes = self.bytes(path)?;
         String::from_utf8(bytes).map_err(|e| {
             let error = match bvh::parse_bytes(e.as_bytes(), limits) {
-                Err(parse) => ApiError::from(parse),
-                Ok(_) => ApiError::bad_request("the input is not valid UTF-8"),
+                Err(parse) => Problem::from(parse),
+                Ok(_) => Problem::bad_request("the input is not valid UTF-8"),
             };
             Sources::one(path).failure(error)
         })
@@ -275,7 +300,7 @@ fn emit_clip<R: Serialize>(
         let svg = answer
             .plot
             .as_deref()
-            .ok_or_else(|| internal(ApiError::internal("the operation drew no chart")))?;
+            .ok_or_else(|| internal(Problem::internal("the operation drew no chart")))?;
         emit(Some(path), svg.as_bytes())?;
     }
     let bytes = if out.json {
@@ -287,13 +312,13 @@ fn emit_clip<R: Serialize>(
 }
 
 fn emit_json<T: Serialize>(out: &JsonOutput, value: &T) -> Result<(), Failure> {
-    let bytes = serde_json::to_vec(value).map_err(|e| internal(ApiError::internal(e)))?;
+    let bytes = serde_json::to_vec(value).map_err(|e| internal(Problem::internal(e)))?;
     emit(out.output.as_deref(), &bytes)
 }
 
-fn internal(error: ApiError) -> Failure {
+fn internal(problem: Problem) -> Failure {
     Failure::Input {
-        problem: Box::new(error.problem()),
+        problem,
         file: None,
     }
 }
@@ -322,7 +347,7 @@ fn extract_cycle(a: ExtractCycleArgs) -> Result<(), Failure> {
         plot: a.plot.is_some().then_some(true),
     };
     let answer = params
-        .extract(&clip, false)
+        .extract(&clip, false, &Never)
         .map_err(|e| Sources::one(&a.input).failure(e))?;
     emit_clip(&a.out, &answer, a.plot.as_deref())
 }
@@ -342,7 +367,7 @@ fn loop_clip(a: LoopArgs) -> Result<(), Failure> {
         plot_channel: a.plot_channel.clone(),
     };
     let answer = params
-        .loop_clip(clip, &limits)
+        .loop_clip(clip, &limits, &Never)
         .map_err(|e| Sources::one(&a.input).failure(e))?;
     emit_clip(&a.out, &answer, a.plot.as_deref())
 }
@@ -361,7 +386,7 @@ fn connect(a: ConnectArgs) -> Result<(), Failure> {
         plot: a.plot.is_some().then_some(true),
         plot_channel: a.plot_channel.clone(),
     };
-    let sources = Sources(vec![
+    let sources = Sources::fields(vec![
         ("first".into(), display(&a.first)),
         ("second".into(), display(&a.second)),
     ]);
@@ -395,13 +420,7 @@ fn blend(a: BlendArgs) -> Result<(), Failure> {
         frames: a.frames,
         rotation: a.rotation,
     };
-    let sources = Sources(
-        a.inputs
-            .iter()
-            .enumerate()
-            .map(|(k, p)| (format!("motions[{k}].bvh"), display(p)))
-            .collect(),
-    );
+    let sources = Sources::motions(&a.inputs);
     let answer = request.blend(&limits).map_err(|e| sources.failure(e))?;
     emit_clip(&a.out, &answer, None)
 }
@@ -418,14 +437,39 @@ fn evaluate(a: EvaluateArgs) -> Result<(), Failure> {
     emit_json(&a.out, &answer)
 }
 
-/// The BVH files of `analyze`'s arguments (folders expanded in name
-/// order) and the labels file to use.
-fn training_files(a: &AnalyzeArgs) -> Result<(Vec<PathBuf>, Option<PathBuf>), Failure> {
-    let mut files = Vec::new();
-    let mut folder_labels = None;
+/// One training clip of `analyze` and the labels table that labels it.
+struct TrainingFile {
+    path: PathBuf,
+    /// Index into [`TrainingFiles::tables`].
+    table: Option<usize>,
+}
+
+/// The training clips of `analyze`'s arguments (folders expanded in name
+/// order) and the labels tables they use: `--labels` for every clip, else
+/// each folder's own table ([`labels::find_for_folder`]).
+struct TrainingFiles {
+    files: Vec<TrainingFile>,
+    tables: Vec<(PathBuf, LabelTable)>,
+    /// Folders given without `--labels` for which no table was found.
+    unlabelled_folders: Vec<PathBuf>,
+}
+
+fn training_files(a: &AnalyzeArgs, reader: &mut Reader) -> Result<TrainingFiles, Failure> {
+    let mut found = TrainingFiles {
+        files: Vec::new(),
+        tables: Vec::new(),
+        unlabelled_folders: Vec::new(),
+    };
+    let given = match &a.labels {
+        Some(path) => Some(found.add_table(reader, path)?),
+        None => None,
+    };
     for input in &a.inputs {
         if !input.is_dir() {
-            files.push(input.clone());
+            found.files.push(TrainingFile {
+                path: input.clone(),
+                table: given,
+            });
             continue;
         }
         let entries = std::fs::read_dir(input).map_err(|error| Failure::Io {
@@ -433,47 +477,81 @@ fn training_files(a: &AnalyzeArgs) -> Result<(Vec<PathBuf>, Option<PathBuf>), Fa
             path: display(input),
             error,
         })?;
-        let mut found: Vec<PathBuf> = entries
+        let mut clips: Vec<PathBuf> = entries
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.is_file() && p.extension().is_some_and(|x| x.eq_ignore_ascii_case("bvh")))
             .collect();
-        found.sort();
-        files.extend(found);
-        let labels = input.join("labels.csv");
-        if folder_labels.is_none() && labels.is_file() {
-            folder_labels = Some(labels);
-        }
+        clips.sort();
+        let table = match (given, labels::find_for_folder(input)) {
+            (Some(k), _) => Some(k),
+            (None, Some(path)) => Some(found.add_table(reader, &path)?),
+            (None, None) => {
+                found.unlabelled_folders.push(input.clone());
+                None
+            }
+        };
+        found
+            .files
+            .extend(clips.into_iter().map(|path| TrainingFile { path, table }));
     }
-    Ok((files, a.labels.clone().or(folder_labels)))
+    Ok(found)
+}
+
+impl TrainingFiles {
+    /// Reads and parses a labels table (once per file); returns its index.
+    fn add_table(&mut self, reader: &mut Reader, path: &Path) -> Result<usize, Failure> {
+        if let Some(k) = self.tables.iter().position(|(p, _)| p == path) {
+            return Ok(k);
+        }
+        let bytes = reader.bytes(path)?;
+        let table = labels::parse_table(&String::from_utf8_lossy(&bytes))
+            .map_err(|e| Sources::fields(vec![("labels".into(), display(path))]).failure(e))?;
+        self.tables.push((path.to_path_buf(), table));
+        Ok(self.tables.len() - 1)
+    }
+
+    /// The labels of one clip: its table's row, or none.
+    fn labels_of(&self, file: &TrainingFile) -> std::collections::BTreeMap<String, String> {
+        file.table
+            .and_then(|k| self.tables.get(k))
+            .and_then(|(table_file, table)| labels::row_for(table, table_file, &file.path))
+            .cloned()
+            .unwrap_or_default()
+    }
 }
 
 /// A training clip's name: its file name, as a multipart upload names it.
 fn clip_name(path: &Path) -> String {
     if is_stdin(path) {
-        return "stdin.bvh".into();
+        "stdin.bvh".into()
+    } else {
+        labels::file_name(path)
     }
-    path.file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| path.display().to_string())
+}
+
+/// Prints a warning on stderr (nothing more can be done if stderr is gone).
+fn warn(message: &str) {
+    let _ = writeln!(std::io::stderr().lock(), "warning: {message}");
 }
 
 fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
     let limits = a.limits.limits();
-    let (files, labels) = training_files(&a)?;
     let mut reader = Reader::default();
-    let mut motions = Vec::with_capacity(files.len());
-    for path in &files {
+    let found = training_files(&a, &mut reader)?;
+    let mut motions = Vec::with_capacity(found.files.len());
+    for file in &found.files {
         motions.push(MotionInput {
-            name: clip_name(path),
-            bvh: reader.text(path, &limits)?,
-            labels: Default::default(),
+            name: clip_name(&file.path),
+            bvh: reader.text(&file.path, &limits)?,
+            labels: found.labels_of(file),
         });
     }
-    if let Some(path) = &labels {
-        let bytes = reader.bytes(path)?;
-        let text = String::from_utf8_lossy(&bytes);
-        analyze::apply_labels(&mut motions, &text)
-            .map_err(|e| Sources(vec![("labels".into(), display(path))]).failure(e))?;
+    for folder in &found.unlabelled_folders {
+        warn(&format!(
+            "no {} in {} or its parent, and no --labels: its clips have no labels",
+            labels::LABELS_FILE,
+            display(folder)
+        ));
     }
     let options = AnalyzeOptions {
         frames: a.frames,
@@ -483,19 +561,17 @@ fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
         cycle: a.cycle,
         representation: a.representation,
     };
-    let sources = Sources(
-        files
-            .iter()
-            .enumerate()
-            .map(|(k, p)| (format!("motions[{k}].bvh"), display(p)))
-            .collect(),
-    );
+    let paths: Vec<PathBuf> = found.files.iter().map(|f| f.path.clone()).collect();
+    let sources = Sources::motions(&paths);
     let training = options.training().map_err(|e| sources.failure(e))?;
     let (id, model) = analyze::train_model(motions, &training, &limits, None, &Never)
         .map_err(|e| sources.failure(e))?;
+    let analysis = AnalyzeResponse::from_model(&id, &model);
+    for warning in &analysis.warnings {
+        warn(warning);
+    }
     if let Some(report) = &a.report {
-        let analysis = AnalyzeResponse::from_model(&id, &model);
-        let bytes = serde_json::to_vec(&analysis).map_err(|e| internal(ApiError::internal(e)))?;
+        let bytes = serde_json::to_vec(&analysis).map_err(|e| internal(Problem::internal(e)))?;
         emit(Some(report), &bytes)?;
     }
     let bytes = models::export_bytes(&model).map_err(internal)?;
@@ -505,14 +581,8 @@ fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
 /// An exported model from a file, checked as an inline `model` is.
 fn read_model(reader: &mut Reader, path: &Path) -> Result<std::sync::Arc<GaitModel>, Failure> {
     let bytes = reader.bytes(path)?;
-    let sources = Sources::one(path);
-    let model: GaitModel = serde_json::from_slice(&bytes).map_err(|e| {
-        sources.failure(
-            ApiError::unprocessable(format!("not an exported model: {e}"))
-                .with_type("models/invalid"),
-        )
-    })?;
-    models::validated(model).map_err(|e| sources.failure(e))
+    let model = models::decode_exported(&bytes).map_err(|e| Sources::one(path).failure(e))?;
+    Ok(std::sync::Arc::new(model))
 }
 
 fn emphasize(a: EmphasizeArgs) -> Result<(), Failure> {
@@ -536,13 +606,13 @@ fn emphasize(a: EmphasizeArgs) -> Result<(), Failure> {
     };
     // Errors naming no field are about the request (an unknown attribute,
     // say), not a file.
-    let mut sources = Vec::new();
+    let mut fields = Vec::new();
     if let Some(path) = &a.input {
-        sources.push(("bvh".into(), display(path)));
+        fields.push(("bvh".into(), display(path)));
     }
     let answer = body
-        .emphasize(&model, &limits)
-        .map_err(|e| Sources(sources).failure(e))?;
+        .emphasize(&model, &limits, &Never)
+        .map_err(|e| Sources::fields(fields).failure(e))?;
     emit_clip(&a.out, &answer, None)
 }
 
@@ -556,13 +626,9 @@ fn score(a: ScoreArgs) -> Result<(), Failure> {
         bvh: reader.text(&a.input, &limits)?,
         cycle: a.cycle,
     };
-    // Errors naming no field are about the clip (no cycle found, say).
-    let sources = Sources(vec![
-        (String::new(), display(&a.input)),
-        ("bvh".into(), display(&a.input)),
-    ]);
+    // Every error is about the clip (no cycle found, say).
     let answer = body
-        .score(&model, &limits)
-        .map_err(|e| sources.failure(e))?;
+        .score(&model, &limits, &Never)
+        .map_err(|e| Sources::one(&a.input).failure(e))?;
     emit_json(&a.out, &answer)
 }

@@ -3,10 +3,10 @@
 //! extraction cannot use.
 
 use axum::http::StatusCode;
-use motionsmith::api::cycle::CycleReportBody;
-use motionsmith::api::output::ClipResponse;
 use motionsmith::domain::bvh::{self, BvhLimits};
 use motionsmith::domain::synth::{WalkerParams, walker};
+use motionsmith::ops::answer::ClipResponse;
+use motionsmith::ops::cycle::CycleReportBody;
 use serde_json::json;
 
 use crate::helpers::{app, post_json, post_raw};

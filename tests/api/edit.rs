@@ -1,11 +1,11 @@
 //! Loop, connect, blend and evaluate through the router.
 
 use axum::http::StatusCode;
-use motionsmith::api::edit::{BlendReport, ConnectReport, EvaluateResponse, LoopReport, Method};
-use motionsmith::api::output::ClipResponse;
 use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
 use motionsmith::domain::evaluate::{EvaluateOptions, evaluate};
 use motionsmith::domain::synth::{SynthMotion, WalkerParams, walker};
+use motionsmith::ops::answer::ClipResponse;
+use motionsmith::ops::edit::{BlendReport, ConnectReport, EvaluateResponse, LoopReport, Method};
 use serde_json::json;
 
 use crate::helpers::{app, post_json, post_raw};

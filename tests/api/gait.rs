@@ -4,13 +4,13 @@
 
 use axum::body::Body;
 use axum::http::{Request, StatusCode};
-use motionsmith::api::analyze::AnalyzeResponse;
-use motionsmith::api::emphasize::{EmphasizeReport, ScoreResponse};
-use motionsmith::api::models::{ImportResponse, ModelList};
-use motionsmith::api::output::ClipResponse;
 use motionsmith::config::Config;
 use motionsmith::domain::bvh::{self, Axis, BvhLimits};
 use motionsmith::domain::synth::{self, StyleShift, WalkerParams};
+use motionsmith::ops::analyze::AnalyzeResponse;
+use motionsmith::ops::answer::ClipResponse;
+use motionsmith::ops::gait::{EmphasizeReport, ScoreResponse};
+use motionsmith::ops::models::{ImportResponse, ModelList};
 use serde_json::{Value, json};
 
 use crate::helpers::{app, app_with, get, post, post_json, send};
@@ -257,7 +257,7 @@ async fn an_emphasised_clip_scores_three_deviations_further_toward_female() {
     let answer = post_json(&app, "/v1/emphasize", &body).await;
     assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
     let out: ClipResponse<EmphasizeReport> = answer.json();
-    let toward_female = |v: &motionsmith::api::emphasize::FeatureValue| {
+    let toward_female = |v: &motionsmith::ops::gait::FeatureValue| {
         if v.toward == "female" {
             v.value
         } else {

@@ -5,11 +5,11 @@ use axum::Router;
 use axum::body::Body;
 use axum::http::{HeaderMap, Request, StatusCode, header};
 use http_body_util::BodyExt;
-use motionsmith::api::error::Problem;
 use motionsmith::api::{self, AppState};
 use motionsmith::config::Config;
 use motionsmith::domain::bvh::{Bvh, Channel, Joint};
 use motionsmith::domain::rng::SplitMix64;
+use motionsmith::ops::problem::Problem;
 use tower::ServiceExt;
 
 pub fn app() -> Router {

@@ -1,7 +1,7 @@
 use axum::body::Body;
 use axum::http::{Request, StatusCode, header};
-use motionsmith::api::inspect::InspectResponse;
 use motionsmith::domain::bvh::{self, BvhLimits};
+use motionsmith::ops::inspect::InspectResponse;
 use serde_json::json;
 
 use crate::helpers::{app, post, post_json, post_raw, send, small_clip};

@@ -7,10 +7,10 @@ use std::collections::BTreeMap;
 
 use axum::body::Body;
 use axum::http::{Method, Request, StatusCode, header};
-use motionsmith::api::models::ModelList;
 use motionsmith::config::Config;
 use motionsmith::domain::bvh;
 use motionsmith::domain::synth::{self, WalkerParams};
+use motionsmith::ops::models::ModelList;
 use serde_json::{Value, json};
 
 use crate::helpers::{app, app_with, get, post_json, send};

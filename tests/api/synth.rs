@@ -1,9 +1,9 @@
 use axum::http::StatusCode;
-use motionsmith::api::inspect::InspectResponse;
-use motionsmith::api::output::ClipResponse;
-use motionsmith::api::synth::{SynthQuery, SynthReport};
 use motionsmith::domain::bvh::{self, BvhLimits};
 use motionsmith::domain::synth::{self, WalkerParams};
+use motionsmith::ops::answer::ClipResponse;
+use motionsmith::ops::inspect::InspectResponse;
+use motionsmith::ops::synth::{SynthQuery, SynthReport};
 
 use crate::helpers::{app, get, post_raw};
 

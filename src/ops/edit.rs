@@ -1,0 +1,504 @@
+//! The editor's operations and the C and D scores (`domain::edit`,
+//! `domain::evaluate`): loop, connect, blend and evaluate, behind
+//! `POST /v1/loop`, `/v1/connect`, `/v1/blend`, `/v1/evaluate` and the
+//! CLI subcommands of the same names.
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use super::answer::ClipAnswer;
+use super::parse_clip;
+use super::problem::Problem;
+use crate::domain::bvh::{Bvh, BvhLimits};
+use crate::domain::cycle::{CycleOptions, extract_cycle_with};
+use crate::domain::edit::{
+    self, BlendOptions, BlendRotation, ConnectOptions, EditError, LoopOptions, MethodScore,
+    SeamMethod, SeamScores,
+};
+use crate::domain::evaluate::{self, EvaluateError, EvaluateOptions};
+use crate::domain::interrupt::Interrupt;
+use crate::domain::plot;
+
+/// Largest `cycles`, `m`, `n`, `i`, `j` and `max_m` a request may ask for.
+const MAX_COUNT: usize = 1000;
+
+impl From<EditError> for Problem {
+    fn from(e: EditError) -> Self {
+        match e {
+            EditError::TooManyFrames { .. } => {
+                Problem::too_large(e.to_string()).with_type("edit/too-many-frames")
+            }
+            EditError::DifferentSkeletons { .. } => {
+                Problem::unprocessable(e.to_string()).with_type("edit/different-skeletons")
+            }
+            _ => Problem::unprocessable(e.to_string()).with_type("edit/unusable-input"),
+        }
+    }
+}
+
+impl From<EvaluateError> for Problem {
+    fn from(e: EvaluateError) -> Self {
+        Problem::unprocessable(e.to_string()).with_type("evaluate/unusable-input")
+    }
+}
+
+/// Seam repair method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    None,
+    Lagrange,
+    Spline,
+    Inertialization,
+    /// Score every method and pick one (calm seam first, then C and D).
+    #[default]
+    Auto,
+}
+
+impl From<Method> for SeamMethod {
+    fn from(m: Method) -> Self {
+        match m {
+            Method::None => SeamMethod::None,
+            Method::Lagrange => SeamMethod::Lagrange,
+            Method::Spline => SeamMethod::Spline,
+            Method::Inertialization => SeamMethod::Inertialization,
+            Method::Auto => SeamMethod::Auto,
+        }
+    }
+}
+
+impl From<SeamMethod> for Method {
+    fn from(m: SeamMethod) -> Self {
+        match m {
+            SeamMethod::None => Method::None,
+            SeamMethod::Lagrange => Method::Lagrange,
+            SeamMethod::Spline => Method::Spline,
+            SeamMethod::Inertialization => Method::Inertialization,
+            _ => Method::Auto,
+        }
+    }
+}
+
+/// Scores of one method on one seam.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct Score {
+    /// Periodicity C (lower is better); null when no channel has two amplitudes.
+    pub c: Option<f64>,
+    /// Smoothness D, degrees per frame squared (lower is better).
+    pub d: f64,
+    /// Largest velocity jump across the seam, degrees per frame.
+    pub max_velocity_jump: f64,
+    /// Mean joint rotation angle between the frames either side, degrees.
+    pub pose_distance: f64,
+    /// Share of the moving rotation channels that step calmly across the seam.
+    pub calm: f64,
+    /// Whether the root position steps calmly across the seam.
+    pub root_calm: bool,
+}
+
+impl From<&MethodScore> for Score {
+    fn from(s: &MethodScore) -> Self {
+        Score {
+            c: s.c,
+            d: s.d,
+            max_velocity_jump: s.max_velocity_jump,
+            pose_distance: s.pose_distance,
+            calm: s.calm,
+            root_calm: s.root_calm,
+        }
+    }
+}
+
+/// Every method's scores.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct Scores {
+    pub none: Score,
+    pub lagrange: Score,
+    pub spline: Score,
+    pub inertialization: Score,
+}
+
+impl From<&SeamScores> for Scores {
+    fn from(s: &SeamScores) -> Self {
+        Scores {
+            none: (&s.none).into(),
+            lagrange: (&s.lagrange).into(),
+            spline: (&s.spline).into(),
+            inertialization: (&s.inertialization).into(),
+        }
+    }
+}
+
+fn count(field: &'static str, v: Option<usize>, default: usize) -> Result<usize, Problem> {
+    let v = v.unwrap_or(default);
+    if v > MAX_COUNT {
+        return Err(
+            Problem::unprocessable(format!("`{field}` is {v}; at most {MAX_COUNT}"))
+                .in_field(field),
+        );
+    }
+    Ok(v)
+}
+
+/// Options of `POST /v1/loop` (JSON fields next to `bvh`, or query
+/// parameters for a raw BVH body).
+#[derive(Debug, Default, Deserialize, ToSchema)]
+pub struct LoopParams {
+    #[serde(default)]
+    pub method: Option<Method>,
+    /// Correction frames at the end (default 3).
+    #[serde(default)]
+    pub m: Option<usize>,
+    /// Correction frames at the start (default 3).
+    #[serde(default)]
+    pub n: Option<usize>,
+    /// Input points before the end correction (default 2).
+    #[serde(default)]
+    pub i: Option<usize>,
+    /// Input points after the start correction (default 2).
+    #[serde(default)]
+    pub j: Option<usize>,
+    /// Cycles written out (default 1).
+    #[serde(default)]
+    pub cycles: Option<usize>,
+    /// Extract one cycle first (default false: the clip is one cycle).
+    #[serde(default)]
+    pub extract_cycle: Option<bool>,
+    /// Add `plot` to the JSON answer: SVG of one channel (degrees) over the
+    /// output frames, the cycle repeated as is ("before") against the
+    /// looped clip ("after"), seams marked (paper figs. 9, 11). Default false.
+    #[serde(default)]
+    pub plot: Option<bool>,
+    /// Channel of the plot as `Joint.Channel` (e.g. `Spine.Xrotation`);
+    /// default: the rotation channel, off the root, that moves most.
+    #[serde(default)]
+    pub plot_channel: Option<String>,
+}
+
+impl LoopParams {
+    /// The operation behind `POST /v1/loop` and `motionsmith loop`:
+    /// `limits.max_frames` bounds the output; the cycle extraction (with
+    /// `extract_cycle`) stops when `interrupt` says so.
+    pub fn loop_clip(
+        &self,
+        clip: Bvh,
+        limits: &BvhLimits,
+        interrupt: &dyn Interrupt,
+    ) -> Result<ClipAnswer<LoopReport>, Problem> {
+        let d = LoopOptions::default();
+        let o = LoopOptions {
+            method: self.method.unwrap_or_default().into(),
+            m: count("m", self.m, d.m)?,
+            n: count("n", self.n, d.n)?,
+            i: count("i", self.i, d.i)?,
+            j: count("j", self.j, d.j)?,
+            cycles: count("cycles", self.cycles, d.cycles)?,
+            max_frames: limits.max_frames,
+            ..d
+        };
+        let (cycle, start) = if self.extract_cycle.unwrap_or(false) {
+            let (cycle, report) = extract_cycle_with(&clip, &CycleOptions::default(), interrupt)
+                .map_err(|e| Problem::unprocessable(e.to_string()).with_type("cycle/not-found"))?;
+            (cycle, Some(report.start_frame))
+        } else {
+            (clip, None)
+        };
+        let (out, r) = edit::loop_clip(&cycle, &o)?;
+        let svg = self
+            .plot
+            .unwrap_or(false)
+            .then(|| {
+                let channel = self.plot_channel.as_deref();
+                plot::loop_plot(&cycle, &out, &r.seam_frames, r.method.name(), channel)
+            })
+            .transpose()?;
+        let report = LoopReport {
+            method: r.method.into(),
+            m: r.m,
+            n: r.n,
+            cycles: r.cycles,
+            cycle_frames: r.cycle_frames,
+            cycle_start_frame: start,
+            displacement: r.displacement,
+            seam_frames: r.seam_frames,
+            scores: (&r.scores).into(),
+        };
+        Ok(ClipAnswer {
+            clip: out,
+            report,
+            plot: svg,
+        })
+    }
+}
+
+/// JSON request of `POST /v1/loop`.
+#[derive(Debug, Deserialize, ToSchema)]
+pub struct LoopRequest {
+    /// The clip as BVH text.
+    pub bvh: String,
+    #[serde(flatten)]
+    pub options: LoopParams,
+}
+
+/// What the loop did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct LoopReport {
+    /// The method applied.
+    pub method: Method,
+    /// Correction frames used at the end and start.
+    pub m: usize,
+    pub n: usize,
+    pub cycles: usize,
+    /// Frames of one cycle.
+    pub cycle_frames: usize,
+    /// First frame of the extracted cycle in the input, when extracted.
+    pub cycle_start_frame: Option<usize>,
+    /// Root displacement per cycle (x, y, z), file length unit.
+    pub displacement: [f64; 3],
+    /// Output frames that begin a new cycle.
+    pub seam_frames: Vec<usize>,
+    pub scores: Scores,
+}
+
+/// JSON request of `POST /v1/connect`.
+#[derive(Debug, Deserialize, ToSchema)]
+pub struct ConnectRequest {
+    /// Clip 1 as BVH text.
+    pub first: String,
+    /// Clip 2 as BVH text (same skeleton).
+    pub second: String,
+    #[serde(default)]
+    pub method: Option<Method>,
+    /// Input points before (clip 1) and after (clip 2) the correction (default 2).
+    #[serde(default)]
+    pub i: Option<usize>,
+    #[serde(default)]
+    pub j: Option<usize>,
+    /// Largest correction frame count searched (default 30).
+    #[serde(default)]
+    pub max_m: Option<usize>,
+    /// Turn clip 2 onto clip 1's heading (default false).
+    #[serde(default)]
+    pub match_heading: Option<bool>,
+    /// Add `plot` to the JSON answer: SVG of one channel (degrees) over the
+    /// output frames, the clips simply concatenated ("before") against the
+    /// connected clip ("after"), the seam marked (paper fig. 13). Default false.
+    #[serde(default)]
+    pub plot: Option<bool>,
+    /// Channel of the plot as `Joint.Channel` (e.g. `Spine.Xrotation`);
+    /// default: the rotation channel, off the root, that moves most.
+    #[serde(default)]
+    pub plot_channel: Option<String>,
+}
+
+impl ConnectRequest {
+    /// The operation behind `POST /v1/connect` (and `motionsmith connect`):
+    /// parses both clips and connects them.
+    pub fn connect(&self, limits: &BvhLimits) -> Result<ClipAnswer<ConnectReport>, Problem> {
+        let d = ConnectOptions::default();
+        let o = ConnectOptions {
+            method: self.method.unwrap_or_default().into(),
+            i: count("i", self.i, d.i)?,
+            j: count("j", self.j, d.j)?,
+            max_m: count("max_m", self.max_m, d.max_m)?.max(d.min_m),
+            match_heading: self.match_heading.unwrap_or(d.match_heading),
+            max_frames: limits.max_frames,
+            ..d
+        };
+        let first = parse_clip(&self.first, limits).map_err(|e| e.in_field("first"))?;
+        let second = parse_clip(&self.second, limits).map_err(|e| e.in_field("second"))?;
+        let (out, r) = edit::connect(&first, &second, &o)?;
+        let svg = self
+            .plot
+            .unwrap_or(false)
+            .then(|| {
+                let channel = self.plot_channel.as_deref();
+                plot::connect_plot(
+                    &first,
+                    &second,
+                    &out,
+                    r.seam_frame,
+                    r.method.name(),
+                    channel,
+                )
+            })
+            .transpose()?;
+        let report = ConnectReport {
+            method: r.method.into(),
+            m: r.m,
+            seam_frame: r.seam_frame,
+            correlation: r.correlation,
+            root_offset: r.root_offset,
+            heading_turn_deg: r.heading_turn_deg,
+            scores: (&r.scores).into(),
+        };
+        Ok(ClipAnswer {
+            clip: out,
+            report,
+            plot: svg,
+        })
+    }
+}
+
+/// What the connect did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ConnectReport {
+    pub method: Method,
+    /// Correction frames on each side of the seam.
+    pub m: usize,
+    /// First frame of clip 2 in the output.
+    pub seam_frame: usize,
+    /// Mean correlation for each m tried: `[m, value]`.
+    pub correlation: Vec<(usize, f64)>,
+    /// Offset added to clip 2's root (x, y, z); y decays over 2 s.
+    pub root_offset: [f64; 3],
+    /// Turn applied to clip 2 about the vertical, degrees.
+    pub heading_turn_deg: f64,
+    pub scores: Scores,
+}
+
+/// One clip of a blend.
+#[derive(Debug, Deserialize, ToSchema)]
+pub struct BlendInput {
+    /// The clip as BVH text.
+    pub bvh: String,
+    /// Its weight (finite, >= 0; weights are normalised).
+    pub weight: f64,
+}
+
+/// Rotation mixing of a blend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Rotation {
+    #[default]
+    Slerp,
+    Average,
+}
+
+/// JSON request of `POST /v1/blend`.
+#[derive(Debug, Deserialize, ToSchema)]
+pub struct BlendRequest {
+    /// Two or more clips of one skeleton (fewer is a 422).
+    #[schema(min_items = 2)]
+    pub motions: Vec<BlendInput>,
+    /// Common frame count (default: the weighted mean length).
+    #[serde(default)]
+    pub frames: Option<usize>,
+    #[serde(default)]
+    pub rotation: Option<Rotation>,
+}
+
+/// What the blend did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct BlendReport {
+    pub frames: usize,
+    /// Weights after normalisation.
+    pub weights: Vec<f64>,
+    /// Frames of each input.
+    pub source_frames: Vec<usize>,
+    pub rotation: Rotation,
+}
+
+impl BlendRequest {
+    /// The operation behind `POST /v1/blend` (and `motionsmith blend`):
+    /// parses the clips and blends them.
+    pub fn blend(&self, limits: &BvhLimits) -> Result<ClipAnswer<BlendReport>, Problem> {
+        let rotation = self.rotation.unwrap_or_default();
+        let o = BlendOptions {
+            frames: self.frames,
+            rotation: match rotation {
+                Rotation::Slerp => BlendRotation::Slerp,
+                Rotation::Average => BlendRotation::Average,
+            },
+            max_frames: limits.max_frames,
+        };
+        let clips = self
+            .motions
+            .iter()
+            .enumerate()
+            .map(|(k, m)| {
+                parse_clip(&m.bvh, limits)
+                    .map(|c| (c, m.weight))
+                    .map_err(|e| e.in_field(&format!("motions[{k}].bvh")))
+            })
+            .collect::<Result<Vec<_>, Problem>>()?;
+        let refs: Vec<(&Bvh, f64)> = clips.iter().map(|(c, w)| (c, *w)).collect();
+        let (out, r) = edit::blend(&refs, &o)?;
+        let report = BlendReport {
+            frames: r.frames,
+            weights: r.weights,
+            source_frames: r.source_frames,
+            rotation,
+        };
+        Ok(ClipAnswer {
+            clip: out,
+            report,
+            plot: None,
+        })
+    }
+}
+
+/// Options of `POST /v1/evaluate`.
+#[derive(Debug, Default, Deserialize, ToSchema)]
+pub struct EvaluateParams {
+    /// First frame scored (default 0).
+    #[serde(default)]
+    pub start_frame: Option<usize>,
+    /// One past the last frame scored (default: the clip's end).
+    #[serde(default)]
+    pub end_frame: Option<usize>,
+}
+
+/// JSON request of `POST /v1/evaluate`.
+#[derive(Debug, Deserialize, ToSchema)]
+pub struct EvaluateRequest {
+    /// The clip as BVH text.
+    pub bvh: String,
+    #[serde(flatten)]
+    pub options: EvaluateParams,
+}
+
+/// Scores of one channel.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ChannelScore {
+    /// `Joint.Channel`.
+    pub name: String,
+    pub c: Option<f64>,
+    pub d: f64,
+}
+
+/// C and D of a clip: means over the moving rotation channels, and each.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct EvaluateResponse {
+    /// Mean periodicity C (null when no channel has two amplitudes).
+    pub c: Option<f64>,
+    /// Mean smoothness D, degrees per frame squared.
+    pub d: f64,
+    pub channels: Vec<ChannelScore>,
+}
+
+impl EvaluateParams {
+    /// The operation behind `POST /v1/evaluate` (and `motionsmith evaluate`).
+    pub fn evaluate(&self, clip: &Bvh) -> Result<EvaluateResponse, Problem> {
+        let start = self.start_frame.unwrap_or(0);
+        let end = self.end_frame.unwrap_or(clip.frames);
+        let o = EvaluateOptions {
+            frames: Some(start..end),
+            ..EvaluateOptions::default()
+        };
+        let e = evaluate::evaluate(clip, &o)?;
+        Ok(EvaluateResponse {
+            c: e.c,
+            d: e.d,
+            channels: e
+                .channels
+                .into_iter()
+                .map(|c| ChannelScore {
+                    name: c.name,
+                    c: c.c,
+                    d: c.d,
+                })
+                .collect(),
+        })
+    }
+}
