@@ -36,7 +36,7 @@ impl<R: Serialize> ClipAnswer<R> {
     }
 }
 
-/// The JSON answer of a clip-producing operation.
+/// The JSON answer of a clip-producing endpoint.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 pub struct ClipResponse<R> {
     /// The resulting clip as BVH text.
