@@ -9,6 +9,12 @@ use super::problem::Problem;
 use crate::domain::plot::{self, PlotError};
 use crate::domain::training::GaitModel;
 
+/// Components (numbered from 1) of the scores plot's x and y axes, and of
+/// the importance plot, when the query names none.
+pub const DEFAULT_SCORES_X: usize = 1;
+pub const DEFAULT_SCORES_Y: usize = 2;
+pub const DEFAULT_IMPORTANCE_COMPONENT: usize = 1;
+
 impl From<PlotError> for Problem {
     fn from(e: PlotError) -> Self {
         let slug = match &e {
@@ -63,7 +69,10 @@ pub fn scree(model: &GaitModel) -> String {
 /// Training-clip scores on two components, coloured by `attribute`'s
 /// groups when one is asked.
 pub fn scores(model: &GaitModel, q: &ScoresQuery) -> Result<String, Problem> {
-    let (x, y) = (q.x.unwrap_or(1), q.y.unwrap_or(2));
+    let (x, y) = (
+        q.x.unwrap_or(DEFAULT_SCORES_X),
+        q.y.unwrap_or(DEFAULT_SCORES_Y),
+    );
     let groups = match &q.attribute {
         Some(a) => Some(clip_groups(model, a)?),
         None => None,
@@ -74,7 +83,10 @@ pub fn scores(model: &GaitModel, q: &ScoresQuery) -> Result<String, Problem> {
 
 /// Per joint-axis importance of one component.
 pub fn importance(model: &GaitModel, q: &ImportanceQuery) -> Result<String, Problem> {
-    Ok(plot::model::importance(model, q.component.unwrap_or(1))?)
+    Ok(plot::model::importance(
+        model,
+        q.component.unwrap_or(DEFAULT_IMPORTANCE_COMPONENT),
+    )?)
 }
 
 /// Group-mean curves of one channel; the attribute defaults to the model's
