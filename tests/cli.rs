@@ -560,3 +560,139 @@ fn collect_properties(schema: &Value, all: &Value, out: &mut Vec<String>) {
         }
     }
 }
+
+/// Writes walkers `0..count` into `dir/walk/` and returns that folder; with
+/// `labels`, a `labels.csv` keyed `walk/<file>` goes in `dir` (the layout
+/// of the Bandai Namco set: one table above the action folders).
+fn walk_folder(dir: &Path, count: usize, labels: bool) -> PathBuf {
+    let walk = dir.join("walk");
+    std::fs::create_dir_all(&walk).unwrap();
+    let mut csv = String::from("file,content,gender,age\n");
+    for i in 0..count {
+        let name = format!("w{i:02}.bvh");
+        std::fs::write(walk.join(&name), walker(i)).unwrap();
+        csv.push_str(&format!("walk/{name},walk,{},{}\n", gender(i), age(i)));
+    }
+    if labels {
+        std::fs::write(dir.join("labels.csv"), csv).unwrap();
+    }
+    walk
+}
+
+/// The attributes an exported model has features for.
+fn attributes(model: &[u8]) -> Vec<String> {
+    let model: Value = serde_json::from_slice(model).expect("model JSON");
+    let mut names: Vec<String> = model["features"]
+        .as_array()
+        .expect("features")
+        .iter()
+        .map(|f| f["attribute"].as_str().expect("attribute").to_string())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn analyze_finds_a_folders_labels_in_its_parent() {
+    let dir = scratch("parent-labels");
+    let walk = walk_folder(&dir, 12, true);
+    let out = run(&["analyze", "--components", "8", path_str(&walk)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(!stderr.contains("warning"), "{stderr}");
+    assert_eq!(attributes(&out.stdout), ["age", "gender"]);
+    // The same table given by hand: the same model.
+    let labels = dir.join("labels.csv");
+    let by_hand = ok(&[
+        "analyze",
+        "--components",
+        "8",
+        "--labels",
+        path_str(&labels),
+        path_str(&walk),
+    ]);
+    assert_eq!(by_hand, out.stdout);
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn analyze_without_labels_warns_and_emphasize_says_how_to_add_them() {
+    let dir = scratch("no-labels");
+    let walk = walk_folder(&dir, 6, false);
+    let report = dir.join("analysis.json");
+    let model = dir.join("model.json");
+    let out = run(&[
+        "analyze",
+        "--report",
+        path_str(&report),
+        "-o",
+        path_str(&model),
+        path_str(&walk),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("warning: no labels.csv in"), "{stderr}");
+    assert!(stderr.contains("no clip has labels"), "{stderr}");
+    assert!(attributes(&std::fs::read(&model).unwrap()).is_empty());
+    let analysis: Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let warnings = analysis["warnings"].as_array().expect("warnings");
+    assert!(
+        warnings[0].as_str().unwrap().contains("no clip has labels"),
+        "{warnings:?}"
+    );
+
+    let refused = run(&[
+        "emphasize",
+        "--model",
+        path_str(&model),
+        "--features",
+        "age:old:2",
+    ]);
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("the model has no attribute `age`; it has no attributes at all"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("labels.csv"), "{stderr}");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn an_error_points_at_the_file_its_field_names() {
+    let dir = scratch("field-file");
+    let broken = dir.join("broken.bvh");
+    std::fs::write(&broken, "HIERARCHY\nBONE x\n").unwrap();
+    let out = run(&["connect", WALK, path_str(&broken)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("second: "), "{stderr}");
+    assert!(
+        stderr.contains(&format!("--> {}:2:1", path_str(&broken))),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(dir).ok();
+}
+
+/// The real set, when present: `analyze .../bandai-namco-2/walk` labels the
+/// clips from the table one folder up.
+#[test]
+fn analyze_of_the_bandai_walk_folder_has_every_labelled_attribute() {
+    let Ok(data) = std::env::var("MOTIONSMITH_DATA") else {
+        println!("skipped: MOTIONSMITH_DATA is not set");
+        return;
+    };
+    let walk = Path::new(&data).join("bandai-namco-2/walk");
+    if !walk.is_dir() {
+        println!("skipped: no {}", walk.display());
+        return;
+    }
+    let out = run(&["analyze", path_str(&walk)]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(!stderr.contains("warning"), "{stderr}");
+    assert_eq!(
+        attributes(&out.stdout),
+        ["age", "energy", "gender", "style"]
+    );
+}
