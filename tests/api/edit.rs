@@ -114,6 +114,22 @@ async fn clips_of_different_skeletons_do_not_connect() {
 }
 
 #[tokio::test]
+async fn a_problem_names_the_field_at_fault() {
+    let request = json!({
+        "first": bvh::write(&walk(60)),
+        "second": "HIERARCHY\nBONE x\n",
+    });
+    let answer = post_json(&app(), "/v1/connect", &request).await;
+    assert_eq!(answer.status, StatusCode::BAD_REQUEST, "{}", answer.text());
+    let p = answer.problem();
+    assert_eq!(p.field.as_deref(), Some("second"));
+    assert!(p.detail.starts_with("second: "), "{}", p.detail);
+    assert_eq!((p.line, p.column), (Some(2), Some(1)));
+    let loop_answer = post_raw(&app(), "/v1/loop?m=5000", bvh::write(&walk(60))).await;
+    assert_eq!(loop_answer.problem().field.as_deref(), Some("m"));
+}
+
+#[tokio::test]
 async fn a_clip_blended_with_itself_comes_back() {
     let clip = walk(40);
     let text = bvh::write(&clip);
