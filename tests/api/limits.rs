@@ -1,6 +1,6 @@
 use axum::body::Body;
 use axum::http::{Request, StatusCode, header};
-use motionsmith::api::error::Problem;
+use motionsmith::ops::problem::Problem;
 use motionsmith::config::Config;
 use motionsmith::domain::bvh;
 use serde_json::json;

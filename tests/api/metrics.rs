@@ -7,9 +7,9 @@ use std::collections::BTreeMap;
 
 use axum::body::Body;
 use axum::http::{Method, Request, StatusCode, header};
-use motionsmith::api::models::ModelList;
 use motionsmith::config::Config;
 use motionsmith::domain::synth::{LabelledWalkers, PlantedAttribute};
+use motionsmith::ops::models::ModelList;
 use serde_json::Value;
 
 use crate::common::walkers::{analyze_body, walker_texts};
