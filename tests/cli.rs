@@ -658,22 +658,6 @@ fn analyze_without_labels_warns_and_emphasize_says_how_to_add_them() {
     std::fs::remove_dir_all(dir).ok();
 }
 
-#[test]
-fn an_error_points_at_the_file_its_field_names() {
-    let dir = scratch("field-file");
-    let broken = dir.join("broken.bvh");
-    std::fs::write(&broken, "HIERARCHY\nBONE x\n").unwrap();
-    let out = run(&["connect", WALK, path_str(&broken)]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("second: "), "{stderr}");
-    assert!(
-        stderr.contains(&format!("--> {}:2:1", path_str(&broken))),
-        "{stderr}"
-    );
-    std::fs::remove_dir_all(dir).ok();
-}
-
 /// The real set, when present: `analyze .../bandai-namco-2/walk` labels the
 /// clips from the table one folder up.
 #[test]

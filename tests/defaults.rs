@@ -40,71 +40,10 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
     // Options the operations layer adds to the domain's: a chart, the A(tau)
     // curve and a first cycle extraction are made only when asked.
     let not_asked = false.to_string();
-    let mut d = BTreeMap::new();
-    let mut put = |op, option, value: String| {
-        d.insert((op, option), value);
-    };
-    put("extract-cycle", "epsilon", cycle.epsilon.to_string());
-    put(
-        "extract-cycle",
-        "energy_share",
-        cycle.energy_share.to_string(),
-    );
-    put(
-        "extract-cycle",
-        "min_period_s",
-        cycle.min_period_s.to_string(),
-    );
-    put(
-        "extract-cycle",
-        "max_period_s",
-        cycle.max_period_s.to_string(),
-    );
-    put("extract-cycle", "threshold", cycle.threshold.to_string());
-    put("extract-cycle", "refine_cut", cycle.refine_cut.to_string());
-    put("extract-cycle", "trim_end", cycle.trim_end.to_string());
-    put(
-        "extract-cycle",
-        "balanced_start",
-        cycle.balanced_start.to_string(),
-    );
-    put("extract-cycle", "curve", cycle.include_curve.to_string());
-    put("extract-cycle", "plot", not_asked.clone());
-    put("loop", "method", name_of(Method::from(looping.method)));
-    put("loop", "m", looping.m.to_string());
-    put("loop", "n", looping.n.to_string());
-    put("loop", "i", looping.i.to_string());
-    put("loop", "j", looping.j.to_string());
-    put("loop", "cycles", looping.cycles.to_string());
-    put("loop", "extract_cycle", not_asked.clone());
-    put("loop", "plot", not_asked.clone());
-    put("connect", "method", name_of(Method::from(connect.method)));
-    put("connect", "i", connect.i.to_string());
-    put("connect", "j", connect.j.to_string());
-    put("connect", "max_m", connect.max_m.to_string());
-    put(
-        "connect",
-        "match_heading",
-        connect.match_heading.to_string(),
-    );
-    put("connect", "plot", not_asked);
     let rotation = match BlendOptions::default().rotation {
         BlendRotation::Slerp => Rotation::Slerp,
         _ => Rotation::Average,
     };
-    put("blend", "rotation", name_of(rotation));
-    put("evaluate", "start_frame", 0.to_string());
-    put("analyze", "centering", name_of(training.centering));
-    put("analyze", "components", DEFAULT_COMPONENTS.to_string());
-    put("analyze", "cycle", name_of(training.cycle));
-    put(
-        "analyze",
-        "representation",
-        name_of(training.representation),
-    );
-    put("emphasize", "speed", emphasis.speed.to_string());
-    put("emphasize", "mode", name_of(emphasis.mode));
-    put("emphasize", "cycles", emphasis.cycles.to_string());
     let skeleton = match walker.skeleton {
         SkeletonKind::Bandai => "bandai",
         _ => "cmu",
@@ -114,18 +53,87 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
         SynthMotion::Run => "run",
         _ => "wave-right-hand",
     };
-    put("synth", "skeleton", skeleton.to_string());
-    put("synth", "motion", motion.to_string());
-    // A GET from a browser or curl gets the clip itself.
-    put("synth", "format", "bvh".to_string());
-    put("plots", "x", DEFAULT_SCORES_X.to_string());
-    put("plots", "y", DEFAULT_SCORES_Y.to_string());
-    put(
-        "plots",
-        "component",
-        DEFAULT_IMPORTANCE_COMPONENT.to_string(),
-    );
-    d
+    let table: [(&str, Vec<(&str, String)>); 9] = [
+        (
+            "extract-cycle",
+            vec![
+                ("epsilon", cycle.epsilon.to_string()),
+                ("energy_share", cycle.energy_share.to_string()),
+                ("min_period_s", cycle.min_period_s.to_string()),
+                ("max_period_s", cycle.max_period_s.to_string()),
+                ("threshold", cycle.threshold.to_string()),
+                ("refine_cut", cycle.refine_cut.to_string()),
+                ("trim_end", cycle.trim_end.to_string()),
+                ("balanced_start", cycle.balanced_start.to_string()),
+                ("curve", cycle.include_curve.to_string()),
+                ("plot", not_asked.clone()),
+            ],
+        ),
+        (
+            "loop",
+            vec![
+                ("method", name_of(Method::from(looping.method))),
+                ("m", looping.m.to_string()),
+                ("n", looping.n.to_string()),
+                ("i", looping.i.to_string()),
+                ("j", looping.j.to_string()),
+                ("cycles", looping.cycles.to_string()),
+                ("extract_cycle", not_asked.clone()),
+                ("plot", not_asked.clone()),
+            ],
+        ),
+        (
+            "connect",
+            vec![
+                ("method", name_of(Method::from(connect.method))),
+                ("i", connect.i.to_string()),
+                ("j", connect.j.to_string()),
+                ("max_m", connect.max_m.to_string()),
+                ("match_heading", connect.match_heading.to_string()),
+                ("plot", not_asked),
+            ],
+        ),
+        ("blend", vec![("rotation", name_of(rotation))]),
+        ("evaluate", vec![("start_frame", 0.to_string())]),
+        (
+            "analyze",
+            vec![
+                ("centering", name_of(training.centering)),
+                ("components", DEFAULT_COMPONENTS.to_string()),
+                ("cycle", name_of(training.cycle)),
+                ("representation", name_of(training.representation)),
+            ],
+        ),
+        (
+            "emphasize",
+            vec![
+                ("speed", emphasis.speed.to_string()),
+                ("mode", name_of(emphasis.mode)),
+                ("cycles", emphasis.cycles.to_string()),
+            ],
+        ),
+        (
+            "synth",
+            vec![
+                ("skeleton", skeleton.to_string()),
+                ("motion", motion.to_string()),
+                // A GET from a browser or curl gets the clip itself.
+                ("format", "bvh".to_string()),
+            ],
+        ),
+        (
+            "plots",
+            vec![
+                ("x", DEFAULT_SCORES_X.to_string()),
+                ("y", DEFAULT_SCORES_Y.to_string()),
+                ("component", DEFAULT_IMPORTANCE_COMPONENT.to_string()),
+            ],
+        ),
+    ];
+    table
+        .into_iter()
+        .flat_map(|(op, options)| options.into_iter().map(move |(o, v)| ((op, o), v)))
+        .collect()
 }
 
 /// The defaults a description states: literal values and enum names.

@@ -1,13 +1,16 @@
-//! The HTTP layer: handlers that parse a request, call the domain and shape
-//! the answer. [`router`] builds the whole service; tests call it through
-//! `tower::ServiceExt::oneshot` without a socket.
+//! The HTTP layer: extraction, routing, layers and rendering around the
+//! operations of [`crate::ops`]. [`router`] builds the whole service; tests
+//! call it through `tower::ServiceExt::oneshot` without a socket.
 //!
-//! Adding an endpoint: write `src/api/<resource>.rs` with `#[utoipa::path]`
-//! handlers and a `pub fn router() -> OpenApiRouter<AppState>`, then merge
-//! it in [`v1_routes`] (one line). Take one clip with
-//! [`input::ClipInput`], several with [`input::JsonBody`], do CPU work in
-//! [`input::blocking`], answer clips with [`output::render_clip`] /
-//! [`output::clip_response`], fail with [`error::ApiError`], and document
+//! Adding an endpoint: write its operation in `src/ops/` (request and
+//! answer types, one run function), then `src/api/<resource>.rs` with a
+//! `#[utoipa::path]` handler and a `pub fn router() ->
+//! OpenApiRouter<AppState>`, merged in [`v1_routes`] (one line). Take one
+//! clip with [`input::ClipInput`], several with [`input::JsonBody`], run
+//! the operation in [`input::blocking`] (or [`input::Budget::run`] for
+//! heavy work, which hands it the interrupt), answer clips with
+//! `ClipAnswer::render` ([`output`]), fail with a
+//! [`crate::ops::problem::Problem`] (rendered in [`error`]), and document
 //! errors with [`problems::ClipProblems`].
 
 pub mod analyze;
