@@ -141,7 +141,7 @@ impl std::fmt::Display for Failure {
 }
 
 /// Which file each request field was read from, to point an error at
-/// the file its [`Problem::field`] names; `fallback` is the file of an
+/// the file its `field` names; `fallback` is the file of an
 /// error naming no field it knows (the one input of a one-clip operation).
 struct Sources {
     fields: Vec<(String, String)>,
@@ -631,4 +631,44 @@ fn score(a: ScoreArgs) -> Result<(), Failure> {
         .score(&model, &limits, &Never)
         .map_err(|e| Sources::one(&a.input).failure(e))?;
     emit_json(&a.out, &answer)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_internal_error_prints_its_cause_offline() {
+        let failure = internal(Problem::internal("disk on fire"));
+        assert_eq!(failure.exit_code(), EXIT_INTERNAL);
+        let text = failure.to_string();
+        assert_eq!(text, "error: internal error: disk on fire");
+        assert!(!text.contains("log"), "{text}");
+    }
+
+    #[test]
+    fn a_problem_points_at_the_file_of_its_field_else_the_fallback() {
+        let sources = Sources {
+            fields: vec![
+                ("first".into(), "a.bvh".into()),
+                ("second".into(), "b.bvh".into()),
+            ],
+            fallback: Some("c.bvh".into()),
+        };
+        let file = |problem: Problem| match sources.failure(problem) {
+            Failure::Input { file, .. } => file,
+            other => panic!("not an input failure: {other:?}"),
+        };
+        let parse = Problem::bad_request("bad").at(2, 1).in_field("second");
+        assert_eq!(file(parse).as_deref(), Some("b.bvh"));
+        // The detail's text plays no part: only the field does.
+        assert_eq!(
+            file(Problem::bad_request("first: x")).as_deref(),
+            Some("c.bvh")
+        );
+        assert_eq!(
+            file(Problem::bad_request("x").in_field("m")).as_deref(),
+            Some("c.bvh")
+        );
+    }
 }

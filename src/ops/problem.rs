@@ -164,7 +164,7 @@ impl Problem {
     }
 
     /// Names the request field at fault (`"second"` for the second clip of
-    /// a connect) in [`Problem::field`], and prefixes the detail with it
+    /// a connect) in [`ProblemDocument::field`], and prefixes the detail with it
     /// (`"second: ..."`) for readers of the text. A field named inside an
     /// outer one becomes a path: `motions[2]` then `bvh` is `motions[2].bvh`.
     pub fn in_field(mut self, field: &str) -> Self {
@@ -174,12 +174,6 @@ impl Problem {
             None => field.to_string(),
         });
         self
-    }
-
-    /// Whether the operation failed on its own side (status 5xx) rather
-    /// than on its input.
-    pub fn is_internal(&self) -> bool {
-        self.status >= 500 && self.status != 503
     }
 }
 
