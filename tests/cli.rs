@@ -523,6 +523,15 @@ fn flags_mirror_the_endpoints_json_options() {
             .collect();
         let fields = properties(schema);
         assert!(!fields.is_empty(), "{schema} has properties");
+        // And the other way: every flag is an option of the operation, or
+        // one of the CLI's own (files, output, parser limits).
+        for flag in &flags {
+            let field = flag.replace('-', "_");
+            assert!(
+                fields.contains(&field) || CLI_ONLY_FLAGS.contains(flag),
+                "`motionsmith {subcommand} --{flag}` is no {schema} field"
+            );
+        }
         for field in fields {
             if positional.contains(&field.as_str()) {
                 continue;
@@ -535,6 +544,22 @@ fn flags_mirror_the_endpoints_json_options() {
         }
     }
 }
+
+/// Flags of the offline subcommands that are no request field: where the
+/// answer goes, the files read besides the clips, the parser limits, and
+/// blend's weights (each clip's `weight` in the request).
+const CLI_ONLY_FLAGS: [&str; 10] = [
+    "json",
+    "output",
+    "report",
+    "labels",
+    "model",
+    "weights",
+    "max-frames",
+    "max-joints",
+    "max-depth",
+    "max-token-bytes",
+];
 
 /// Property names of a schema, through `allOf` and `$ref` (flattened
 /// option structs).

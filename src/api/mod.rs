@@ -5,7 +5,7 @@
 //! Adding an endpoint: write its operation in `src/ops/` (request and
 //! answer types, one run function), then `src/api/<resource>.rs` with a
 //! `#[utoipa::path]` handler and a `pub fn router() ->
-//! OpenApiRouter<AppState>`, merged in [`v1_routes`] (one line). Take one
+//! OpenApiRouter<AppState>`, merged in `v1_routes` (one line). Take one
 //! clip with [`input::ClipInput`], several with [`input::JsonBody`], run
 //! the operation in [`input::blocking`] (or [`input::Budget::run`] for
 //! heavy work, which hands it the interrupt), answer clips with
