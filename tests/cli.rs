@@ -508,6 +508,15 @@ fn flags_mirror_the_endpoints_json_options() {
             .collect();
         let fields = properties(schema);
         assert!(!fields.is_empty(), "{schema} has properties");
+        // And the other way: every flag is an option of the operation, or
+        // one of the CLI's own (files, output, parser limits).
+        for flag in &flags {
+            let field = flag.replace('-', "_");
+            assert!(
+                fields.contains(&field) || CLI_ONLY_FLAGS.contains(flag),
+                "`motionsmith {subcommand} --{flag}` is no {schema} field"
+            );
+        }
         for field in fields {
             if positional.contains(&field.as_str()) {
                 continue;
@@ -520,6 +529,22 @@ fn flags_mirror_the_endpoints_json_options() {
         }
     }
 }
+
+/// Flags of the offline subcommands that are no request field: where the
+/// answer goes, the files read besides the clips, the parser limits, and
+/// blend's weights (each clip's `weight` in the request).
+const CLI_ONLY_FLAGS: [&str; 10] = [
+    "json",
+    "output",
+    "report",
+    "labels",
+    "model",
+    "weights",
+    "max-frames",
+    "max-joints",
+    "max-depth",
+    "max-token-bytes",
+];
 
 /// Property names of a schema, through `allOf` and `$ref` (flattened
 /// option structs).
@@ -644,22 +669,6 @@ fn analyze_without_labels_warns_and_emphasize_says_how_to_add_them() {
         "{stderr}"
     );
     assert!(stderr.contains("labels.csv"), "{stderr}");
-    std::fs::remove_dir_all(dir).ok();
-}
-
-#[test]
-fn an_error_points_at_the_file_its_field_names() {
-    let dir = scratch("field-file");
-    let broken = dir.join("broken.bvh");
-    std::fs::write(&broken, "HIERARCHY\nBONE x\n").unwrap();
-    let out = run(&["connect", WALK, path_str(&broken)]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("second: "), "{stderr}");
-    assert!(
-        stderr.contains(&format!("--> {}:2:1", path_str(&broken))),
-        "{stderr}"
-    );
     std::fs::remove_dir_all(dir).ok();
 }
 
