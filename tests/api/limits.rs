@@ -1,8 +1,8 @@
 use axum::body::Body;
 use axum::http::{Request, StatusCode, header};
-use motionsmith::ops::problem::Problem;
 use motionsmith::config::Config;
 use motionsmith::domain::bvh;
+use motionsmith::ops::problem::Problem;
 use serde_json::json;
 
 use crate::common::walkers::{self, analyze_body, walker_texts};
