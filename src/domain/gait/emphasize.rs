@@ -28,7 +28,7 @@ use crate::domain::motion::{
 use super::cut::cycle_of;
 use super::features::AttributeFeature;
 use super::model::{CycleMode, GaitModel, TrainingError};
-use super::score::{ClipScore, clip_score};
+use super::score::{ClipScore, EmphasisError, clip_score};
 use super::vectorise::{roll, to_euler};
 
 /// Most looped cycles in one output.
@@ -98,25 +98,6 @@ pub struct Emphasis {
     /// Frames of the input cycle and of one output cycle.
     pub input_cycle_frames: usize,
     pub output_cycle_frames: usize,
-}
-
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum EmphasisError {
-    #[error(transparent)]
-    Training(#[from] TrainingError),
-    #[error("the model has no attribute `{attribute}` (known: {known})")]
-    UnknownAttribute { attribute: String, known: String },
-    #[error("attribute `{attribute}` has no group `{group}` (known: {known})")]
-    UnknownGroup {
-        attribute: String,
-        group: String,
-        known: String,
-    },
-    #[error("component {index} does not exist; the model has {count} (numbered from 1)")]
-    UnknownComponent { index: usize, count: usize },
-    #[error("`{field}` is out of range: {reason}")]
-    OutOfRange { field: &'static str, reason: String },
 }
 
 fn feature<'a>(

@@ -22,7 +22,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::domain::rng::SplitMix64;
 
-use super::labels::LabelColumn;
+/// Labels of one attribute, one entry per clip (`None`: not labelled).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LabelColumn {
+    pub attribute: String,
+    pub values: Vec<Option<String>>,
+}
 
 /// Settings of the attribute analysis.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -4,14 +4,8 @@
 
 use std::collections::BTreeMap;
 
+use super::features::LabelColumn;
 use super::model::TrainingClip;
-
-/// Labels of one attribute, one entry per clip (`None`: not labelled).
-#[derive(Debug, Clone, PartialEq)]
-pub struct LabelColumn {
-    pub attribute: String,
-    pub values: Vec<Option<String>>,
-}
 
 /// One label column per attribute that any clip carries, attributes sorted.
 pub fn label_columns(clips: &[TrainingClip]) -> Vec<LabelColumn> {

@@ -50,18 +50,19 @@ pub mod vectorise;
 
 pub use cut::{CycleClip, cycle_of, training_cycle_options};
 pub use emphasize::{
-    ComponentShift, Emphasis, EmphasisError, EmphasisMode, EmphasisRequest, FeatureShift,
-    MAX_AMOUNT, MAX_CYCLES, MAX_OUTPUT_FRAMES, SPEED_RANGE, emphasize, shifted_scores,
+    ComponentShift, Emphasis, EmphasisMode, EmphasisRequest, FeatureShift, MAX_AMOUNT, MAX_CYCLES,
+    MAX_OUTPUT_FRAMES, SPEED_RANGE, emphasize, shifted_scores,
 };
 pub use features::{
-    AttributeFeature, FeatureError, FeatureParams, GroupAxis, SHRINKAGE_GRID, Separation,
+    AttributeFeature, FeatureError, FeatureParams, GroupAxis, LabelColumn, SHRINKAGE_GRID,
+    Separation,
 };
-pub use labels::{LabelColumn, LabelsError, label_columns, labels_for, parse_labels_csv};
+pub use labels::{LabelsError, label_columns, labels_for, parse_labels_csv};
 pub use model::{
     CycleMode, DEFAULT_COMPONENTS, GaitModel, JointBasis, MAX_FRAMES, MIN_FRAMES, MODEL_FORMAT,
     Representation, SpeedStats, TrainingClip, TrainingError, TrainingOptions, Variable, model_id,
 };
-pub use score::{ClipScore, FeatureScore, feature_scores, score};
+pub use score::{ClipScore, EmphasisError, FeatureScore, feature_scores, score};
 pub use train::{default_joints, train};
 pub use vectorise::{best_phase, roll};
 

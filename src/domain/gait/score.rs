@@ -10,8 +10,27 @@ use crate::domain::bvh::Bvh;
 use crate::domain::interrupt::Interrupt;
 
 use super::cut::cycle_of;
-use super::emphasize::EmphasisError;
 use super::model::{CycleMode, GaitModel, TrainingError};
+
+/// Why a clip could not be scored or emphasised with a model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum EmphasisError {
+    #[error(transparent)]
+    Training(#[from] TrainingError),
+    #[error("the model has no attribute `{attribute}` (known: {known})")]
+    UnknownAttribute { attribute: String, known: String },
+    #[error("attribute `{attribute}` has no group `{group}` (known: {known})")]
+    UnknownGroup {
+        attribute: String,
+        group: String,
+        known: String,
+    },
+    #[error("component {index} does not exist; the model has {count} (numbered from 1)")]
+    UnknownComponent { index: usize, count: usize },
+    #[error("`{field}` is out of range: {reason}")]
+    OutOfRange { field: &'static str, reason: String },
+}
 
 /// Where a clip sits on one attribute axis.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
