@@ -120,14 +120,7 @@ pub fn small_clip(frames: usize, seed: u64) -> Bvh {
             name: "Hips".into(),
             parent: None,
             offset: [0.0, 90.5, -1.25],
-            channels: vec![
-                Channel::X_POSITION,
-                Channel::Y_POSITION,
-                Channel::Z_POSITION,
-                Channel::Z_ROTATION,
-                Channel::X_ROTATION,
-                Channel::Y_ROTATION,
-            ],
+            channels: Channel::POSITION_THEN_ZXY_ROTATION.to_vec(),
             end_site: None,
         },
         Joint {

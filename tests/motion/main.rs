@@ -27,14 +27,7 @@ fn walk(params: WalkerParams) -> Bvh {
     walker(&params).expect("valid walker parameters")
 }
 
-const ZXY6: [Channel; 6] = [
-    Channel::X_POSITION,
-    Channel::Y_POSITION,
-    Channel::Z_POSITION,
-    Channel::Z_ROTATION,
-    Channel::X_ROTATION,
-    Channel::Y_ROTATION,
-];
+const ZXY6: [Channel; 6] = Channel::POSITION_THEN_ZXY_ROTATION;
 
 fn joint(name: &str, parent: Option<usize>, offset: [f64; 3], channels: &[Channel]) -> Joint {
     Joint {

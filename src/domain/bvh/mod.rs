@@ -74,6 +74,16 @@ impl Channel {
     pub const X_ROTATION: Channel = Channel::new(ChannelKind::Rotation, Axis::X);
     pub const Y_ROTATION: Channel = Channel::new(ChannelKind::Rotation, Axis::Y);
     pub const Z_ROTATION: Channel = Channel::new(ChannelKind::Rotation, Axis::Z);
+    /// Every joint's channels in the Bandai Namco files: `Xposition
+    /// Yposition Zposition Zrotation Xrotation Yrotation`.
+    pub const POSITION_THEN_ZXY_ROTATION: [Channel; 6] = [
+        Channel::X_POSITION,
+        Channel::Y_POSITION,
+        Channel::Z_POSITION,
+        Channel::Z_ROTATION,
+        Channel::X_ROTATION,
+        Channel::Y_ROTATION,
+    ];
 
     pub const fn new(kind: ChannelKind, axis: Axis) -> Self {
         Channel { kind, axis }

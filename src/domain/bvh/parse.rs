@@ -170,12 +170,7 @@ impl<'a> Parser<'a> {
             }
             self.pos += 1;
             if self.pos - start > self.limits.max_token_len {
-                return Err(self.error_at(
-                    start,
-                    BvhErrorKind::TokenTooLong {
-                        limit: self.limits.max_token_len,
-                    },
-                ));
+                return Err(self.token_too_long(start));
             }
         }
         if self.pos == start {
@@ -247,12 +242,7 @@ impl<'a> Parser<'a> {
             self.pos += 1;
         }
         if self.pos - start > self.limits.max_token_len {
-            return Err(self.error_at(
-                start,
-                BvhErrorKind::TokenTooLong {
-                    limit: self.limits.max_token_len,
-                },
-            ));
+            return Err(self.token_too_long(start));
         }
         let mut name = self.text[start..self.pos].trim_end();
         let mut opened = false;
@@ -431,24 +421,39 @@ impl<'a> Parser<'a> {
         }
     }
 
+    /// A token starting at byte `start` ran past the token length limit.
+    fn token_too_long(&self, start: usize) -> BvhError {
+        self.error_at(
+            start,
+            BvhErrorKind::TokenTooLong {
+                limit: self.limits.max_token_len,
+            },
+        )
+    }
+
+    /// A word ending in a colon (`Frames:`), also when the colon stands
+    /// apart (`Frames :`).
+    fn expect_label(&mut self, label: &'static str) -> Result<(), BvhError> {
+        let t = self.expect_token(label)?;
+        let word = label.strip_suffix(':').unwrap_or(label);
+        match self.str_of(t) {
+            found if found == label => Ok(()),
+            found if found == word => self.expect_word(":"),
+            other => Err(self.error_at(
+                t.start,
+                BvhErrorKind::Unexpected {
+                    expected: label,
+                    found: quote(other),
+                },
+            )),
+        }
+    }
+
     /// `Frames: N` and `Frame Time: t`; returns the declared count and the
     /// frame time in seconds. Leaves the cursor at the end of the frame-time
     /// line.
     fn motion_header(&mut self) -> Result<(u64, f64), BvhError> {
-        let t = self.expect_token("Frames:")?;
-        match self.str_of(t) {
-            "Frames:" => {}
-            "Frames" => self.expect_word(":")?,
-            other => {
-                return Err(self.error_at(
-                    t.start,
-                    BvhErrorKind::Unexpected {
-                        expected: "Frames:",
-                        found: quote(other),
-                    },
-                ));
-            }
-        }
+        self.expect_label("Frames:")?;
         let t = self.expect_token("a frame count")?;
         let s = self.str_of(t);
         let declared = s
@@ -456,20 +461,7 @@ impl<'a> Parser<'a> {
             .map_err(|_| self.error_at(t.start, BvhErrorKind::BadNumber { found: quote(s) }))?;
 
         self.expect_word("Frame")?;
-        let t = self.expect_token("Time:")?;
-        match self.str_of(t) {
-            "Time:" => {}
-            "Time" => self.expect_word(":")?,
-            other => {
-                return Err(self.error_at(
-                    t.start,
-                    BvhErrorKind::Unexpected {
-                        expected: "Time:",
-                        found: quote(other),
-                    },
-                ));
-            }
-        }
+        self.expect_label("Time:")?;
         let t = self.expect_token("a frame time")?;
         let s = self.str_of(t);
         let frame_time = match fast_float2::parse::<f64, _>(s) {

@@ -99,35 +99,26 @@ fn a_non_integer_period_is_refined_to_a_fraction_of_a_frame() {
 
 #[test]
 fn a_synthetic_run_and_a_wave_of_the_right_hand_are_found() {
-    let run = synth::walker(&WalkerParams {
-        motion: SynthMotion::Run,
-        period_frames: 21.0,
-        frames: 140,
-        lead_in_frames: 30,
-        noise_deg: 0.5,
-        ..WalkerParams::default()
-    })
-    .expect("valid");
-    let report = find_cycle(&run, &CycleOptions::default(), &Never).expect("periodic");
-    assert!(
-        (report.period_frames as f64 - 21.0).abs() <= 1.0,
-        "{report:?}"
-    );
-
-    let wave = synth::walker(&WalkerParams {
-        motion: SynthMotion::WaveRightHand,
-        period_frames: 40.0,
-        frames: 220,
-        lead_in_frames: 40,
-        noise_deg: 0.3,
-        ..WalkerParams::default()
-    })
-    .expect("valid");
-    let report = find_cycle(&wave, &CycleOptions::default(), &Never).expect("periodic");
-    assert!(
-        (report.period_frames as f64 - 40.0).abs() <= 1.0,
-        "{report:?}"
-    );
+    // (motion, period, frames, lead-in frames, noise in degrees)
+    let found = |motion, period_frames: f64, frames, lead_in_frames, noise_deg| {
+        let clip = synth::walker(&WalkerParams {
+            motion,
+            period_frames,
+            frames,
+            lead_in_frames,
+            noise_deg,
+            ..WalkerParams::default()
+        })
+        .expect("valid");
+        let report = find_cycle(&clip, &CycleOptions::default(), &Never).expect("periodic");
+        assert!(
+            (report.period_frames as f64 - period_frames).abs() <= 1.0,
+            "{motion:?}: {report:?}"
+        );
+        report
+    };
+    found(SynthMotion::Run, 21.0, 140, 30, 0.5);
+    let report = found(SynthMotion::WaveRightHand, 40.0, 220, 40, 0.3);
     let right_arm = report
         .channels_used
         .iter()
@@ -272,13 +263,7 @@ fn independent_noise_on_every_channel_is_not_periodic() {
         .collect();
     let err =
         find_cycle_in_columns(&cols, 1.0 / 30.0, &CycleOptions::default()).expect_err("noise");
-    assert!(
-        matches!(
-            err,
-            CycleError::NotPeriodic { .. } | CycleError::NoPeak { .. }
-        ),
-        "{err:?}"
-    );
+    assert_not_periodic(&err);
 }
 
 #[test]
@@ -296,13 +281,7 @@ fn a_single_slow_sweep_of_every_joint_is_not_periodic() {
         clip.set_channel_series(c, &series);
     }
     let err = find_cycle(&clip, &CycleOptions::default(), &Never).expect_err("a sweep");
-    assert!(
-        matches!(
-            err,
-            CycleError::NotPeriodic { .. } | CycleError::NoPeak { .. }
-        ),
-        "{err:?}"
-    );
+    assert_not_periodic(&err);
 }
 
 #[test]
@@ -483,5 +462,16 @@ fn an_interrupt_stops_the_search_and_no_interrupt_changes_nothing() {
     assert_eq!(
         extract_cycle(&clip, &opts, &impatient).map(|(_, r)| r),
         Err(CycleError::Interrupted)
+    );
+}
+
+/// The refusal of a clip without a periodic motion.
+fn assert_not_periodic(err: &CycleError) {
+    assert!(
+        matches!(
+            err,
+            CycleError::NotPeriodic { .. } | CycleError::NoPeak { .. }
+        ),
+        "{err:?}"
     );
 }

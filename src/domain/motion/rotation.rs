@@ -335,14 +335,7 @@ mod tests {
             name: "Hips".into(),
             parent: None,
             offset: [0.0; 3],
-            channels: vec![
-                Channel::X_POSITION,
-                Channel::Y_POSITION,
-                Channel::Z_POSITION,
-                Channel::Z_ROTATION,
-                Channel::X_ROTATION,
-                Channel::Y_ROTATION,
-            ],
+            channels: Channel::POSITION_THEN_ZXY_ROTATION.to_vec(),
             end_site: None,
         };
         assert_eq!(
