@@ -7,7 +7,7 @@
 //! use motionsmith::config::Config;
 //! let config = Config::default();
 //! assert_eq!(config.addr.port(), 8080);
-//! assert_eq!(config.bvh_limits().max_frames, config.max_frames);
+//! assert_eq!(config.bvh_limits().max_frames, config.parser.max_frames);
 //! ```
 
 use std::net::SocketAddr;
@@ -37,6 +37,49 @@ pub enum LogFormat {
     Json,
 }
 
+/// Parser limits, flags of `motionsmith serve` and of every offline
+/// subcommand alike (input over a limit is refused: 413 from the service).
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct ParserLimits {
+    /// Most frames in one clip (and in an output clip).
+    #[arg(long, env = "MOTIONSMITH_MAX_FRAMES", default_value_t = BvhLimits::default().max_frames)]
+    pub max_frames: usize,
+    /// Most joints in one skeleton, End Sites not counted.
+    #[arg(long, env = "MOTIONSMITH_MAX_JOINTS", default_value_t = BvhLimits::default().max_joints)]
+    pub max_joints: usize,
+    /// Deepest joint nesting; the root has depth 1.
+    #[arg(long, env = "MOTIONSMITH_MAX_DEPTH", default_value_t = BvhLimits::default().max_depth)]
+    pub max_depth: usize,
+    /// Longest token (name, keyword, number) in a BVH file, in bytes.
+    #[arg(long, env = "MOTIONSMITH_MAX_TOKEN_BYTES", default_value_t = BvhLimits::default().max_token_len)]
+    pub max_token_bytes: usize,
+}
+
+impl Default for ParserLimits {
+    /// [`BvhLimits::default`]'s values.
+    fn default() -> Self {
+        let limits = BvhLimits::default();
+        ParserLimits {
+            max_frames: limits.max_frames,
+            max_joints: limits.max_joints,
+            max_depth: limits.max_depth,
+            max_token_bytes: limits.max_token_len,
+        }
+    }
+}
+
+impl ParserLimits {
+    /// The parser's limits.
+    pub fn limits(&self) -> BvhLimits {
+        BvhLimits {
+            max_frames: self.max_frames,
+            max_joints: self.max_joints,
+            max_depth: self.max_depth,
+            max_token_len: self.max_token_bytes,
+        }
+    }
+}
+
 /// Server settings.
 #[derive(Debug, Clone, PartialEq, Args)]
 pub struct Config {
@@ -60,21 +103,8 @@ pub struct Config {
     #[arg(long, env = "MOTIONSMITH_MAX_MODEL_BYTES", default_value_t = DEFAULT_MAX_MODEL_BYTES)]
     pub max_model_bytes: usize,
 
-    /// Most frames in one clip (413 above).
-    #[arg(long, env = "MOTIONSMITH_MAX_FRAMES", default_value_t = BvhLimits::default().max_frames)]
-    pub max_frames: usize,
-
-    /// Most joints in one skeleton, End Sites not counted (413 above).
-    #[arg(long, env = "MOTIONSMITH_MAX_JOINTS", default_value_t = BvhLimits::default().max_joints)]
-    pub max_joints: usize,
-
-    /// Deepest joint nesting; the root has depth 1 (413 above).
-    #[arg(long, env = "MOTIONSMITH_MAX_DEPTH", default_value_t = BvhLimits::default().max_depth)]
-    pub max_depth: usize,
-
-    /// Longest token (name, keyword, number) in a BVH file, in bytes.
-    #[arg(long, env = "MOTIONSMITH_MAX_TOKEN_BYTES", default_value_t = BvhLimits::default().max_token_len)]
-    pub max_token_bytes: usize,
+    #[command(flatten)]
+    pub parser: ParserLimits,
 
     /// Time a request may take before it is answered with 503, in seconds.
     #[arg(long, env = "MOTIONSMITH_REQUEST_TIMEOUT_SECS", default_value_t = 60)]
@@ -127,16 +157,12 @@ pub struct Config {
 impl Default for Config {
     /// The documented defaults, independent of the process environment.
     fn default() -> Self {
-        let limits = BvhLimits::default();
         Config {
             addr: SocketAddr::from(([0, 0, 0, 0], 8080)),
             body_limit: DEFAULT_BODY_LIMIT,
             clip_body_limit: DEFAULT_CLIP_BODY_LIMIT,
             max_model_bytes: DEFAULT_MAX_MODEL_BYTES,
-            max_frames: limits.max_frames,
-            max_joints: limits.max_joints,
-            max_depth: limits.max_depth,
-            max_token_bytes: limits.max_token_len,
+            parser: ParserLimits::default(),
             request_timeout_secs: 60,
             cpu_budget_secs: 30.0,
             cache_models: 64,
@@ -154,12 +180,7 @@ impl Default for Config {
 impl Config {
     /// The parser limits these settings describe.
     pub fn bvh_limits(&self) -> BvhLimits {
-        BvhLimits {
-            max_joints: self.max_joints,
-            max_depth: self.max_depth,
-            max_frames: self.max_frames,
-            max_token_len: self.max_token_bytes,
-        }
+        self.parser.limits()
     }
 
     /// The body limit of requests to `path`: [`Config::body_limit`] for the

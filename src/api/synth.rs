@@ -44,6 +44,6 @@ async fn synth_clip(
 ) -> Result<Response, Problem> {
     let Query(query) = query?;
     let format = OutputFormat(query.format.unwrap_or(ClipFormat::Bvh));
-    let max_frames = state.config.max_frames;
+    let max_frames = state.config.parser.max_frames;
     blocking(move || synthesize(&query, max_frames)?.render(format)).await
 }

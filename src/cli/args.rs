@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use clap::{Args, Subcommand};
 use serde::de::DeserializeOwned;
 
-use crate::domain::bvh::BvhLimits;
+use crate::config::ParserLimits;
 use crate::domain::gait::{CycleMode, EmphasisMode, Representation};
 use crate::domain::pca::Centering;
 use crate::ops::edit::{Method, Rotation};
@@ -72,35 +72,6 @@ fn component_shift(text: &str) -> Result<ComponentShiftIn, String> {
     })
 }
 
-/// Parser limits, the same flags, environment variables and defaults as
-/// `motionsmith serve`.
-#[derive(Debug, Clone, PartialEq, Args)]
-pub struct LimitArgs {
-    /// Most frames in one clip (and in an output clip).
-    #[arg(long, env = "MOTIONSMITH_MAX_FRAMES", default_value_t = BvhLimits::default().max_frames)]
-    pub max_frames: usize,
-    /// Most joints in one skeleton, End Sites not counted.
-    #[arg(long, env = "MOTIONSMITH_MAX_JOINTS", default_value_t = BvhLimits::default().max_joints)]
-    pub max_joints: usize,
-    /// Deepest joint nesting; the root has depth 1.
-    #[arg(long, env = "MOTIONSMITH_MAX_DEPTH", default_value_t = BvhLimits::default().max_depth)]
-    pub max_depth: usize,
-    /// Longest token (name, keyword, number) in a BVH file, in bytes.
-    #[arg(long, env = "MOTIONSMITH_MAX_TOKEN_BYTES", default_value_t = BvhLimits::default().max_token_len)]
-    pub max_token_bytes: usize,
-}
-
-impl LimitArgs {
-    pub fn limits(&self) -> BvhLimits {
-        BvhLimits {
-            max_frames: self.max_frames,
-            max_joints: self.max_joints,
-            max_depth: self.max_depth,
-            max_token_len: self.max_token_bytes,
-        }
-    }
-}
-
 /// Where a clip-producing subcommand writes.
 #[derive(Debug, Clone, PartialEq, Args)]
 pub struct ClipOutput {
@@ -133,7 +104,7 @@ pub struct InspectArgs {
     #[command(flatten)]
     pub out: JsonOutput,
     #[command(flatten)]
-    pub limits: LimitArgs,
+    pub limits: ParserLimits,
 }
 
 /// `motionsmith extract-cycle`.
@@ -178,7 +149,21 @@ pub struct ExtractCycleArgs {
     #[command(flatten)]
     pub out: ClipOutput,
     #[command(flatten)]
-    pub limits: LimitArgs,
+    pub limits: ParserLimits,
+}
+
+/// The seam chart of loop and connect (the endpoints' `plot` and
+/// `plot_channel`).
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct SeamPlotArgs {
+    /// Also draw one channel before and after with the seams marked (the
+    /// endpoint's `plot`) and write the SVG to this file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Channel of the plot as `Joint.Channel` (e.g. `Spine.Xrotation`);
+    /// default: the rotation channel, off the root, that moves most.
+    #[arg(long, value_name = "JOINT.CHANNEL")]
+    pub plot_channel: Option<String>,
 }
 
 /// `motionsmith loop`.
@@ -208,18 +193,12 @@ pub struct LoopArgs {
     /// Extract one cycle first (default false: the clip is one cycle).
     #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true")]
     pub extract_cycle: Option<bool>,
-    /// Also draw one channel before and after with the seams marked (the
-    /// endpoint's `plot`) and write the SVG to this file.
-    #[arg(long, value_name = "FILE.svg")]
-    pub plot: Option<PathBuf>,
-    /// Channel of the plot as `Joint.Channel` (e.g. `Spine.Xrotation`);
-    /// default: the rotation channel, off the root, that moves most.
-    #[arg(long, value_name = "JOINT.CHANNEL")]
-    pub plot_channel: Option<String>,
+    #[command(flatten)]
+    pub seam_plot: SeamPlotArgs,
     #[command(flatten)]
     pub out: ClipOutput,
     #[command(flatten)]
-    pub limits: LimitArgs,
+    pub limits: ParserLimits,
 }
 
 /// `motionsmith connect`.
@@ -244,18 +223,12 @@ pub struct ConnectArgs {
     /// Turn clip 2 onto clip 1's heading (default false).
     #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true")]
     pub match_heading: Option<bool>,
-    /// Also draw one channel before and after with the seam marked (the
-    /// endpoint's `plot`) and write the SVG to this file.
-    #[arg(long, value_name = "FILE.svg")]
-    pub plot: Option<PathBuf>,
-    /// Channel of the plot as `Joint.Channel` (e.g. `Spine.Xrotation`);
-    /// default: the rotation channel, off the root, that moves most.
-    #[arg(long, value_name = "JOINT.CHANNEL")]
-    pub plot_channel: Option<String>,
+    #[command(flatten)]
+    pub seam_plot: SeamPlotArgs,
     #[command(flatten)]
     pub out: ClipOutput,
     #[command(flatten)]
-    pub limits: LimitArgs,
+    pub limits: ParserLimits,
 }
 
 /// `motionsmith blend`.
@@ -277,7 +250,7 @@ pub struct BlendArgs {
     #[command(flatten)]
     pub out: ClipOutput,
     #[command(flatten)]
-    pub limits: LimitArgs,
+    pub limits: ParserLimits,
 }
 
 /// `motionsmith evaluate`.
@@ -294,7 +267,7 @@ pub struct EvaluateArgs {
     #[command(flatten)]
     pub out: JsonOutput,
     #[command(flatten)]
-    pub limits: LimitArgs,
+    pub limits: ParserLimits,
 }
 
 /// `motionsmith analyze`.
@@ -336,7 +309,7 @@ pub struct AnalyzeArgs {
     #[command(flatten)]
     pub out: JsonOutput,
     #[command(flatten)]
-    pub limits: LimitArgs,
+    pub limits: ParserLimits,
 }
 
 /// `motionsmith emphasize`.
@@ -371,7 +344,7 @@ pub struct EmphasizeArgs {
     #[command(flatten)]
     pub out: ClipOutput,
     #[command(flatten)]
-    pub limits: LimitArgs,
+    pub limits: ParserLimits,
 }
 
 /// `motionsmith score`.
@@ -388,7 +361,7 @@ pub struct ScoreArgs {
     #[command(flatten)]
     pub out: JsonOutput,
     #[command(flatten)]
-    pub limits: LimitArgs,
+    pub limits: ParserLimits,
 }
 
 #[cfg(test)]

@@ -363,13 +363,13 @@ fn loop_clip(a: LoopArgs) -> Result<(), Failure> {
         j: a.j,
         cycles: a.cycles,
         extract_cycle: a.extract_cycle,
-        plot: a.plot.is_some().then_some(true),
-        plot_channel: a.plot_channel.clone(),
+        plot: a.seam_plot.plot.is_some().then_some(true),
+        plot_channel: a.seam_plot.plot_channel.clone(),
     };
     let answer = params
         .loop_clip(clip, &limits, &Never)
         .map_err(|e| Sources::one(&a.input).failure(e))?;
-    emit_clip(&a.out, &answer, a.plot.as_deref())
+    emit_clip(&a.out, &answer, a.seam_plot.plot.as_deref())
 }
 
 fn connect(a: ConnectArgs) -> Result<(), Failure> {
@@ -383,15 +383,15 @@ fn connect(a: ConnectArgs) -> Result<(), Failure> {
         j: a.j,
         max_m: a.max_m,
         match_heading: a.match_heading,
-        plot: a.plot.is_some().then_some(true),
-        plot_channel: a.plot_channel.clone(),
+        plot: a.seam_plot.plot.is_some().then_some(true),
+        plot_channel: a.seam_plot.plot_channel.clone(),
     };
     let sources = Sources::fields(vec![
         ("first".into(), display(&a.first)),
         ("second".into(), display(&a.second)),
     ]);
     let answer = request.connect(&limits).map_err(|e| sources.failure(e))?;
-    emit_clip(&a.out, &answer, a.plot.as_deref())
+    emit_clip(&a.out, &answer, a.seam_plot.plot.as_deref())
 }
 
 fn blend(a: BlendArgs) -> Result<(), Failure> {

@@ -49,7 +49,7 @@ async fn a_body_over_the_limit_is_a_413_problem_with_or_without_content_length()
 
 #[tokio::test]
 async fn more_frames_than_configured_is_a_413_with_position() {
-    let app = app_with(config_with(|c| c.max_frames = 10));
+    let app = app_with(config_with(|c| c.parser.max_frames = 10));
     assert_eq!(
         post_raw(&app, "/v1/inspect", bvh::write(&small_clip(10, 2)))
             .await
@@ -65,7 +65,7 @@ async fn more_frames_than_configured_is_a_413_with_position() {
 
 #[tokio::test]
 async fn more_joints_than_configured_is_a_413_with_position() {
-    let app = app_with(config_with(|c| c.max_joints = 2));
+    let app = app_with(config_with(|c| c.parser.max_joints = 2));
     let answer = post_raw(&app, "/v1/inspect", bvh::write(&small_clip(1, 3))).await;
     assert_eq!(answer.status, StatusCode::PAYLOAD_TOO_LARGE);
     let p = answer.problem();
@@ -78,7 +78,7 @@ async fn more_joints_than_configured_is_a_413_with_position() {
 
 #[tokio::test]
 async fn nesting_deeper_than_configured_is_a_413() {
-    let app = app_with(config_with(|c| c.max_depth = 1));
+    let app = app_with(config_with(|c| c.parser.max_depth = 1));
     let answer = post_raw(&app, "/v1/inspect", bvh::write(&small_clip(1, 4))).await;
     assert_eq!(answer.status, StatusCode::PAYLOAD_TOO_LARGE);
     assert_eq!(answer.problem().type_, "/problems/bvh/too-deep");
