@@ -15,9 +15,9 @@ use super::parse_clip;
 use super::problem::Problem;
 use crate::domain::bvh::BvhLimits;
 use crate::domain::gait::{
-    self, ComponentShift, EmphasisMode, EmphasisRequest, FeatureScore, FeatureShift,
+    self, ComponentShift, CycleMode, EmphasisMode, EmphasisRequest, FeatureScore, FeatureShift,
+    GaitModel,
 };
-use crate::domain::gait::{CycleMode, GaitModel};
 use crate::domain::interrupt::Interrupt;
 
 /// Move toward a group: `{"attribute": "gender", "toward": "female", "amount": 3}`

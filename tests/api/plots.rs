@@ -16,9 +16,8 @@ use motionsmith::config::Config;
 use motionsmith::domain::bvh::{Axis, Bvh};
 use motionsmith::domain::cycle::{self, CycleOptions, CycleReport};
 use motionsmith::domain::edit::{ConnectOptions, LoopOptions, connect, loop_clip};
-use motionsmith::domain::gait::FeatureParams;
 use motionsmith::domain::gait::{
-    self, CycleMode, GaitModel, Representation, TrainingClip, TrainingOptions,
+    self, CycleMode, FeatureParams, GaitModel, Representation, TrainingClip, TrainingOptions,
 };
 use motionsmith::domain::interrupt::Never;
 use motionsmith::domain::plot;

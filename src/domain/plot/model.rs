@@ -4,8 +4,7 @@
 
 use super::PlotError;
 use super::kinds::{self, GroupCurve, ScorePoint};
-use crate::domain::gait::AttributeFeature;
-use crate::domain::gait::{GaitModel, Representation};
+use crate::domain::gait::{AttributeFeature, GaitModel, Representation};
 
 /// Scree plot of the model's explained-variance ratios.
 pub fn scree(model: &GaitModel) -> String {

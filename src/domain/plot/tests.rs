@@ -6,9 +6,8 @@ use super::*;
 use crate::domain::bvh::Axis;
 use crate::domain::cycle::{self, CycleOptions};
 use crate::domain::edit::{ConnectOptions, LoopOptions, connect, loop_clip};
-use crate::domain::gait::FeatureParams;
 use crate::domain::gait::{
-    self, CycleMode, GaitModel, Representation, TrainingClip, TrainingOptions,
+    self, CycleMode, FeatureParams, GaitModel, Representation, TrainingClip, TrainingOptions,
 };
 use crate::domain::interrupt::Never;
 use crate::domain::synth::{self, StyleShift, WalkerParams};
