@@ -75,15 +75,6 @@ impl From<QueryRejection> for Problem {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ops::problem::reason_phrase;
-
-    #[test]
-    fn titles_are_http_reason_phrases() {
-        for code in 400..=599u16 {
-            let status = StatusCode::from_u16(code).expect("a valid status");
-            assert_eq!(reason_phrase(code), status.canonical_reason(), "{code}");
-        }
-    }
 
     #[test]
     fn a_retry_is_asked_with_retry_after() {
