@@ -472,16 +472,11 @@ fn training_files(a: &AnalyzeArgs, reader: &mut Reader) -> Result<TrainingFiles,
             });
             continue;
         }
-        let entries = std::fs::read_dir(input).map_err(|error| Failure::Io {
+        let clips = labels::clips_in_folder(input).map_err(|error| Failure::Io {
             action: "read",
             path: display(input),
             error,
         })?;
-        let mut clips: Vec<PathBuf> = entries
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.is_file() && p.extension().is_some_and(|x| x.eq_ignore_ascii_case("bvh")))
-            .collect();
-        clips.sort();
         let table = match (given, labels::find_for_folder(input)) {
             (Some(k), _) => Some(k),
             (None, Some(path)) => Some(found.add_table(reader, &path)?),

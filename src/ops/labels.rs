@@ -45,6 +45,17 @@ pub fn find_for_folder(folder: &Path) -> Option<PathBuf> {
     above.is_file().then_some(above)
 }
 
+/// The `.bvh` files directly inside `folder` (any case of the extension),
+/// in name order: the clips a folder of training clips holds.
+pub fn clips_in_folder(folder: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut clips: Vec<PathBuf> = std::fs::read_dir(folder)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x.eq_ignore_ascii_case("bvh")))
+        .collect();
+    clips.sort();
+    Ok(clips)
+}
+
 /// The row of `table` (read from `table_file`) for the clip at
 /// `clip_path`: the row keyed by the clip's path relative to the table's
 /// folder (`walk/x.bvh`), else the row whose file name is the clip's.

@@ -96,12 +96,8 @@ pub fn preload(cache: &ModelCache, dir: &Path, limits: &BvhLimits) -> Result<Str
         }
         None => labels::LabelTable::new(),
     };
-    let mut files: Vec<_> = std::fs::read_dir(&folder)
-        .map_err(|e| format!("{}: {e}", folder.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x.eq_ignore_ascii_case("bvh")))
-        .collect();
-    files.sort();
+    let files =
+        labels::clips_in_folder(&folder).map_err(|e| format!("{}: {e}", folder.display()))?;
     let mut clips = Vec::with_capacity(files.len());
     for path in &files {
         let name = labels::file_name(path);
