@@ -3,6 +3,7 @@
 //! HTTP; every function is deterministic.
 
 pub mod bvh;
+pub mod contact;
 pub mod cycle;
 pub mod edit;
 pub mod evaluate;
