@@ -27,11 +27,15 @@
 
 mod detect;
 mod feet;
+mod lock;
 mod measure;
+mod root;
 
 pub use detect::{Contacts, FootTracks, PointContacts, Stance, detect, foot_tracks, stance};
 pub use feet::{FeetSpec, Leg, Side, ToePoint, find_legs};
+pub use lock::{FootLockOptions, FootLockReport, foot_lock};
 pub use measure::{GroundMeasures, measure};
+pub use root::{RootMotion, RootVelocity, in_place};
 
 use crate::domain::bvh::Bvh;
 
