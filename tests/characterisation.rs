@@ -77,14 +77,25 @@ impl Recorder {
     }
 
     async fn post_json(&mut self, name: &str, uri: &str, body: &Value) -> Vec<u8> {
+        let mut body = body.clone();
+        if let Some(fields) = body.as_object_mut() {
+            for (option, value) in without_ground(uri) {
+                fields.insert(option.to_string(), json!(value));
+            }
+        }
         let request = Request::post(uri)
             .header(header::CONTENT_TYPE, "application/json")
-            .body(Body::from(serde_json::to_vec(body).expect("JSON")))
+            .body(Body::from(serde_json::to_vec(&body).expect("JSON")))
             .expect("request");
         self.send(name, request).await
     }
 
     async fn post_raw(&mut self, name: &str, uri: &str, text: &str) -> Vec<u8> {
+        let mut uri = uri.to_string();
+        for (option, value) in without_ground(&uri) {
+            let sep = if uri.contains('?') { '&' } else { '?' };
+            uri = format!("{uri}{sep}{option}={value}");
+        }
         let request = Request::post(uri)
             .header(header::CONTENT_TYPE, "text/plain")
             .body(Body::from(text.to_string()))
@@ -95,6 +106,20 @@ impl Recorder {
     async fn get(&mut self, name: &str, uri: &str) -> Vec<u8> {
         let request = Request::get(uri).body(Body::empty()).expect("request");
         self.send(name, request).await
+    }
+}
+
+/// The options that switch ground contact off on `uri`'s endpoint (the
+/// contact report and foot locking came after these answers were
+/// recorded; switched off, every answer keeps its bytes).
+fn without_ground(uri: &str) -> &'static [(&'static str, bool)] {
+    let path = uri.split('?').next().unwrap_or(uri);
+    match path {
+        "/v1/extract-cycle" | "/v1/evaluate" => &[("contacts", false)],
+        "/v1/loop" | "/v1/connect" | "/v1/blend" | "/v1/emphasize" => {
+            &[("contacts", false), ("foot_lock", false)]
+        }
+        _ => &[],
     }
 }
 

@@ -16,6 +16,7 @@ use motionsmith::domain::edit::{BlendOptions, BlendRotation, ConnectOptions, Loo
 use motionsmith::domain::gait::{DEFAULT_COMPONENTS, EmphasisRequest, TrainingOptions};
 use motionsmith::domain::synth::{SkeletonKind, SynthMotion, WalkerParams};
 use motionsmith::ops::edit::{Method, Rotation};
+use motionsmith::ops::ground::{DEFAULT_CONTACTS, DEFAULT_FOOT_LOCK, RootMotionParam};
 use motionsmith::ops::plots::{DEFAULT_IMPORTANCE_COMPONENT, DEFAULT_SCORES_X, DEFAULT_SCORES_Y};
 use serde_json::Value;
 
@@ -52,7 +53,11 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
         SynthMotion::Run => "run",
         _ => "wave-right-hand",
     };
-    let table: [(&str, Vec<(&str, String)>); 9] = [
+    let contacts = ("contacts", DEFAULT_CONTACTS.to_string());
+    let foot_lock = ("foot_lock", DEFAULT_FOOT_LOCK.to_string());
+    let root_motion = ("root_motion", name_of(RootMotionParam::default()));
+    let ground = vec![contacts.clone(), foot_lock.clone(), root_motion.clone()];
+    let table: [(&str, Vec<(&str, String)>); 10] = [
         (
             "extract-cycle",
             vec![
@@ -66,6 +71,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
                 ("balanced_start", cycle.balanced_start.to_string()),
                 ("curve", cycle.include_curve.to_string()),
                 ("plot", not_asked.clone()),
+                contacts.clone(),
             ],
         ),
         (
@@ -79,6 +85,9 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
                 ("cycles", looping.cycles.to_string()),
                 ("extract_cycle", not_asked.clone()),
                 ("plot", not_asked.clone()),
+                contacts.clone(),
+                foot_lock.clone(),
+                root_motion.clone(),
             ],
         ),
         (
@@ -90,10 +99,24 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
                 ("max_m", connect.max_m.to_string()),
                 ("match_heading", connect.match_heading.to_string()),
                 ("plot", not_asked),
+                contacts.clone(),
+                foot_lock.clone(),
+                root_motion.clone(),
             ],
         ),
-        ("blend", vec![("rotation", name_of(rotation))]),
-        ("evaluate", vec![("start_frame", 0.to_string())]),
+        (
+            "blend",
+            vec![
+                ("rotation", name_of(rotation)),
+                contacts.clone(),
+                foot_lock.clone(),
+                root_motion.clone(),
+            ],
+        ),
+        (
+            "evaluate",
+            vec![("start_frame", 0.to_string()), contacts.clone()],
+        ),
         (
             "analyze",
             vec![
@@ -109,8 +132,13 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
                 ("speed", emphasis.speed.to_string()),
                 ("mode", name_of(emphasis.mode)),
                 ("cycles", emphasis.cycles.to_string()),
+                contacts,
+                foot_lock,
+                root_motion,
             ],
         ),
+        // The shared ground options' schemas (flattened into each edit's).
+        ("ground", ground),
         (
             "synth",
             vec![
@@ -220,6 +248,8 @@ fn operation_of(name: &str) -> Option<&'static str> {
         ("ScoreBody", "score"),
         ("/v1/score", "score"),
         ("/v1/synth", "synth"),
+        ("ContactParams", "ground"),
+        ("GroundParams", "ground"),
     ];
     if name.starts_with("/v1/models/") && name.contains("/plots/") {
         return Some("plots");
@@ -261,13 +291,18 @@ fn openapi_descriptions_state_the_defaults_the_code_uses() {
     };
     let schemas = doc["components"]["schemas"].as_object().expect("schemas");
     for (schema, body) in schemas {
-        let Some(properties) = body.get("properties").and_then(Value::as_object) else {
-            continue;
-        };
-        for (option, property) in properties {
-            let mut texts = Vec::new();
-            descriptions(property, &mut texts);
-            place(schema, option, texts);
+        // A schema with flattened parts lists its own properties in one
+        // member of an `allOf`.
+        let parts = std::iter::once(body).chain(body["allOf"].as_array().into_iter().flatten());
+        for part in parts {
+            let Some(properties) = part.get("properties").and_then(Value::as_object) else {
+                continue;
+            };
+            for (option, property) in properties {
+                let mut texts = Vec::new();
+                descriptions(property, &mut texts);
+                place(schema, option, texts);
+            }
         }
     }
     let paths = doc["paths"].as_object().expect("paths");

@@ -14,6 +14,7 @@ use crate::domain::gait::{CycleMode, EmphasisMode, Representation};
 use crate::domain::pca::Centering;
 use crate::ops::edit::{Method, Rotation};
 use crate::ops::gait::{ComponentShiftIn, FeatureShiftIn};
+use crate::ops::ground::{ContactParams, GroundParams, RootMotionParam};
 
 /// The operations the binary runs without a server.
 #[derive(Debug, Subcommand)]
@@ -150,6 +151,60 @@ pub struct ExtractCycleArgs {
     pub out: ClipOutput,
     #[command(flatten)]
     pub limits: ParserLimits,
+    #[command(flatten)]
+    pub contact: ContactArgs,
+}
+
+/// Foot contacts in the report (the endpoints' `contacts`, `left_foot`,
+/// `right_foot`).
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct ContactArgs {
+    /// Add `ground` to the report: contacts, stance phases, slide, sink
+    /// and plant measures (default true; `--contacts=false` to leave out).
+    #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    pub contacts: Option<bool>,
+    /// The left ankle joint, when its name is not recognised.
+    #[arg(long, value_name = "JOINT")]
+    pub left_foot: Option<String>,
+    /// The right ankle joint, when its name is not recognised.
+    #[arg(long, value_name = "JOINT")]
+    pub right_foot: Option<String>,
+}
+
+impl ContactArgs {
+    pub fn params(&self) -> ContactParams {
+        ContactParams {
+            contacts: self.contacts,
+            left_foot: self.left_foot.clone(),
+            right_foot: self.right_foot.clone(),
+        }
+    }
+}
+
+/// Ground options of the edits (the endpoints' `foot_lock` and
+/// `root_motion`, with the contact options).
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct GroundArgs {
+    #[command(flatten)]
+    pub contact: ContactArgs,
+    /// Pin stance feet where they strike and keep toes out of the floor
+    /// (default true; `--foot-lock=false` gives the edit unlocked).
+    #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    pub foot_lock: Option<bool>,
+    /// `keep` (default) or `in_place` (horizontal travel taken out, its
+    /// velocity per frame in the report).
+    #[arg(long, value_parser = api_value::<RootMotionParam>)]
+    pub root_motion: Option<RootMotionParam>,
+}
+
+impl GroundArgs {
+    pub fn params(&self) -> GroundParams {
+        GroundParams {
+            contact: self.contact.params(),
+            foot_lock: self.foot_lock,
+            root_motion: self.root_motion,
+        }
+    }
 }
 
 /// The seam chart of loop and connect (the endpoints' `plot` and
@@ -199,6 +254,8 @@ pub struct LoopArgs {
     pub out: ClipOutput,
     #[command(flatten)]
     pub limits: ParserLimits,
+    #[command(flatten)]
+    pub ground: GroundArgs,
 }
 
 /// `motionsmith connect`.
@@ -229,6 +286,8 @@ pub struct ConnectArgs {
     pub out: ClipOutput,
     #[command(flatten)]
     pub limits: ParserLimits,
+    #[command(flatten)]
+    pub ground: GroundArgs,
 }
 
 /// `motionsmith blend`.
@@ -251,6 +310,8 @@ pub struct BlendArgs {
     pub out: ClipOutput,
     #[command(flatten)]
     pub limits: ParserLimits,
+    #[command(flatten)]
+    pub ground: GroundArgs,
 }
 
 /// `motionsmith evaluate`.
@@ -268,6 +329,8 @@ pub struct EvaluateArgs {
     pub out: JsonOutput,
     #[command(flatten)]
     pub limits: ParserLimits,
+    #[command(flatten)]
+    pub contact: ContactArgs,
 }
 
 /// `motionsmith analyze`.
@@ -345,6 +408,8 @@ pub struct EmphasizeArgs {
     pub out: ClipOutput,
     #[command(flatten)]
     pub limits: ParserLimits,
+    #[command(flatten)]
+    pub ground: GroundArgs,
 }
 
 /// `motionsmith score`.

@@ -345,6 +345,7 @@ fn extract_cycle(a: ExtractCycleArgs) -> Result<(), Failure> {
         balanced_start: a.balanced_start,
         curve: a.curve,
         plot: a.plot.is_some().then_some(true),
+        contacts: a.contact.params(),
     };
     let answer = params
         .extract(&clip, false, &Never)
@@ -365,6 +366,7 @@ fn loop_clip(a: LoopArgs) -> Result<(), Failure> {
         extract_cycle: a.extract_cycle,
         plot: a.seam_plot.plot.is_some().then_some(true),
         plot_channel: a.seam_plot.plot_channel.clone(),
+        ground: a.ground.params(),
     };
     let answer = params
         .loop_clip(clip, &limits, &Never)
@@ -385,6 +387,7 @@ fn connect(a: ConnectArgs) -> Result<(), Failure> {
         match_heading: a.match_heading,
         plot: a.seam_plot.plot.is_some().then_some(true),
         plot_channel: a.seam_plot.plot_channel.clone(),
+        ground: a.ground.params(),
     };
     let sources = Sources::fields(vec![
         ("first".into(), display(&a.first)),
@@ -419,6 +422,7 @@ fn blend(a: BlendArgs) -> Result<(), Failure> {
         motions,
         frames: a.frames,
         rotation: a.rotation,
+        ground: a.ground.params(),
     };
     let sources = Sources::motions(&a.inputs);
     let answer = request.blend(&limits).map_err(|e| sources.failure(e))?;
@@ -430,6 +434,7 @@ fn evaluate(a: EvaluateArgs) -> Result<(), Failure> {
     let params = EvaluateParams {
         start_frame: a.start_frame,
         end_frame: a.end_frame,
+        contacts: a.contact.params(),
     };
     let answer = params
         .evaluate(&clip)
@@ -598,6 +603,7 @@ fn emphasize(a: EmphasizeArgs) -> Result<(), Failure> {
         mode: a.mode,
         cycles: a.cycles,
         cycle: a.cycle,
+        ground: a.ground.params(),
     };
     // Errors naming no field are about the request (an unknown attribute,
     // say), not a file.

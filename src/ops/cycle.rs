@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::answer::ClipAnswer;
+use super::ground::{self, ContactParams, Ground, GroundOut};
 use super::problem::Problem;
 use crate::domain::bvh::Bvh;
 use crate::domain::cycle::{self, CycleError, CycleOptions, CycleReport};
@@ -71,6 +72,8 @@ pub struct CycleParams {
     /// with the period marked (paper fig. 6). Default false.
     #[serde(default)]
     pub plot: Option<bool>,
+    #[serde(flatten)]
+    pub contacts: ContactParams,
 }
 
 impl CycleParams {
@@ -112,6 +115,16 @@ impl CycleParams {
         if !curve {
             // Computed for the plot only.
             body.curve = None;
+        }
+        let plan = self.contacts.plan();
+        if plan.contacts {
+            // The cut cycle's contacts, on the whole input's floor.
+            let floor = ground::common_floor(&[clip], &plan.feet);
+            let at = Ground {
+                floors: floor.as_ref(),
+                cycle_frames: Some(cycle.frames as f64),
+            };
+            body.ground = ground::report(&cycle, &plan, at)?;
         }
         Ok(ClipAnswer {
             clip: cycle,
@@ -157,6 +170,10 @@ pub struct CycleReportBody {
     /// A(tau) for tau = 0, 1, ... frames, with `curve=true`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub curve: Option<Vec<f64>>,
+    /// The cut cycle's foot contacts, stance phases and measures (on the
+    /// input's floor).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground: Option<GroundOut>,
 }
 
 impl From<CycleReport> for CycleReportBody {
@@ -174,6 +191,7 @@ impl From<CycleReport> for CycleReportBody {
             search_period_frames: r.search_period_frames,
             search_seam_ratio: r.search_seam_ratio,
             curve: r.curve,
+            ground: None,
         }
     }
 }

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::answer::ClipAnswer;
+use super::ground::{self, ContactParams, Ground, GroundOut, GroundParams};
 use super::parse_clip;
 use super::problem::Problem;
 use crate::domain::bvh::{Bvh, BvhLimits};
@@ -173,6 +174,8 @@ pub struct LoopParams {
     /// default: the rotation channel, off the root, that moves most.
     #[serde(default)]
     pub plot_channel: Option<String>,
+    #[serde(flatten)]
+    pub ground: GroundParams,
 }
 
 impl LoopParams {
@@ -204,6 +207,16 @@ impl LoopParams {
             (clip, None)
         };
         let (out, r) = edit::loop_clip(&cycle, &o)?;
+        let plan = self.ground.plan();
+        let floor = plan
+            .wants_feet()
+            .then(|| ground::common_floor(&[&cycle], &plan.feet))
+            .flatten();
+        let at = Ground {
+            floors: floor.as_ref(),
+            cycle_frames: Some(r.cycle_frames as f64),
+        };
+        let (out, ground) = ground::apply(out, &plan, at)?;
         let svg = self
             .plot
             .unwrap_or(false)
@@ -222,6 +235,7 @@ impl LoopParams {
             displacement: r.displacement,
             seam_frames: r.seam_frames,
             scores: (&r.scores).into(),
+            ground,
         };
         Ok(ClipAnswer {
             clip: out,
@@ -258,6 +272,9 @@ pub struct LoopReport {
     /// Output frames that begin a new cycle.
     pub seam_frames: Vec<usize>,
     pub scores: Scores,
+    /// Foot contacts, measures and foot locking (on the input's floor).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground: Option<GroundOut>,
 }
 
 /// JSON request of `POST /v1/connect`.
@@ -289,6 +306,8 @@ pub struct ConnectRequest {
     /// default: the rotation channel, off the root, that moves most.
     #[serde(default)]
     pub plot_channel: Option<String>,
+    #[serde(flatten)]
+    pub ground: GroundParams,
 }
 
 impl ConnectRequest {
@@ -308,6 +327,12 @@ impl ConnectRequest {
         let first = parse_clip(&self.first, limits).map_err(|e| e.in_field("first"))?;
         let second = parse_clip(&self.second, limits).map_err(|e| e.in_field("second"))?;
         let (out, r) = edit::connect(&first, &second, &o)?;
+        let plan = self.ground.plan();
+        let floor = plan
+            .wants_feet()
+            .then(|| ground::common_floor(&[&first, &second], &plan.feet))
+            .flatten();
+        let (out, ground) = ground::apply(out, &plan, Ground::on(floor.as_ref()))?;
         let svg = self
             .plot
             .unwrap_or(false)
@@ -331,6 +356,7 @@ impl ConnectRequest {
             root_offset: r.root_offset,
             heading_turn_deg: r.heading_turn_deg,
             scores: (&r.scores).into(),
+            ground,
         };
         Ok(ClipAnswer {
             clip: out,
@@ -355,6 +381,9 @@ pub struct ConnectReport {
     /// Turn applied to clip 2 about the vertical, degrees.
     pub heading_turn_deg: f64,
     pub scores: Scores,
+    /// Foot contacts, measures and foot locking (on one floor of both clips).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground: Option<GroundOut>,
 }
 
 /// One clip of a blend.
@@ -386,6 +415,8 @@ pub struct BlendRequest {
     pub frames: Option<usize>,
     #[serde(default)]
     pub rotation: Option<Rotation>,
+    #[serde(flatten)]
+    pub ground: GroundParams,
 }
 
 /// What the blend did.
@@ -397,6 +428,9 @@ pub struct BlendReport {
     /// Frames of each input.
     pub source_frames: Vec<usize>,
     pub rotation: Rotation,
+    /// Foot contacts, measures and foot locking (on one floor of all clips).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground: Option<GroundOut>,
 }
 
 impl BlendRequest {
@@ -424,11 +458,21 @@ impl BlendRequest {
             .collect::<Result<Vec<_>, Problem>>()?;
         let refs: Vec<(&Bvh, f64)> = clips.iter().map(|(c, w)| (c, *w)).collect();
         let (out, r) = edit::blend(&refs, &o)?;
+        let plan = self.ground.plan();
+        let floor = plan
+            .wants_feet()
+            .then(|| {
+                let inputs: Vec<&Bvh> = clips.iter().map(|(c, _)| c).collect();
+                ground::common_floor(&inputs, &plan.feet)
+            })
+            .flatten();
+        let (out, ground) = ground::apply(out, &plan, Ground::on(floor.as_ref()))?;
         let report = BlendReport {
             frames: r.frames,
             weights: r.weights,
             source_frames: r.source_frames,
             rotation,
+            ground,
         };
         Ok(ClipAnswer {
             clip: out,
@@ -447,6 +491,8 @@ pub struct EvaluateParams {
     /// One past the last frame scored (default: the clip's end).
     #[serde(default)]
     pub end_frame: Option<usize>,
+    #[serde(flatten)]
+    pub contacts: ContactParams,
 }
 
 /// JSON request of `POST /v1/evaluate`.
@@ -475,6 +521,9 @@ pub struct EvaluateResponse {
     /// Mean smoothness D, degrees per frame squared.
     pub d: f64,
     pub channels: Vec<ChannelScore>,
+    /// Foot contacts and measures over the whole clip (its own floor).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground: Option<GroundOut>,
 }
 
 impl EvaluateParams {
@@ -487,7 +536,9 @@ impl EvaluateParams {
             ..EvaluateOptions::default()
         };
         let e = evaluate::evaluate(clip, &o)?;
+        let ground = ground::report(clip, &self.contacts.plan(), Ground::default())?;
         Ok(EvaluateResponse {
+            ground,
             c: e.c,
             d: e.d,
             channels: e

@@ -11,6 +11,7 @@ use utoipa::ToSchema;
 
 use super::analyze::CycleModeDoc;
 use super::answer::ClipAnswer;
+use super::ground::{self, Ground, GroundOut, GroundParams};
 use super::parse_clip;
 use super::problem::Problem;
 use crate::domain::bvh::BvhLimits;
@@ -80,6 +81,8 @@ pub struct EmphasizeBody {
     #[serde(default)]
     #[schema(value_type = Option<CycleModeDoc>)]
     pub cycle: Option<CycleMode>,
+    #[serde(flatten)]
+    pub ground: GroundParams,
 }
 
 /// Where a clip sits on an attribute axis.
@@ -122,6 +125,9 @@ pub struct EmphasizeReport {
     pub input_cycle_frames: usize,
     pub output_cycle_frames: usize,
     pub cycles: usize,
+    /// Foot contacts, measures and foot locking (on the input's floor).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground: Option<GroundOut>,
 }
 
 /// The score request.
@@ -190,7 +196,18 @@ impl EmphasizeBody {
             cycle: self.cycle,
         };
         let out = gait::emphasize(model, input.as_ref(), &req, interrupt)?;
+        let plan = self.ground.plan();
+        let floor = match (&input, plan.wants_feet()) {
+            (Some(clip), true) => ground::common_floor(&[clip], &plan.feet),
+            _ => None,
+        };
+        let at = Ground {
+            floors: floor.as_ref(),
+            cycle_frames: Some(out.output_cycle_frames as f64),
+        };
+        let (clip, ground) = ground::apply(out.bvh, &plan, at)?;
         let report = EmphasizeReport {
+            ground,
             features_before: values(&out.before.features),
             features_after: values(&out.after.features),
             scores_before: out.before.scores,
@@ -200,7 +217,7 @@ impl EmphasizeBody {
             cycles: req.cycles,
         };
         Ok(ClipAnswer {
-            clip: out.bvh,
+            clip,
             report,
             plot: None,
         })

@@ -16,6 +16,7 @@ pub mod answer;
 pub mod cycle;
 pub mod edit;
 pub mod gait;
+pub mod ground;
 pub mod inspect;
 pub mod labels;
 pub mod models;

@@ -7,6 +7,7 @@ mod common;
 mod cycle;
 mod edit;
 mod gait;
+mod ground;
 mod health;
 mod helpers;
 mod inspect;

@@ -31,7 +31,7 @@ mod lock;
 mod measure;
 mod root;
 
-pub use detect::{Contacts, FootTracks, PointContacts, Stance, detect, foot_tracks, stance};
+pub use detect::{Contacts, FootTracks, PointContacts, Stance, detect, foot_tracks, runs, stance};
 pub use feet::{FeetSpec, Leg, Side, ToePoint, find_legs};
 pub use lock::{FootLockOptions, FootLockReport, foot_lock};
 pub use measure::{GroundMeasures, measure};
@@ -226,6 +226,8 @@ pub(crate) fn percentile_of(mut values: Vec<f64>, p: f64) -> f64 {
 /// Everything known about a clip's ground contact.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GroundReport {
+    /// The legs the feet belong to (left, right).
+    pub legs: [Leg; 2],
     /// Hip to knee to ankle of the left leg in the first frame (clip units).
     pub leg_length: f64,
     pub thresholds: Thresholds,
@@ -274,6 +276,7 @@ pub fn ground_report_of(
     let stance = stance(&contacts, cycle_frames);
     let measures = measure(tracks, &contacts, &reference, &thresholds, cycle_frames);
     Ok(GroundReport {
+        legs: tracks.legs.clone(),
         leg_length: tracks.leg_length,
         thresholds,
         floors,
