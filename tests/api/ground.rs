@@ -134,7 +134,7 @@ async fn in_place_takes_the_travel_out_and_reports_it_per_frame() {
     // The velocity integrates back to the travel.
     let dt = placed_clip.frame_time;
     let mut sum = [0.0, 0.0];
-    for f in 0..placed_clip.frames {
+    for (f, v) in velocity.iter().enumerate() {
         let want = [
             keep_clip.value(f, x) - placed_clip.value(f, x),
             keep_clip.value(f, z) - placed_clip.value(f, z),
@@ -152,7 +152,7 @@ async fn in_place_takes_the_travel_out_and_reports_it_per_frame() {
             );
         }
         for (a, s) in sum.iter_mut().enumerate() {
-            *s += velocity[f][a].as_f64().unwrap() * dt;
+            *s += v[a].as_f64().unwrap() * dt;
         }
     }
 }
