@@ -185,6 +185,12 @@ function reportText(kind, data) {
       lines.push(`${attr}: ${was}${fmt(f.value, 3)} SD toward ${f.toward} (nearest group: ${f.group})`);
     }
   }
+  const g = r.ground && r.ground.contacts && r.ground.contacts.measures;
+  if (g) {
+    const lock = r.ground.foot_lock;
+    const was = lock ? ` (before foot locking ${fmt(lock.before.slide_per_contact_frame, 3)})` : '';
+    lines.push(`feet: slide ${fmt(g.slide_per_contact_frame, 3)} per contact frame${was}, deepest toe ${fmt(g.deepest_toe_below_floor, 3)} below the floor`);
+  }
   const raw = kind === 'analyze' ? { ...data, scores: undefined } : r;
   // Number arrays on one line each, so score vectors stay readable.
   const json = JSON.stringify(raw, null, 2).replace(/\[\s*([-+0-9.eE,\s]*?)\s*\]/g, (_, xs) => `[${xs.split(/,\s*/).join(', ')}]`);
@@ -198,14 +204,105 @@ function showReport(kind, data) {
 
 // ---------------------------------------------------------------- clips
 
-function addClip(name, text, { labels = {}, train = false, show = true, role = null } = {}) {
+function addClip(name, text, { labels = {}, train = false, show = true, role = null, ground = null } = {}) {
   const clip = parseBvh(text);
   if (role) state.clips = state.clips.filter((c) => c.role !== role);
-  const entry = { id: state.nextId++, name, text, clip, labels, train, role, framing: clipFraming(clip) };
+  const entry = { id: state.nextId++, name, text, clip, labels, train, role, framing: clipFraming(clip), ground: null };
   state.clips.push(entry);
+  setGround(entry, ground);
+  if (!entry.ground) fetchGround(entry);
   if (show) showClip(entry.id);
   renderClips();
   return entry;
+}
+
+// ---------------------------------------------------------------- ground contact
+
+// The toe point of an ankle joint as the server finds it: the ankle's child
+// (its End Site when it has one), else the ankle's own End Site.
+function toePoint(clip, ankle) {
+  const kids = clip.joints.map((j, i) => (j.parent === ankle ? i : -1)).filter((i) => i >= 0);
+  const toe = kids.find((i) => /toe/i.test(clip.joints[i].name)) ?? kids[0];
+  if (toe === undefined) return (pose) => pose.ends[ankle];
+  return (pose) => pose.ends[toe] || pose.joints[toe];
+}
+
+// Keeps a report's `ground.contacts` with the clip, and where each contact
+// began (its footprint on the floor, from forward kinematics).
+function setGround(entry, ground) {
+  const contacts = ground && ground.contacts;
+  if (!contacts || !Array.isArray(contacts.feet)) return;
+  const { clip } = entry;
+  const feet = [];
+  for (const foot of contacts.feet) {
+    const ankle = clip.joints.findIndex((j) => j.name === foot.ankle_joint);
+    if (ankle < 0) continue;
+    const toe = toePoint(clip, ankle);
+    const points = [
+      { ranges: foot.ankle_contacts || [], at: (pose) => pose.joints[ankle] },
+      { ranges: foot.toe_contacts || [], at: toe },
+    ];
+    for (const p of points) {
+      p.prints = p.ranges
+        .filter(([a]) => a < clip.frames)
+        .map(([a, b]) => ({ from: a, to: b, at: p.at(forwardKinematics(clip, a)) }))
+        .filter((f) => f.at);
+    }
+    feet.push({ side: foot.side, points });
+  }
+  entry.ground = { measures: contacts.measures || {}, floor: contacts.floor, feet, unit: contacts.thresholds };
+  if (entry.id === state.shownId) showGroundInfo(entry);
+}
+
+// Clips that came without a report (uploads, synthetic walks) get their
+// contacts from POST /v1/evaluate, quietly: the clip works without them.
+async function fetchGround(entry) {
+  if (state.endpoints && !state.endpoints.has('post /v1/evaluate')) return;
+  try {
+    const data = await api('POST', '/v1/evaluate', { json: { bvh: entry.text } });
+    setGround(entry, data && data.ground);
+  } catch {
+    // No contacts for this clip; the info line says nothing about the feet.
+  }
+}
+
+function showGroundInfo(c) {
+  const box = $('ground-info');
+  const m = c && c.ground && c.ground.measures;
+  if (!m || typeof m.slide_per_contact_frame !== 'number') {
+    box.textContent = '';
+    return;
+  }
+  box.textContent = `feet: slide ${fmt(m.slide_per_contact_frame, 3)} per contact frame, ` +
+    `${(100 * m.sliding_share).toFixed(0)}% of contact frames sliding, ` +
+    `deepest toe ${fmt(m.deepest_toe_below_floor, 3)} below the floor, ` +
+    `${m.planted_every_cycle ? 'every toe plants in every cycle' : 'a toe never stops in some cycle'}`;
+}
+
+// Footprints of every contact, and a mark under each point touching now.
+function drawContacts(ctx, c, sx, groundPx) {
+  const canvas = ctx.canvas;
+  let prints = 0;
+  let touching = 0;
+  if (c.ground) {
+    for (const foot of c.ground.feet) {
+      const colour = COLOURS[foot.side] || COLOURS.centre;
+      for (const p of foot.points) {
+        for (const print of p.prints) {
+          const now = state.frame >= print.from && state.frame < print.to;
+          const x = sx(print.at);
+          ctx.fillStyle = colour;
+          ctx.globalAlpha = now ? 1 : 0.3;
+          ctx.fillRect(x - (now ? 5 : 3), groundPx - (now ? 3 : 1.5), now ? 10 : 6, now ? 6 : 3);
+          prints += 1;
+          if (now) touching += 1;
+        }
+      }
+    }
+    ctx.globalAlpha = 1;
+  }
+  canvas.dataset.footprints = String(prints);
+  canvas.dataset.touching = String(touching);
 }
 
 function currentClip() {
@@ -225,6 +322,7 @@ function showClip(id) {
     $('clip-info').textContent = `${c.name}: ${c.clip.joints.length} joints, ${c.clip.channelCount} channels, ` +
       `${c.clip.frames} frames at ${fmt(fps, 4)} fps (${fmt(c.clip.frames * c.clip.frameTime, 4)} s)`;
   }
+  showGroundInfo(c);
   renderClips();
 }
 
@@ -344,7 +442,7 @@ function optionalNumber(id) {
 async function onExtract() {
   const c = currentClip();
   const data = await api('POST', '/v1/extract-cycle', { json: { bvh: c.text, epsilon: optionalNumber('epsilon') } });
-  addClip(`${c.name} · cycle`, clipFrom(data), { labels: c.labels });
+  addClip(`${c.name} · cycle`, clipFrom(data), { labels: c.labels, ground: data.report && data.report.ground });
   showReport('extract-cycle', data);
 }
 
@@ -357,7 +455,7 @@ async function onLoop() {
     extract_cycle: $('loop-extract').checked,
   };
   const data = await api('POST', '/v1/loop', { json: body });
-  addClip(`${c.name} · loop`, clipFrom(data), { labels: c.labels });
+  addClip(`${c.name} · loop`, clipFrom(data), { labels: c.labels, ground: data.report && data.report.ground });
   showReport('loop', data);
 }
 
@@ -366,7 +464,7 @@ async function onConnect() {
   const b = state.clips.find((c) => String(c.id) === $('connect-second').value);
   if (!b) throw new Error('pick a second clip to connect');
   const data = await api('POST', '/v1/connect', { json: { first: a.text, second: b.text, method: $('connect-method').value } });
-  addClip(`${a.name} + ${b.name}`, clipFrom(data));
+  addClip(`${a.name} + ${b.name}`, clipFrom(data), { ground: data.report && data.report.ground });
   showReport('connect', data);
 }
 
@@ -521,7 +619,7 @@ async function emphasizeNow() {
   }
   if (seq !== state.emphasizeSeq) return; // a newer slider position is on its way
   const text = clipFrom(data);
-  addClip('emphasized', text, { role: 'emphasized' });
+  addClip('emphasized', text, { role: 'emphasized', ground: data.report && data.report.ground });
   window.motionsmithPreview.emphasizeAnswers += 1;
   window.motionsmithPreview.lastEmphasizeBvh = text;
   window.motionsmithPreview.lastEmphasizeRequest = { ...body, bvh: undefined, model: undefined };
@@ -594,6 +692,7 @@ function draw() {
   ctx.beginPath();
   ctx.ellipse(W / 2, groundPx, framing.height * scale * 0.18, 6, 0, 0, 2 * Math.PI);
   ctx.fill();
+  drawContacts(ctx, c, sx, groundPx);
 
   // Bones, far ones first and paler.
   const bones = [];

@@ -232,6 +232,31 @@ async function main() {
       assert(/22 joints, 132 channels, 180 frames/.test(info), info);
     });
 
+    await check('contacts are marked on the floor and the slide is shown', async () => {
+      need(endpoints, 'get /v1/synth', 'post /v1/evaluate');
+      await page.locator('#clips li .name', { hasText: /^synth-walk-bandai-s11 \(/ }).click();
+      await page.waitForFunction(() => /slide [0-9.]+ per contact frame/.test(document.getElementById('ground-info').textContent));
+      const info = await page.locator('#ground-info').innerText();
+      // The page shows the server's own measure of the clip.
+      const shown = await page.evaluate(() => window.motionsmithPreview.state.clips.find((c) => c.id === window.motionsmithPreview.state.shownId).text);
+      const res = await serverFetch('/v1/evaluate', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ bvh: shown }) });
+      const m = (await res.json()).ground.contacts.measures;
+      const slide = Number(/slide ([0-9.]+) per contact frame/.exec(info)[1]);
+      assert(Math.abs(slide - m.slide_per_contact_frame) < 1e-3, `page shows slide ${slide}, server ${m.slide_per_contact_frame}`);
+      // Over one stride some frame has a foot touching the floor, marked.
+      await page.click('#play');
+      const prints = Number(await page.locator('#view').getAttribute('data-footprints'));
+      assert(prints >= 4, `only ${prints} footprints drawn`);
+      let touching = 0;
+      for (let f = 20; f < 20 + PERIOD && touching === 0; f += 3) {
+        await page.locator('#frame').fill(String(f));
+        await page.waitForTimeout(50);
+        touching = Number(await page.locator('#view').getAttribute('data-touching'));
+      }
+      assert(touching > 0, 'no contact marked over a whole stride');
+      await page.click('#play');
+    });
+
     await check('extract cycle finds the synthetic period and shows the report', async () => {
       need(endpoints, 'get /v1/synth', 'post /v1/extract-cycle');
       await page.locator('#clips li .name', { hasText: /^synth-walk-bandai-s11 \(/ }).click();
