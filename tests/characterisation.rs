@@ -23,7 +23,7 @@ use http_body_util::BodyExt;
 use motionsmith::api::{self, AppState};
 use motionsmith::config::Config;
 use motionsmith::domain::bvh::{self, Axis};
-use motionsmith::domain::synth::{self, StyleShift, SynthMotion, WalkerParams};
+use motionsmith::domain::synth::{self, FootModel, StyleShift, SynthMotion, WalkerParams};
 use serde_json::{Value, json};
 use sha2::{Digest, Sha256};
 use tower::ServiceExt;
@@ -285,6 +285,7 @@ fn labelled_walker(i: usize) -> (String, Value) {
         noise_deg: 0.2,
         seed: 700 + i as u64,
         styles,
+        feet: FootModel::Swinging,
         ..WalkerParams::default()
     };
     let text = bvh::write(&synth::walker(&params).expect("walker"));
@@ -302,6 +303,7 @@ async fn synthetic_answers() -> Answers {
         lead_in_frames: 20,
         noise_deg: 0.3,
         heading_deg: 170.0,
+        feet: FootModel::Swinging,
         ..WalkerParams::default()
     };
     let bandai_run = WalkerParams {
@@ -313,12 +315,14 @@ async fn synthetic_answers() -> Answers {
     };
     let cmu = WalkerParams {
         noise_deg: 0.2,
+        feet: FootModel::Swinging,
         ..WalkerParams::cmu()
     };
     let cmu_wave = WalkerParams {
         motion: SynthMotion::WaveRightHand,
         period_frames: 100.0,
         seed: 9,
+        feet: FootModel::Swinging,
         ..WalkerParams::cmu()
     };
     for (skeleton, clips) in [
@@ -338,8 +342,13 @@ async fn synthetic_answers() -> Answers {
         "?motion=run&seed=3&noise_deg=0.5",
         "?skeleton=cmu&motion=wave-right-hand&format=json",
     ] {
-        r.get(&format!("synth{query}"), &format!("/v1/synth{query}"))
-            .await;
+        // The answers recorded before planted feet: the swinging walker.
+        let swinging = if query.is_empty() { "?" } else { "&" };
+        r.get(
+            &format!("synth{query}"),
+            &format!("/v1/synth{query}{swinging}feet=swinging"),
+        )
+        .await;
     }
     let motions: Vec<Value> = (0..12)
         .map(|i| {

@@ -14,7 +14,7 @@ use motionsmith::cli::command::Cli;
 use motionsmith::domain::cycle::CycleOptions;
 use motionsmith::domain::edit::{BlendOptions, BlendRotation, ConnectOptions, LoopOptions};
 use motionsmith::domain::gait::{DEFAULT_COMPONENTS, EmphasisRequest, TrainingOptions};
-use motionsmith::domain::synth::{SkeletonKind, SynthMotion, WalkerParams};
+use motionsmith::domain::synth::{FootModel, SkeletonKind, SynthMotion, WalkerParams};
 use motionsmith::ops::edit::{Method, Rotation};
 use motionsmith::ops::plots::{DEFAULT_IMPORTANCE_COMPONENT, DEFAULT_SCORES_X, DEFAULT_SCORES_Y};
 use serde_json::Value;
@@ -51,6 +51,10 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
         SynthMotion::Walk => "walk",
         SynthMotion::Run => "run",
         _ => "wave-right-hand",
+    };
+    let feet = match walker.feet {
+        FootModel::Planted => "planted",
+        _ => "swinging",
     };
     let table: [(&str, Vec<(&str, String)>); 9] = [
         (
@@ -116,6 +120,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
             vec![
                 ("skeleton", skeleton.to_string()),
                 ("motion", motion.to_string()),
+                ("feet", feet.to_string()),
                 // A GET from a browser or curl gets the clip itself.
                 ("format", "bvh".to_string()),
             ],

@@ -99,7 +99,8 @@ impl AppState {
         crate::ops::problem::ProblemDocument,
         crate::ops::answer::ClipFormat,
         crate::ops::synth::SynthSkeleton,
-        crate::ops::synth::SynthAction
+        crate::ops::synth::SynthAction,
+        crate::ops::synth::SynthFeet
     )),
     tags(
         (name = "clips", description = "Operations on BVH clips"),

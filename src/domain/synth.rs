@@ -9,7 +9,13 @@
 //! frame), with a vertical bob at twice the stride frequency and a lateral
 //! sway at the stride frequency. A standing lead-in (neutral pose, root still)
 //! can precede the periodic part; it blends into the motion with a smoothstep
-//! so angles and root velocity are continuous. Style shifts add a constant to
+//! so angles and root velocity are continuous. With [`FootModel::Planted`]
+//! (the default) the legs are not harmonics: each foot stays exactly where
+//! it struck during its stance and swings one stride ahead, the hips, knees,
+//! ankles and toes come from two-bone IK, and the root height from the
+//! legs (the bob is theirs); [`planted_frames`] gives the exact planted
+//! frames and strike positions (the contact oracle). [`FootModel::Swinging`]
+//! is the walker before planted feet, bit for bit. Style shifts add a constant to
 //! chosen channels (the planted style axes). Deterministic from `seed`
 //! (noise only). [`labelled_walkers`] builds sets of walkers with planted,
 //! labelled style shifts: the training data of the gait tests.
@@ -22,6 +28,7 @@
 //! ```
 
 mod labelled;
+mod planted;
 mod tables;
 
 use nalgebra::UnitQuaternion;
@@ -34,6 +41,8 @@ pub use labelled::{
     LabelledWalker, LabelledWalkers, MAX_ATTRIBUTES, PlantedAttribute, PlantedValue,
     WalkerVariation, every_rotation_channel, labelled_walkers,
 };
+pub use planted::{ANKLE_FLOOR, REACH, TOE_FLOOR};
+use planted::{PlantedLegs, RootPose};
 use tables::{BANDAI, BANDAI_WAVE, CMU, CMU_WAVE, Chan, Part, Side, SynthJoint};
 
 /// Most frames the walker makes.
@@ -99,6 +108,21 @@ pub enum SynthMotion {
     WaveRightHand,
 }
 
+/// How the walker's legs move.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FootModel {
+    /// Every leg channel follows its own harmonics, like the rest of the
+    /// body, and the root height is the skeleton's [`SkeletonKind::root_height`]
+    /// plus a harmonic bob: the feet never stop (slowest toe about
+    /// 23 cm/s). The walker as it was before planted feet, bit for bit.
+    Swinging,
+    /// Each foot stays where it struck for its stance and swings one
+    /// stride ahead; legs from two-bone IK, root height from the legs (see
+    /// [`planted_frames`] for the exact planted frames).
+    #[default]
+    Planted,
+}
+
 /// A constant shift of one rotation channel: a planted style axis.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StyleShift {
@@ -147,11 +171,13 @@ pub struct WalkerParams {
     pub phase: f64,
     /// Horizontal root position (x, z) at the first periodic frame.
     pub origin: [f64; 2],
+    /// Planted feet (default) or swinging legs.
+    pub feet: FootModel,
 }
 
 impl Default for WalkerParams {
     /// A Bandai-like walk: 30 fps, period 32 frames, 120 frames, 140 cm/s,
-    /// heading 0, no noise, no lead-in.
+    /// heading 0, no noise, no lead-in, planted feet.
     fn default() -> Self {
         WalkerParams {
             skeleton: SkeletonKind::Bandai,
@@ -168,6 +194,7 @@ impl Default for WalkerParams {
             amplitude_scale: 1.0,
             phase: 0.0,
             origin: [0.0, 0.0],
+            feet: FootModel::Planted,
         }
     }
 }
@@ -351,6 +378,69 @@ fn harmonics(chan: &Chan, phase_cycles: f64, side: Side) -> f64 {
         .sum()
 }
 
+/// The clean (noise-free) triple of one joint: neutral angles plus the
+/// scaled harmonics.
+fn clean_triple(chans: &[Chan; 3], gain: f64, scale: f64, cycles: f64, side: Side) -> [f64; 3] {
+    let mut triple = [0.0; 3];
+    for (i, ch) in chans.iter().enumerate() {
+        triple[i] = ch.base + scale * gain * harmonics(ch, cycles, side);
+    }
+    triple
+}
+
+/// Bob and sway amplitudes (length units) of the moving root.
+fn bob_and_sway(p: &WalkerParams) -> (f64, f64) {
+    let unit = p.skeleton.unit();
+    match p.motion {
+        SynthMotion::Walk => (2.5 * unit, 2.5 * unit),
+        SynthMotion::Run => (4.5 * unit, 2.0 * unit),
+        SynthMotion::WaveRightHand => (0.0, 0.0),
+    }
+}
+
+/// The moving root's horizontal position (x, z) for a forward travel
+/// `forward` and a lateral sway `sway` (length units).
+fn root_ground(p: &WalkerParams, forward: f64, sway: f64) -> [f64; 2] {
+    let (h_sin, h_cos) = p.heading_deg.to_radians().sin_cos();
+    [
+        p.origin[0] + forward * h_sin + sway * h_cos,
+        p.origin[1] + forward * h_cos - sway * h_sin,
+    ]
+}
+
+/// The moving root's clean world orientation at `cycles` with harmonics
+/// scaled by `scale`.
+fn root_rotation(p: &WalkerParams, cycles: f64, scale: f64) -> UnitQuaternion<f64> {
+    let table = p.skeleton.table();
+    let order = p.skeleton.rotation_order();
+    let heading = axis_quat(Axis::Y, p.heading_deg);
+    match table.iter().find(|sj| sj.part == Part::Root) {
+        Some(sj) => {
+            let (chans, gain) = joint_motion(p, sj);
+            heading * euler_to_quat(order, clean_triple(&chans, gain, scale, cycles, sj.side))
+        }
+        None => heading,
+    }
+}
+
+/// The root's clean pose in the periodic part at stride phase `sigma`.
+fn periodic_root(p: &WalkerParams, sigma: f64) -> RootPose {
+    let (_, sway_amp) = bob_and_sway(p);
+    let forward = p.speed * (sigma - p.phase) * p.period_frames / p.fps;
+    let sway = p.amplitude_scale * (sway_amp * (std::f64::consts::TAU * sigma).sin());
+    (
+        root_ground(p, forward, sway),
+        root_rotation(p, sigma, p.amplitude_scale),
+    )
+}
+
+fn planted_legs(p: &WalkerParams) -> Result<Option<PlantedLegs>, SynthError> {
+    match p.feet {
+        FootModel::Swinging => Ok(None),
+        FootModel::Planted => PlantedLegs::new(p, |sigma| periodic_root(p, sigma)).map(Some),
+    }
+}
+
 /// Builds the synthetic clip (see the module docs for what it contains).
 pub fn walker(p: &WalkerParams) -> Result<Bvh, SynthError> {
     validate(p)?;
@@ -362,12 +452,12 @@ pub fn walker(p: &WalkerParams) -> Result<Bvh, SynthError> {
         .iter()
         .map(|s| style_channel(&bvh, s).map(|c| (c, s.degrees)))
         .collect::<Result<_, _>>()?;
+    let planted = planted_legs(p)?;
     let table = p.skeleton.table();
     let offsets = bvh.channel_offsets();
     let cc = bvh.channel_count();
     let order = p.skeleton.rotation_order();
     let heading = axis_quat(Axis::Y, p.heading_deg);
-    let (h_sin, h_cos) = p.heading_deg.to_radians().sin_cos();
     let motions: Vec<([Chan; 3], f64)> = table.iter().map(|sj| joint_motion(p, sj)).collect();
     let rot_cols = rotation_channels(&bvh);
     let mut rng = SplitMix64::new(p.seed);
@@ -375,12 +465,7 @@ pub fn walker(p: &WalkerParams) -> Result<Bvh, SynthError> {
     let lead = p.lead_in_frames;
     let lead_s = lead as f64 / p.fps;
     let moving = p.motion != SynthMotion::WaveRightHand;
-    let unit = p.skeleton.unit();
-    let (bob_amp, sway_amp) = match p.motion {
-        SynthMotion::Walk => (2.5 * unit, 2.5 * unit),
-        SynthMotion::Run => (4.5 * unit, 2.0 * unit),
-        SynthMotion::WaveRightHand => (0.0, 0.0),
-    };
+    let (bob_amp, sway_amp) = bob_and_sway(p);
     for f in 0..p.frames {
         // Blend weight: smoothstep over the lead-in, 1 in the periodic part.
         let (weight, forward) = if f < lead {
@@ -394,16 +479,37 @@ pub fn walker(p: &WalkerParams) -> Result<Bvh, SynthError> {
         };
         let cycles = p.phase + (f as f64 - lead as f64) / p.period_frames;
         let scale = weight * p.amplitude_scale;
+        let (bob, sway, fwd) = if moving {
+            let bob = bob_amp * (std::f64::consts::TAU * 2.0 * cycles).cos();
+            let sway = sway_amp * (std::f64::consts::TAU * cycles).sin();
+            (scale * bob, scale * sway, forward)
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+        let ground = root_ground(p, fwd, sway);
+        let legs = match &planted {
+            Some(legs) => Some(legs.frame(p, f, &(ground, root_rotation(p, cycles, scale)))?),
+            None => None,
+        };
+        let height = match &legs {
+            Some(legs) => legs.root_height,
+            None => p.skeleton.root_height() + bob,
+        };
         let row = &mut values[f * cc..(f + 1) * cc];
         for (ji, sj) in table.iter().enumerate() {
             let first = offsets[ji];
             let (chans, gain) = &motions[ji];
             let rot_first = first + bvh.joints[ji].channels.len() - 3;
-            let mut triple = [0.0; 3];
-            for (i, ch) in chans.iter().enumerate() {
-                triple[i] = ch.base + scale * gain * harmonics(ch, cycles, sj.side);
-                if sj.part != Part::Placeholder && p.noise_deg > 0.0 {
-                    triple[i] += p.noise_deg * rng.normal();
+            let ik = legs
+                .as_ref()
+                .and_then(|l| l.triples.iter().find(|(j, _)| *j == ji));
+            let mut triple = match ik {
+                Some((_, t)) => *t,
+                None => clean_triple(chans, *gain, scale, cycles, sj.side),
+            };
+            if sj.part != Part::Placeholder && p.noise_deg > 0.0 {
+                for v in &mut triple {
+                    *v += p.noise_deg * rng.normal();
                 }
             }
             if sj.part == Part::Root && p.heading_deg != 0.0 {
@@ -413,18 +519,7 @@ pub fn walker(p: &WalkerParams) -> Result<Bvh, SynthError> {
             row[rot_first..rot_first + 3].copy_from_slice(&triple);
             if rot_first > first {
                 let pos = if sj.part == Part::Root {
-                    let (bob, sway, fwd) = if moving {
-                        let bob = bob_amp * (std::f64::consts::TAU * 2.0 * cycles).cos();
-                        let sway = sway_amp * (std::f64::consts::TAU * cycles).sin();
-                        (scale * bob, scale * sway, forward)
-                    } else {
-                        (0.0, 0.0, 0.0)
-                    };
-                    [
-                        p.origin[0] + fwd * h_sin + sway * h_cos,
-                        p.skeleton.root_height() + bob,
-                        p.origin[1] + fwd * h_cos - sway * h_sin,
-                    ]
+                    [ground[0], height, ground[1]]
                 } else {
                     sj.offset
                 };
@@ -440,6 +535,78 @@ pub fn walker(p: &WalkerParams) -> Result<Bvh, SynthError> {
     }
     bvh.values = values;
     Ok(bvh)
+}
+
+/// One foot of [`planted_frames`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlantedFoot {
+    /// The ankle joint's name.
+    pub ankle: String,
+    /// The toe joint's name; the toe point is its End Site (which for the
+    /// Bandai skeleton sits at the joint).
+    pub toe: String,
+    /// Per frame: the ankle joint is where it struck (the foot is flat).
+    pub ankle_planted: Vec<bool>,
+    /// Per frame: the toe point is where it struck (flat or rolling).
+    pub toe_planted: Vec<bool>,
+    /// World position (x, y, z; length units) of the toe point in each
+    /// stance that has a planted frame in the clip, in order. With a
+    /// lead-in, a foot that stands before its first step has its standing
+    /// position first; after it, strikes are one stride apart.
+    pub toe_strikes: Vec<[f64; 3]>,
+}
+
+/// The exact planted frames of a walker (noise and style shifts aside,
+/// which unplant the feet slightly).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WalkerFeet {
+    pub left: PlantedFoot,
+    pub right: PlantedFoot,
+    /// Height (length units) of the ankle joint while its foot is flat.
+    pub ankle_floor: f64,
+    /// Height (length units) of the toe point while it is down; no toe
+    /// point goes lower.
+    pub toe_floor: f64,
+}
+
+/// The oracle of the planted walker: per foot and frame, whether its ankle
+/// and toe point are planted, and where each stance put the toe. The
+/// [`FootModel::Swinging`] walker plants nothing (all frames `false`, no
+/// strikes, floors 0). Errors as [`walker`] does.
+pub fn planted_frames(p: &WalkerParams) -> Result<WalkerFeet, SynthError> {
+    validate(p)?;
+    let legs = planted_legs(p)?;
+    let foot = |side: usize| -> PlantedFoot {
+        let (ankle, toe) = planted::foot_names(p.skeleton, side);
+        let mut out = PlantedFoot {
+            ankle: ankle.to_string(),
+            toe: toe.to_string(),
+            ankle_planted: vec![false; p.frames],
+            toe_planted: vec![false; p.frames],
+            toe_strikes: Vec::new(),
+        };
+        let Some(legs) = &legs else {
+            return out;
+        };
+        let mut last = None;
+        for f in 0..p.frames {
+            let state = legs.foot_state_of(side, legs.sigma(p, f));
+            out.ankle_planted[f] = state.ankle_planted;
+            out.toe_planted[f] = state.toe_planted;
+            if state.toe_planted && last != Some(state.stance) {
+                last = Some(state.stance);
+                out.toe_strikes.push(legs.toe_point(side, &state));
+            }
+        }
+        out
+    };
+    let (ankle_floor, toe_floor) = legs.as_ref().map_or((0.0, 0.0), |l| l.floors());
+    Ok(WalkerFeet {
+        left: foot(0),
+        right: foot(1),
+        ankle_floor,
+        toe_floor,
+    })
 }
 
 /// The committed fixture clips (file name under `tests/fixtures/`, walker
@@ -458,6 +625,7 @@ pub fn fixtures() -> Vec<(&'static str, WalkerParams)> {
             heading_deg: 180.0,
             noise_deg: 0.2,
             seed: 7,
+            feet: FootModel::Swinging,
             ..WalkerParams::default()
         },
     )]

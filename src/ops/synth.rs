@@ -6,7 +6,7 @@ use utoipa::{IntoParams, ToSchema};
 
 use super::answer::{ClipAnswer, ClipFormat};
 use super::problem::Problem;
-use crate::domain::synth::{self, SkeletonKind, SynthError, SynthMotion, WalkerParams};
+use crate::domain::synth::{self, FootModel, SkeletonKind, SynthError, SynthMotion, WalkerParams};
 
 /// Most frames one synth request makes (also bounded by the configured
 /// frame limit): a GET should not build a gigabyte.
@@ -29,6 +29,18 @@ pub enum SynthAction {
     Walk,
     Run,
     WaveRightHand,
+}
+
+/// How the synthetic figure's feet move.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum SynthFeet {
+    /// Each foot stays where it struck during its stance (legs from IK,
+    /// root height from the legs).
+    Planted,
+    /// Every leg channel follows harmonics; the feet never stop (the
+    /// walker before planted feet).
+    Swinging,
 }
 
 /// Walker parameters; each one left out takes the skeleton's default
@@ -63,6 +75,8 @@ pub struct SynthQuery {
     pub amplitude_scale: Option<f64>,
     /// Stride phase at the first periodic frame, cycles.
     pub phase: Option<f64>,
+    /// `planted` (default) or `swinging`.
+    pub feet: Option<SynthFeet>,
     /// `bvh` (default): the BVH text; `json`: `{bvh, report}`.
     pub format: Option<ClipFormat>,
 }
@@ -87,6 +101,7 @@ pub struct SynthReport {
     pub amplitude_scale: f64,
     /// Cycles.
     pub phase: f64,
+    pub feet: SynthFeet,
 }
 
 impl SynthQuery {
@@ -112,6 +127,12 @@ impl SynthQuery {
         p.seed = self.seed.unwrap_or(p.seed);
         p.amplitude_scale = self.amplitude_scale.unwrap_or(p.amplitude_scale);
         p.phase = self.phase.unwrap_or(p.phase);
+        if let Some(feet) = self.feet {
+            p.feet = match feet {
+                SynthFeet::Planted => FootModel::Planted,
+                SynthFeet::Swinging => FootModel::Swinging,
+            };
+        }
         p
     }
 }
@@ -137,6 +158,10 @@ fn report(p: &WalkerParams) -> SynthReport {
         seed: p.seed,
         amplitude_scale: p.amplitude_scale,
         phase: p.phase,
+        feet: match p.feet {
+            FootModel::Planted => SynthFeet::Planted,
+            FootModel::Swinging => SynthFeet::Swinging,
+        },
     }
 }
 

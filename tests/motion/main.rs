@@ -15,6 +15,7 @@ mod common;
 
 mod angles;
 mod fk;
+mod planted;
 mod real;
 mod resample;
 mod walker;

@@ -35,6 +35,7 @@ pub mod align;
 pub mod angles;
 pub mod channels;
 pub mod fk;
+pub mod ik;
 pub mod resample;
 pub mod rotation;
 
