@@ -22,7 +22,8 @@ use motionsmith::domain::gait::{
 use motionsmith::domain::interrupt::Never;
 use motionsmith::domain::plot;
 use motionsmith::domain::synth::{
-    self, LabelledWalkers, PlantedAttribute, StyleShift, SynthMotion, WalkerParams, WalkerVariation,
+    self, FootModel, LabelledWalkers, PlantedAttribute, StyleShift, SynthMotion, WalkerParams,
+    WalkerVariation,
 };
 
 use crate::helpers::get;
@@ -40,6 +41,8 @@ fn model() -> &'static (String, Arc<GaitModel>) {
                 period_frames: 32.0,
                 amplitude_scale: 0.9,
                 seed: 0,
+                // The committed examples were drawn from the swinging walker.
+                feet: FootModel::Swinging,
                 ..WalkerParams::default()
             },
             attributes: vec![
@@ -343,6 +346,8 @@ fn walk_from_a_stand() -> Bvh {
         frames: 240,
         lead_in_frames: 40,
         noise_deg: 0.3,
+        // The committed examples were drawn from the swinging walker.
+        feet: FootModel::Swinging,
         ..WalkerParams::default()
     })
     .expect("walker")
@@ -384,6 +389,8 @@ fn edit_examples() -> Vec<(&'static str, String)> {
         period_frames: 20.0,
         frames: 60,
         phase: 0.4,
+        // The committed examples were drawn from the swinging walker.
+        feet: FootModel::Swinging,
         ..WalkerParams::default()
     })
     .expect("run");
@@ -428,6 +435,8 @@ fn one_cycle() -> Bvh {
     synth::walker(&WalkerParams {
         frames: 32,
         phase: 0.1,
+        // The committed examples were drawn from the swinging walker.
+        feet: FootModel::Swinging,
         ..WalkerParams::default()
     })
     .expect("walker")
@@ -525,6 +534,8 @@ async fn connect_plot_marks_the_seam_between_the_concatenated_clips() {
             period_frames: 20.0,
             frames: 60,
             phase: 0.4,
+            // The committed examples were drawn from the swinging walker.
+            feet: FootModel::Swinging,
             ..WalkerParams::default()
         })
         .expect("run"),
@@ -533,6 +544,8 @@ async fn connect_plot_marks_the_seam_between_the_concatenated_clips() {
         &synth::walker(&WalkerParams {
             frames: 50,
             phase: 0.6,
+            // The committed examples were drawn from the swinging walker.
+            feet: FootModel::Swinging,
             ..WalkerParams::default()
         })
         .expect("walk"),

@@ -3,18 +3,14 @@
 use motionsmith::domain::bvh::Bvh;
 use motionsmith::domain::motion::rotation::joint_quaternions;
 use motionsmith::domain::motion::{self, fk, motion_root, root_position_channels};
-use motionsmith::domain::synth::{SkeletonKind, WalkerParams};
+use motionsmith::domain::synth::WalkerParams;
 
 use super::{ZXY6, joint, walk};
 
 #[test]
 fn zero_rotations_put_every_joint_at_its_cumulative_offset() {
-    for kind in [SkeletonKind::Bandai, SkeletonKind::Cmu] {
-        let mut clip = walk(WalkerParams {
-            skeleton: kind,
-            frames: 10,
-            ..Default::default()
-        });
+    for base in [WalkerParams::default(), WalkerParams::cmu()] {
+        let mut clip = walk(WalkerParams { frames: 10, ..base });
         for c in motion::rotation_channels(&clip) {
             clip.set_channel_series(c, &[0.0; 10]);
         }
@@ -106,10 +102,9 @@ fn a_known_rotation_moves_a_child_where_expected() {
 #[test]
 fn walker_bones_keep_their_lengths_and_agree_with_quaternion_composition() {
     let clip = walk(WalkerParams {
-        skeleton: SkeletonKind::Cmu,
         noise_deg: 1.0,
         frames: 60,
-        ..Default::default()
+        ..WalkerParams::cmu()
     });
     let world = fk::world_positions(&clip);
     let quats: Vec<_> = (0..clip.joints.len())

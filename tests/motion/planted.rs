@@ -335,3 +335,29 @@ fn the_default_walk_bobs_a_few_centimetres_lowest_around_double_support() {
         "lowest at frame {lowest}, not near double support"
     );
 }
+
+#[test]
+fn a_lead_in_stands_on_both_feet_then_steps_without_dropping_the_hips() {
+    for p in cases().into_iter().filter(|p| p.lead_in_frames > 0) {
+        let clip = walk(p.clone());
+        let oracle = feet(&p);
+        for foot in [&oracle.left, &oracle.right] {
+            assert!(foot.ankle_planted[0] && foot.toe_planted[0], "{p:?}");
+        }
+        let hips = clip.joint_index("Hips").unwrap();
+        let ys: Vec<f64> = (0..clip.frames)
+            .map(|f| fk::frame_pose(&clip, f).unwrap().positions[hips][1])
+            .collect();
+        let lowest = |r: std::ops::Range<usize>| ys[r].iter().cloned().fold(f64::MAX, f64::min);
+        let walking = lowest(p.lead_in_frames..clip.frames);
+        let leading = lowest(0..p.lead_in_frames);
+        let unit = match p.skeleton {
+            SkeletonKind::Bandai => 1.0,
+            SkeletonKind::Cmu => 16.6 / 90.0,
+        };
+        assert!(
+            leading > walking - 3.0 * unit,
+            "{p:?}: {leading} vs {walking}"
+        );
+    }
+}

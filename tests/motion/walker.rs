@@ -57,6 +57,15 @@ fn cmu_skeleton_has_a_six_channel_root_and_three_zyx_channels_elsewhere() {
     assert!((clip.frame_time - 1.0 / 120.0).abs() < 1e-15);
 }
 
+/// A Bandai speed (cm/s) on `skeleton`: the CMU-like legs are 0.18 as
+/// long, and planted feet need strides the legs reach.
+fn cmu_scaled(skeleton: SkeletonKind, bandai_speed: f64) -> f64 {
+    match skeleton {
+        SkeletonKind::Bandai => bandai_speed,
+        SkeletonKind::Cmu => bandai_speed * 25.0 / 140.0,
+    }
+}
+
 /// Every rotation channel repeats after `shift` frames from `lead` on.
 fn max_periodic_error(clip: &motionsmith::domain::bvh::Bvh, lead: usize, shift: usize) -> f64 {
     let mut worst: f64 = 0.0;
@@ -78,6 +87,7 @@ fn every_rotation_channel_is_exactly_periodic_with_the_period_asked_for() {
                 frames: 200,
                 lead_in_frames: 12,
                 heading_deg: 180.0,
+                speed: cmu_scaled(skeleton, 140.0),
                 ..Default::default()
             });
             let err = max_periodic_error(&clip, 12, shift);
@@ -121,7 +131,7 @@ fn the_root_advances_exactly_speed_times_time_along_its_heading() {
             skeleton,
             heading_deg: heading,
             lead_in_frames: lead,
-            speed: 123.0,
+            speed: cmu_scaled(skeleton, 123.0),
             fps: 30.0,
             origin: [5.0, -7.0],
             ..Default::default()

@@ -4,7 +4,7 @@
 use super::*;
 use crate::domain::motion::rotation::euler_twin;
 use crate::domain::rng::SplitMix64;
-use crate::domain::synth::{self, SynthMotion, WalkerParams};
+use crate::domain::synth::{self, FootModel, SynthMotion, WalkerParams};
 
 fn walk(fps: f64, period: f64, lead: usize, cycles: f64, noise: f64, seed: u64) -> Bvh {
     let params = WalkerParams {
@@ -14,6 +14,9 @@ fn walk(fps: f64, period: f64, lead: usize, cycles: f64, noise: f64, seed: u64) 
         frames: lead + (cycles * period).ceil() as usize,
         noise_deg: noise,
         seed,
+        // Periods of seconds at 140 cm/s are strides no planted leg
+        // reaches; the period, not the feet, is under test.
+        feet: FootModel::Swinging,
         ..WalkerParams::default()
     };
     synth::walker(&params).expect("valid walker parameters")

@@ -3,7 +3,7 @@
 use super::*;
 use crate::domain::bvh::{Axis, Bvh};
 use crate::domain::motion::{find_channel, motion_root, rotation_channels, unwrapped_columns};
-use crate::domain::synth::{StyleShift, SynthMotion, WalkerParams, walker};
+use crate::domain::synth::{FootModel, StyleShift, SynthMotion, WalkerParams, walker};
 
 fn walk(frames: usize, period: f64) -> Bvh {
     walker(&WalkerParams {
@@ -197,7 +197,15 @@ fn loop_rejects_bad_options_with_typed_errors() {
 
 #[test]
 fn connecting_the_two_halves_of_a_clip_without_repair_gives_the_clip_back() {
-    let clip = walk(100, 32.0);
+    // The tolerance below is the swinging walker's small bob curvature.
+    let clip = walker(&WalkerParams {
+        frames: 100,
+        period_frames: 32.0,
+        heading_deg: 180.0,
+        feet: FootModel::Swinging,
+        ..WalkerParams::default()
+    })
+    .unwrap();
     let (a, b) = (clip.slice_frames(0, 60), clip.slice_frames(60, 100));
     let o = ConnectOptions {
         method: SeamMethod::None,

@@ -137,8 +137,8 @@ mod tests {
             leg(Vector3::new(0.0, 0.0, 2.0), -Vector3::x()),
         ];
         let targets = [
-            Vector3::new(5.0, 10.0, 30.0),
-            Vector3::new(2.0, 9.0, -40.0),
+            Vector3::new(5.0, 20.0, 25.0),
+            Vector3::new(2.0, 20.0, -30.0),
             Vector3::new(6.0, 60.0, 10.0),
             Vector3::new(3.0, 8.5, -2.0),
         ];
