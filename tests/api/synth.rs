@@ -104,3 +104,32 @@ async fn synth_refuses_bad_parameters_with_problems() {
         assert_eq!(answer.problem().type_, type_, "{uri}");
     }
 }
+
+#[tokio::test]
+async fn synth_feet_chooses_planted_feet_by_default_or_the_swinging_walker() {
+    let app = app();
+    let swinging = get(&app, "/v1/synth?frames=64&feet=swinging").await;
+    assert_eq!(swinging.status, StatusCode::OK, "{}", swinging.text());
+    let expected = synth::walker(&WalkerParams {
+        frames: 64,
+        feet: synth::FootModel::Swinging,
+        ..WalkerParams::default()
+    })
+    .unwrap();
+    let clip = bvh::parse(&swinging.text(), &BvhLimits::default()).unwrap();
+    assert_eq!(clip, expected);
+    let planted = get(&app, "/v1/synth?frames=64&format=json").await;
+    let body: ClipResponse<SynthReport> = planted.json();
+    assert_eq!(
+        body.report.feet,
+        motionsmith::ops::synth::SynthFeet::Planted
+    );
+    assert_ne!(
+        bvh::parse(&body.bvh, &BvhLimits::default()).unwrap(),
+        expected
+    );
+    let unknown = get(&app, "/v1/synth?feet=hovering").await;
+    assert_eq!(unknown.status, StatusCode::BAD_REQUEST);
+    let unreachable = get(&app, "/v1/synth?speed=400&period_frames=40").await;
+    assert_eq!(unreachable.status, StatusCode::UNPROCESSABLE_ENTITY);
+}
