@@ -4,6 +4,7 @@
 //! skeletons, walk and run, several frame rates, headings and lead-ins.
 
 use motionsmith::domain::bvh::Bvh;
+use motionsmith::domain::contact::{ContactOptions, FeetSpec, REFERENCE_LEG_CM, ground_report};
 use motionsmith::domain::motion::fk;
 use motionsmith::domain::synth::{
     FootModel, PlantedFoot, SkeletonKind, SynthError, SynthMotion, WalkerFeet, WalkerParams,
@@ -207,41 +208,36 @@ fn the_planted_walker_is_exactly_periodic_and_the_feet_alternate() {
     }
 }
 
-/// Contact as the ground-contact detector of SPEC section 8 sees it:
-/// within 3 cm of the floor and slower than 30 cm/s (both scaled by leg
-/// length), speed by central differences.
-fn detected(track: &[[f64; 3]], floor: f64, fps: f64, scale: f64) -> Vec<bool> {
-    (0..track.len())
-        .map(|f| {
-            let (a, b) = (f.saturating_sub(1), (f + 1).min(track.len() - 1));
-            let speed = dist(track[b], track[a]) * fps / (b - a) as f64;
-            track[f][1] - floor < 3.0 * scale && speed < 30.0 * scale
-        })
-        .collect()
-}
-
+/// The service's contact detector (`domain::contact`, SPEC section 8: 3 cm
+/// and 30 cm/s scaled by leg length, hysteresis, minimum duration) finds
+/// the planted frames within a frame of each strike and lift-off, and the
+/// planted feet do not slide.
 #[test]
-fn a_contact_detector_sees_lift_off_and_strike_within_one_frame() {
+fn the_contact_detector_finds_the_planted_frames_within_one_frame() {
     for p in cases() {
         let clip = walk(p.clone());
         let oracle = feet(&p);
-        let scale = match p.skeleton {
-            SkeletonKind::Bandai => 1.0,
-            SkeletonKind::Cmu => (7.2 + 7.0) / (39.0811 + 40.9854),
-        };
-        for foot in [&oracle.left, &oracle.right] {
-            let (ankle, toe) = foot_track(&clip, foot);
-            for (planted, track, floor) in [
-                (&foot.ankle_planted, &ankle, oracle.ankle_floor),
-                (&foot.toe_planted, &toe, oracle.toe_floor),
+        let report = ground_report(
+            &clip,
+            &FeetSpec::default(),
+            &ContactOptions::default(),
+            None,
+            Some(p.period_frames),
+        )
+        .expect("contacts");
+        let unit = report.leg_length / REFERENCE_LEG_CM;
+        for (s, foot) in [&oracle.left, &oracle.right].into_iter().enumerate() {
+            let found = &report.contacts.feet[s];
+            for (planted, seen, point) in [
+                (&foot.ankle_planted, &found.ankle, "ankle"),
+                (&foot.toe_planted, &found.toe, "toe"),
             ] {
-                let seen = detected(track, floor, p.fps, scale);
                 // The periodic part: the lead-in starts from rest, slowly.
                 for f in p.lead_in_frames + 1..clip.frames - 1 {
                     let near_change = (f - 1..f + 2).any(|g| planted[g] != planted[f]);
                     assert!(
                         seen[f] == planted[f] || near_change,
-                        "{p:?}: {} frame {f}: planted {}, detected {}",
+                        "{p:?}: {} {point} frame {f}: planted {}, detected {}",
                         foot.ankle,
                         planted[f],
                         seen[f]
@@ -249,6 +245,13 @@ fn a_contact_detector_sees_lift_off_and_strike_within_one_frame() {
                 }
             }
         }
+        let m = &report.measures;
+        assert!(
+            m.slide_per_contact_frame < 0.01 * unit,
+            "{p:?}: slide {} per contact frame",
+            m.slide_per_contact_frame
+        );
+        assert!(m.planted_every_cycle, "{p:?}: {m:?}");
     }
 }
 

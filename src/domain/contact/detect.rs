@@ -144,8 +144,8 @@ pub fn runs(flags: &[bool]) -> Vec<Range<usize>> {
     out
 }
 
-/// One point's contact frames: entry below both thresholds, exit above
-/// either times the hysteresis, then gaps of up to `min_frames` filled (a
+/// One point's contact frames: entry below both thresholds, exit above the
+/// height times the hysteresis or above the speed, then gaps of up to `min_frames` filled (a
 /// jolt inside a stance: a swing lasts longer) and runs shorter than
 /// `min_frames` dropped.
 fn point_contacts(
@@ -159,8 +159,11 @@ fn point_contacts(
     let mut flags: Vec<bool> = heights
         .zip(speeds)
         .map(|(h, &v)| {
+            // Hysteresis on the height only: a heel peeling off is slow at
+            // first, and a wider speed band would keep it "in contact" for
+            // frames after it has left its place.
             on = if on {
-                h <= t.height * hysteresis && v <= t.speed * hysteresis
+                h <= t.height * hysteresis && v <= t.speed
             } else {
                 h <= t.height && v <= t.speed
             };

@@ -11,11 +11,14 @@ pub struct GroundMeasures {
     /// Point-frames in contact, over the four foot points.
     pub contact_frames: usize,
     /// Horizontal distance the contact points travel between consecutive
-    /// contact frames, summed over the points and divided by
-    /// `contact_frames` (units per contact frame); 0 with no contact.
+    /// contact frames (not counting the steps into a contact's first frame
+    /// and out of its last, where the foot arrives or leaves), summed over
+    /// the points and divided by `contact_frames` (units per contact
+    /// frame); 0 with no contact.
     pub slide_per_contact_frame: f64,
-    /// Share (0..=1) of the contact frames whose horizontal speed is above
-    /// the slide threshold.
+    /// Share (0..=1) of the contact frames (a contact's first and last
+    /// frames never count) whose horizontal speed is above the slide
+    /// threshold.
     pub sliding_share: f64,
     /// How far the lowest foot point goes below the reference floor
     /// (units, >= 0).
@@ -85,10 +88,18 @@ pub fn measure(
                 }
                 contact_frames += 1;
                 heights.push(pts[f][1] - floor);
+                // A contact's first and last frames are where the foot
+                // arrives and leaves within the frame (a strike or lift-off
+                // between two samples): their steps are that motion, not a
+                // slide.
+                let inner = f > 0 && on[f - 1] && f + 1 < n && on[f + 1];
+                if !inner {
+                    continue;
+                }
                 if speeds[f] > t.slide_speed {
                     sliding += 1;
                 }
-                if f > 0 && on[f - 1] {
+                if f > 1 && on[f - 2] {
                     travelled += (pts[f][0] - pts[f - 1][0]).hypot(pts[f][2] - pts[f - 1][2]);
                 }
             }

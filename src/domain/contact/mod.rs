@@ -8,8 +8,8 @@
 //! percentile height over the clip (for several clips joined or blended,
 //! over all of them: [`Floors::common`]). A point is in contact in a frame
 //! when it is within 3 cm of its floor and moves slower than 30 cm/s; it
-//! stays in contact until it rises above 1.25 times the height or moves
-//! faster than 1.25 times the speed (hysteresis), and contacts shorter than
+//! stays in contact until it rises above 1.25 times the height (hysteresis)
+//! or moves faster than 30 cm/s, and contacts shorter than
 //! 0.1 s are dropped, gaps of up to 0.1 s inside one are filled. The centimetre
 //! thresholds assume a human leg of [`REFERENCE_LEG_CM`]; for another
 //! skeleton they scale by its leg length (hip to knee to ankle), so a
@@ -79,7 +79,7 @@ pub struct ContactOptions {
     /// A toe plants in a cycle when its slowest horizontal speed is below
     /// this (cm/s).
     pub plant_speed_cm_s: f64,
-    /// Exit thresholds over entry thresholds (>= 1).
+    /// Exit height over entry height (>= 1).
     pub hysteresis: f64,
     /// Shortest contact kept (seconds).
     pub min_duration_s: f64,
