@@ -245,6 +245,16 @@ fn the_contact_detector_finds_the_planted_frames_within_one_frame() {
                 }
             }
         }
+        // The slide of the periodic part (the lead-in starts from rest).
+        let periodic = clip.slice_frames(p.lead_in_frames, clip.frames);
+        let report = ground_report(
+            &periodic,
+            &FeetSpec::default(),
+            &ContactOptions::default(),
+            None,
+            Some(p.period_frames),
+        )
+        .expect("contacts");
         let m = &report.measures;
         assert!(
             m.slide_per_contact_frame < 0.01 * unit,

@@ -147,7 +147,7 @@ pub fn runs(flags: &[bool]) -> Vec<Range<usize>> {
 /// One point's contact frames: entry below both thresholds, exit above the
 /// height times the hysteresis or above the speed, then gaps of up to `min_frames` filled (a
 /// jolt inside a stance: a swing lasts longer) and runs shorter than
-/// `min_frames` dropped.
+/// `min_frames` dropped (unless the clip's first or last frame cuts them).
 fn point_contacts(
     heights: impl Iterator<Item = f64>,
     speeds: &[f64],
@@ -178,8 +178,12 @@ fn point_contacts(
                 .for_each(|x| *x = true);
         }
     }
+    let n = flags.len();
     for r in runs(&flags) {
-        if r.len() < min_frames {
+        // A stance cut by the clip's first or last frame is short because
+        // the clip is, not because the foot only brushed the floor.
+        let cut = r.start == 0 || r.end == n;
+        if r.len() < min_frames && !cut {
             flags[r].iter_mut().for_each(|x| *x = false);
         }
     }

@@ -179,10 +179,12 @@ fn a_foot_creeping_during_stance_slides_at_its_speed() {
     let b = clip(fps, &feet, 1.0);
     let r = report(&b, Some(30.0));
     let m = &r.measures;
-    // Every contact frame after the first of its run travels 20/30 cm.
+    // Every step inside a contact travels 20/30 cm: 15 of an 18-frame
+    // contact's steps count (not those into its first frame and out of
+    // its last).
     let per_frame = 20.0 / fps;
     assert!(
-        m.slide_per_contact_frame > 0.85 * per_frame
+        m.slide_per_contact_frame > 0.75 * per_frame
             && m.slide_per_contact_frame <= per_frame + 1e-9,
         "{m:?}"
     );
