@@ -4,7 +4,7 @@
 use std::ops::Range;
 
 use crate::domain::bvh::Bvh;
-use crate::domain::motion::fk::frame_pose;
+use crate::domain::motion::fk::{Pose, frame_pose};
 
 use super::feet::{FeetSpec, Leg, ToePoint, find_legs};
 use super::{ContactError, ContactOptions, Floors, Thresholds};
@@ -61,6 +61,17 @@ fn length(a: [f64; 3], b: [f64; 3]) -> f64 {
 
 /// The foot point tracks of `bvh` (legs found by name or by `spec`).
 pub fn foot_tracks(bvh: &Bvh, spec: &FeetSpec) -> Result<FootTracks, ContactError> {
+    foot_tracks_visiting(bvh, spec, |_, _, _| {})
+}
+
+/// [`foot_tracks`], handing each frame's pose to `visit` (frame, legs,
+/// pose) on the way, so a caller that needs more of the pose (foot
+/// locking) runs forward kinematics only once.
+pub(crate) fn foot_tracks_visiting(
+    bvh: &Bvh,
+    spec: &FeetSpec,
+    mut visit: impl FnMut(usize, &[Leg; 2], &Pose),
+) -> Result<FootTracks, ContactError> {
     if bvh.frames < 3 {
         return Err(ContactError::TooShort { frames: bvh.frames });
     }
@@ -84,6 +95,7 @@ pub fn foot_tracks(bvh: &Bvh, spec: &FeetSpec) -> Result<FootTracks, ContactErro
             };
             points[s][1].push(toe);
         }
+        visit(f, &legs, &pose);
     }
     if !(leg_length.is_finite() && leg_length > 0.0) {
         return Err(ContactError::ZeroLeg);

@@ -1,12 +1,36 @@
 //! Foot locking: pinning each stance foot where it struck (two-bone IK on
 //! hip, knee and ankle) and releasing it smoothly at lift-off.
 //!
-//! INTERFACE STUB: the implementation lands with issue 12's foot-locking
-//! branch; until then `foot_lock` returns the clip unchanged.
+//! Each foot point (ankle, toe) carries a correction: target position minus
+//! the clip's own. While the point is in contact the correction holds it at
+//! its pin, the place the corrected point had at the contact's first frame
+//! (raised to the floor when it was under it), so nothing jumps at a strike.
+//! A point out of contact while the other point of its foot is pinned
+//! follows that point's correction (the foot moves as one piece); a point
+//! with neither pinned has no correction of its own. Whenever a point's
+//! rule changes other than at a strike, the difference between its
+//! corrected path so far and the new rule becomes an offset that fades to
+//! zero over the release time with continuous position and velocity (the
+//! decay curve of the seam inertialization). Targets never go under the
+//! floor. Then per frame and leg: the foot turns about the ankle target so
+//! the toe points at its target, the leg's two-bone IK puts the ankle on
+//! its target, and the new hip, knee and ankle rotations are written back
+//! into their own Euler channels, nearest the clip's own angles. Frames
+//! whose corrections are zero keep every value bit for bit.
+//!
+//! One forward-kinematics pass gives the tracks and the leg orientations;
+//! the output's foot points follow from the IK without a second pass.
+
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 use crate::domain::bvh::Bvh;
+use crate::domain::edit::inertialize::decaying_offset;
+use crate::domain::motion::fk::Pose;
+use crate::domain::motion::rotation::{EulerOrder, joint_rotation_order, quat_to_euler};
 
-use super::detect::foot_tracks;
+use super::detect::{FootTracks, PointContacts, foot_tracks_visiting};
+use super::feet::Leg;
+use super::ik::two_bone_ik;
 use super::measure::GroundMeasures;
 use super::{ContactError, ContactOptions, FeetSpec, Floors, ground_report_of};
 
@@ -29,20 +53,206 @@ impl Default for FootLockOptions {
     }
 }
 
+impl FootLockOptions {
+    /// Checks the contact options and that `release_s` is finite and >= 0.
+    pub fn validate(&self) -> Result<(), ContactError> {
+        self.contact.validate()?;
+        if !(self.release_s.is_finite() && self.release_s >= 0.0) {
+            return Err(ContactError::InvalidOption {
+                name: "release_s",
+                reason: format!("{} must be finite and >= 0", self.release_s),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// What foot locking did.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FootLockReport {
+    /// The floors contacts were detected against and both measures taken
+    /// against (clip units).
+    pub floors: Floors,
     /// The measures of the clip as it came in and as it goes out (against
     /// the same floors).
     pub before: GroundMeasures,
     pub after: GroundMeasures,
     /// Point-frames pinned (ankle and toe, both feet).
     pub pinned_frames: usize,
-    /// Frames where a pin was out of the leg's reach (the leg is stretched
-    /// toward it instead).
+    /// Leg-frames where the ankle's target was out of the leg's reach (the
+    /// leg is stretched toward it instead).
     pub unreachable_frames: usize,
     /// Largest distance an ankle was moved (clip units).
     pub largest_correction: f64,
+}
+
+/// What the IK needs of one leg in one frame: world orientations (child to
+/// world) of the hip's parent, hip, knee and ankle, and world positions of
+/// hip, knee and ankle (clip units).
+struct LegPose {
+    parent: Matrix3<f64>,
+    hip: Matrix3<f64>,
+    knee: Matrix3<f64>,
+    ankle: Matrix3<f64>,
+    hip_at: Vector3<f64>,
+    knee_at: Vector3<f64>,
+    ankle_at: Vector3<f64>,
+}
+
+fn leg_pose(bvh: &Bvh, leg: &Leg, pose: &Pose) -> LegPose {
+    let at = |j: usize| Vector3::from(pose.positions[j]);
+    LegPose {
+        parent: bvh.joints[leg.hip]
+            .parent
+            .map_or_else(Matrix3::identity, |p| pose.orientations[p]),
+        hip: pose.orientations[leg.hip],
+        knee: pose.orientations[leg.knee],
+        ankle: pose.orientations[leg.ankle],
+        hip_at: at(leg.hip),
+        knee_at: at(leg.knee),
+        ankle_at: at(leg.ankle),
+    }
+}
+
+/// Where a joint's three rotation channels sit in a frame row.
+#[derive(Debug, Clone, Copy)]
+struct EulerSlot {
+    order: EulerOrder,
+    columns: [usize; 3],
+}
+
+fn euler_slot(bvh: &Bvh, offsets: &[usize], joint: usize) -> Result<EulerSlot, ContactError> {
+    let (order, at) = joint_rotation_order(&bvh.joints[joint]).ok_or_else(|| {
+        ContactError::NoRotationChannels {
+            joint: bvh.joints[joint].name.clone(),
+        }
+    })?;
+    Ok(EulerSlot {
+        order,
+        columns: at.map(|i| offsets[joint] + i),
+    })
+}
+
+/// Writes local rotation `m` into `slot` of `row`, on the Euler branch
+/// nearest the row's current angles.
+fn write_rotation(row: &mut [f64], slot: EulerSlot, m: Matrix3<f64>) {
+    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m));
+    let near = slot.columns.map(|c| row[c]);
+    let angles = quat_to_euler(slot.order, &q, Some(near));
+    for (c, v) in slot.columns.into_iter().zip(angles) {
+        row[c] = v;
+    }
+}
+
+/// How a foot point's correction is made in a frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Rule {
+    /// In contact: held at its pin.
+    Pinned,
+    /// Out of contact, the foot's other point pinned: its correction.
+    Follow,
+    /// Neither point in contact: none.
+    Free,
+}
+
+/// One point's rule since frame `since`, its pin (when pinned) and the
+/// offset (value and velocity per frame at `since`) fading over the
+/// release.
+struct PointState {
+    rule: Rule,
+    pin: Vector3<f64>,
+    offset: Vector3<f64>,
+    offset_velocity: Vector3<f64>,
+    since: usize,
+}
+
+fn fading(x0: &Vector3<f64>, v0: &Vector3<f64>, k: f64, frames: f64) -> Vector3<f64> {
+    Vector3::from_fn(|i, _| decaying_offset(x0[i], v0[i], k, frames))
+}
+
+/// The corrections (clip units, per frame) of one foot's ankle and toe
+/// (`points[0]`, `points[1]`) with contacts `on`, pins raised to `floor`
+/// (ankle's, toe's), released over `release_frames`; and the point-frames
+/// pinned.
+fn corrections(
+    points: &[Vec<[f64; 3]>; 2],
+    on: &PointContacts,
+    floor: [f64; 2],
+    release_frames: f64,
+) -> ([Vec<Vector3<f64>>; 2], usize) {
+    let n = points[0].len();
+    let orig = |p: usize, f: usize| Vector3::from(points[p][f]);
+    let mut c: [Vec<Vector3<f64>>; 2] = [Vec::with_capacity(n), Vec::with_capacity(n)];
+    let mut state = [0, 1].map(|_| PointState {
+        rule: Rule::Free,
+        pin: Vector3::zeros(),
+        offset: Vector3::zeros(),
+        offset_velocity: Vector3::zeros(),
+        since: 0,
+    });
+    let mut pinned = 0;
+    for f in 0..n {
+        let touching = [on.ankle[f], on.toe[f]];
+        let rules = [0, 1].map(|p| match (touching[p], touching[1 - p]) {
+            (true, _) => Rule::Pinned,
+            (false, true) => Rule::Follow,
+            (false, false) => Rule::Free,
+        });
+        // A follower reads the pinned point's correction of this frame.
+        let order = if rules[0] == Rule::Follow {
+            [1, 0]
+        } else {
+            [0, 1]
+        };
+        for p in order {
+            let other = 1 - p;
+            let rule = rules[p];
+            // The rule's own correction at frame `g` (<= f).
+            let wanted = |c: &[Vec<Vector3<f64>>; 2], pin: &Vector3<f64>, g: usize| match rule {
+                Rule::Pinned => pin - orig(p, g),
+                Rule::Follow => c[other][g],
+                Rule::Free => Vector3::zeros(),
+            };
+            if f == 0 || rule != state[p].rule {
+                // Where the corrected path was heading: its last value and
+                // velocity.
+                let last = f.checked_sub(1).map_or_else(Vector3::zeros, |g| c[p][g]);
+                let velocity = if f >= 2 {
+                    c[p][f - 1] - c[p][f - 2]
+                } else {
+                    Vector3::zeros()
+                };
+                let heading = last + velocity;
+                let s = &mut state[p];
+                s.rule = rule;
+                s.since = f;
+                if rule == Rule::Pinned {
+                    s.pin = orig(p, f) + heading;
+                    s.pin.y = s.pin.y.max(floor[p]);
+                    s.offset = Vector3::zeros();
+                    s.offset_velocity = Vector3::zeros();
+                } else {
+                    let now = wanted(&c, &s.pin, f);
+                    let before = f.checked_sub(1).map_or(now, |g| wanted(&c, &s.pin, g));
+                    s.offset = heading - now;
+                    s.offset_velocity = velocity - (now - before);
+                }
+            }
+            let s = &state[p];
+            let fade = fading(
+                &s.offset,
+                &s.offset_velocity,
+                (f - s.since) as f64,
+                release_frames,
+            );
+            let value = wanted(&c, &s.pin, f) + fade;
+            c[p].push(value);
+            if rule == Rule::Pinned {
+                pinned += 1;
+            }
+        }
+    }
+    (c, pinned)
 }
 
 /// `bvh` with its stance feet pinned. Contacts are detected against
@@ -56,16 +266,106 @@ pub fn foot_lock(
     cycle_frames: Option<f64>,
     o: &FootLockOptions,
 ) -> Result<(Bvh, FootLockReport), ContactError> {
-    let tracks = foot_tracks(bvh, spec)?;
-    let before = ground_report_of(&tracks, &o.contact, floors, floors, cycle_frames)?;
+    o.validate()?;
+    let mut poses: [Vec<LegPose>; 2] = [Vec::new(), Vec::new()];
+    let tracks = foot_tracks_visiting(bvh, spec, |_, legs, pose| {
+        for (s, leg) in legs.iter().enumerate() {
+            poses[s].push(leg_pose(bvh, leg, pose));
+        }
+    })?;
+    let floors = floors
+        .copied()
+        .unwrap_or_else(|| Floors::common(&[&tracks], o.contact.floor_percentile));
+    let before = ground_report_of(
+        &tracks,
+        &o.contact,
+        Some(&floors),
+        Some(&floors),
+        cycle_frames,
+    )?;
+    let offsets = bvh.channel_offsets();
+    let release_frames = o.release_s / bvh.frame_time;
+    let mut out = bvh.clone();
+    let mut after: FootTracks = tracks.clone();
+    let mut pinned_frames = 0;
+    let mut unreachable_frames = 0;
+    let mut largest_correction: f64 = 0.0;
+    for (s, leg) in tracks.legs.iter().enumerate() {
+        let [hip_slot, knee_slot, ankle_slot] =
+            [leg.hip, leg.knee, leg.ankle].map(|j| euler_slot(bvh, &offsets, j));
+        let (hip_slot, knee_slot, ankle_slot) = (hip_slot?, knee_slot?, ankle_slot?);
+        let floor = [floors.ankle[s], floors.toe[s]];
+        let (c, pinned) = corrections(
+            &tracks.points[s],
+            &before.contacts.feet[s],
+            floor,
+            release_frames,
+        );
+        pinned_frames += pinned;
+        for (f, lp) in poses[s].iter().enumerate() {
+            let ankle0 = Vector3::from(tracks.points[s][0][f]);
+            let toe0 = Vector3::from(tracks.points[s][1][f]);
+            let mut ankle = ankle0 + c[0][f];
+            ankle.y = ankle.y.max(floor[0]);
+            let mut toe = toe0 + c[1][f];
+            toe.y = toe.y.max(floor[1]);
+            if ankle == ankle0 && toe == toe0 {
+                continue;
+            }
+            let foot = toe0 - ankle0;
+            let turn = UnitQuaternion::rotation_between(&foot, &(toe - ankle))
+                .unwrap_or_else(UnitQuaternion::identity);
+            // A toe still under its floor (the foot cannot reach its
+            // target's height by turning) lifts the whole foot.
+            let toe_end = ankle + turn * foot;
+            if toe_end.y < floor[1] {
+                ankle.y += floor[1] - toe_end.y;
+            }
+            let ik = two_bone_ik(
+                lp.hip_at,
+                lp.knee_at,
+                lp.ankle_at,
+                ankle,
+                lp.knee * Vector3::x(),
+            );
+            if !ik.reached {
+                unreachable_frames += 1;
+            }
+            let hip_w = ik.hip_turn.to_rotation_matrix().into_inner() * lp.hip;
+            let knee_w = (ik.hip_turn * ik.knee_bend)
+                .to_rotation_matrix()
+                .into_inner()
+                * lp.knee;
+            let ankle_w = turn.to_rotation_matrix().into_inner() * lp.ankle;
+            let row = out.frame_mut(f);
+            write_rotation(row, hip_slot, lp.parent.transpose() * hip_w);
+            write_rotation(row, knee_slot, hip_w.transpose() * knee_w);
+            write_rotation(row, ankle_slot, knee_w.transpose() * ankle_w);
+            let toe_out = ik.ankle + turn * foot;
+            after.points[s][0][f] = [ik.ankle.x, ik.ankle.y, ik.ankle.z];
+            after.points[s][1][f] = [toe_out.x, toe_out.y, toe_out.z];
+            largest_correction = largest_correction.max((ik.ankle - ankle0).norm());
+        }
+    }
+    let after = ground_report_of(
+        &after,
+        &o.contact,
+        Some(&floors),
+        Some(&floors),
+        cycle_frames,
+    )?;
     Ok((
-        bvh.clone(),
+        out,
         FootLockReport {
-            after: before.measures.clone(),
+            floors,
             before: before.measures,
-            pinned_frames: 0,
-            unreachable_frames: 0,
-            largest_correction: 0.0,
+            after: after.measures,
+            pinned_frames,
+            unreachable_frames,
+            largest_correction,
         },
     ))
 }
+
+#[cfg(test)]
+mod tests;

@@ -27,12 +27,14 @@
 
 mod detect;
 mod feet;
+mod ik;
 mod lock;
 mod measure;
 mod root;
 
 pub use detect::{Contacts, FootTracks, PointContacts, Stance, detect, foot_tracks, stance};
 pub use feet::{FeetSpec, Leg, Side, ToePoint, find_legs};
+pub use ik::{TwoBoneSolution, two_bone_ik};
 pub use lock::{FootLockOptions, FootLockReport, foot_lock};
 pub use measure::{GroundMeasures, measure};
 pub use root::{RootMotion, RootVelocity, in_place};
@@ -63,6 +65,10 @@ pub enum ContactError {
     TooShort { frames: usize },
     #[error("the leg has zero length; contacts need a skeleton with legs")]
     ZeroLeg,
+    #[error(
+        "joint `{joint}` has no three rotation channels on distinct axes; foot locking rewrites them"
+    )]
+    NoRotationChannels { joint: String },
     #[error("option `{name}` is invalid: {reason}")]
     InvalidOption { name: &'static str, reason: String },
 }

@@ -23,6 +23,18 @@ fn h11(u: f64) -> f64 {
     u * u * u - u * u
 }
 
+/// The decay of an offset that is `x0` with velocity `v0` (per frame) at
+/// frame 0 and fades to zero value and zero velocity at frame `frames`:
+/// its value `k` frames on (0 from `frames` on, and for `frames` <= 0).
+/// The curve [`inertialize`] uses on the start side of a seam.
+pub(crate) fn decaying_offset(x0: f64, v0: f64, k: f64, frames: f64) -> f64 {
+    if !(frames > 0.0 && k < frames) {
+        return 0.0;
+    }
+    let u = (k / frames).max(0.0);
+    x0 * h00(u) + frames * v0 * h10(u)
+}
+
 /// Offsets the `m` frames before `seam` and the `n` frames from `seam` on
 /// of `y` (one continuous series; `seam` is the first frame after the
 /// seam). Needs `2 <= seam`, `seam + 2 <= y.len()`, `m <= seam` and
@@ -83,6 +95,19 @@ mod tests {
         // No step is larger than a third of the jump.
         let steps: Vec<f64> = y.windows(2).map(|w| w[1] - w[0]).collect();
         assert!(steps.iter().all(|&s| s < 4.0), "{steps:?}");
+    }
+
+    #[test]
+    fn a_decaying_offset_starts_at_its_value_and_velocity_and_ends_flat_at_zero() {
+        let (x0, v0, frames) = (4.0, -0.5, 10.0);
+        assert_eq!(decaying_offset(x0, v0, 0.0, frames), x0);
+        let h = 1e-6;
+        let slope = (decaying_offset(x0, v0, h, frames) - x0) / h;
+        assert!((slope - v0).abs() < 1e-4, "{slope}");
+        let end = decaying_offset(x0, v0, frames - h, frames);
+        assert!(end.abs() < 1e-9, "{end}");
+        assert_eq!(decaying_offset(x0, v0, frames, frames), 0.0);
+        assert_eq!(decaying_offset(x0, v0, 3.0, 0.0), 0.0);
     }
 
     #[test]

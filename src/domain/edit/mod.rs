@@ -18,7 +18,7 @@
 
 mod blend;
 mod connect;
-mod inertialize;
+pub(crate) mod inertialize;
 pub mod interpolate;
 mod looping;
 mod seam;
