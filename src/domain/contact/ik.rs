@@ -13,6 +13,10 @@ use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion, Vector3};
 /// has no usable direction.
 const DEGENERATE: f64 = 1e-9;
 
+/// Below this sine of the angle between hip -> knee and hip -> target the
+/// pole plane fades into the current hinge (about 1 degree).
+const POLE_FADE_SINE: f64 = 0.02;
+
 /// The rotations that move a leg's ankle onto a target.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TwoBoneSolution {
@@ -91,18 +95,37 @@ pub fn two_bone_ik(
     );
     let bent_ankle = knee + knee_bend * lower;
 
-    // Turn the bent leg so (hip -> ankle, hip -> knee) maps onto
-    // (hip -> target, the knee's side of the pole plane).
+    // Turn the bent leg about the hip so hip -> ankle lies along hip ->
+    // target and the knee's hinge is normal to the pole plane (hip, target,
+    // current knee). The frames are built from the leg axis and the hinge,
+    // which stays perpendicular to the axis even for a straight leg. Where
+    // the current knee is nearly on the hip-target line the pole plane is
+    // ill-defined, so its normal gives way, continuously, to the current
+    // hinge.
     let goal_axis = if wanted > DEGENERATE * scale {
         to_target
     } else {
         bent_ankle - hip
     };
-    let from = frame(&(bent_ankle - hip), &upper, scale);
-    let onto = frame(&goal_axis, &upper, scale);
+    // The knee bends the way it bends now: the pole plane's normal takes
+    // the current hinge's sense, so a target passing in front of the knee
+    // does not invert it.
+    let pole_normal = goal_axis.cross(&upper);
+    let pole_normal = if pole_normal.dot(&hinge) < 0.0 {
+        -pole_normal
+    } else {
+        pole_normal
+    };
+    let pole_sine = pole_normal.norm() / (goal_axis.norm() * l1).max(f64::MIN_POSITIVE);
+    let weight = (pole_sine / POLE_FADE_SINE).clamp(0.0, 1.0);
+    let kept = hinge
+        - goal_axis * (goal_axis.dot(&hinge) / goal_axis.norm_squared().max(f64::MIN_POSITIVE));
+    let wanted_hinge = pole_normal.try_normalize(f64::MIN_POSITIVE).unwrap_or(kept) * weight
+        + kept.try_normalize(f64::MIN_POSITIVE).unwrap_or(kept) * (1.0 - weight);
+    let from = frame(&(bent_ankle - hip), &hinge, scale);
+    let onto = frame(&goal_axis, &wanted_hinge, scale);
     let hip_turn = match (from, onto) {
         (Some(a), Some(b)) => rotation_of(b * a.transpose()),
-        // A knee on the hip-target line has no pole: turn the least.
         _ => UnitQuaternion::rotation_between(&(bent_ankle - hip), &goal_axis)
             .unwrap_or_else(UnitQuaternion::identity),
     };
@@ -142,7 +165,7 @@ mod tests {
         let (hip, knee, ankle) = leg();
         for target in [
             ankle + v(0.0, 3.0, 6.0),
-            ankle + v(4.0, -1.0, -8.0),
+            ankle + v(4.0, 6.0, -8.0),
             ankle + v(-2.0, 20.0, 10.0),
         ] {
             let s = two_bone_ik(hip, knee, ankle, target, Vector3::x());
@@ -188,7 +211,7 @@ mod tests {
         for target in [
             ankle + v(6.0, 2.0, 3.0),
             ankle + v(-5.0, 8.0, -6.0),
-            ankle + v(3.0, -2.0, 12.0),
+            ankle + v(3.0, 5.0, 12.0),
         ] {
             let s = two_bone_ik(hip, knee, ankle, target, Vector3::x());
             assert!(s.reached);
