@@ -16,6 +16,7 @@ use motionsmith::domain::contact::{
 use motionsmith::domain::cycle::{CycleOptions, extract_cycle};
 use motionsmith::domain::edit::{LoopOptions, loop_clip};
 use motionsmith::domain::interrupt::Never;
+use motionsmith::domain::motion::{continuous_euler, rotation_channels};
 
 use common::data::{clips_in, data_dir, file_name};
 
@@ -33,6 +34,41 @@ fn spread(name: &str, mut v: Vec<f64>) {
         v[v.len() / 2],
         v[v.len() - 1]
     );
+}
+
+/// Over the rotation channels, the largest amount by which `out`'s largest
+/// change of per-frame velocity exceeds `input`'s (degrees per frame per
+/// frame).
+fn new_velocity_jump(input: &Bvh, out: &Bvh) -> f64 {
+    let jump = |cols: &[Vec<f64>], c: usize| {
+        cols[c]
+            .windows(3)
+            .map(|w| (w[2] - 2.0 * w[1] + w[0]).abs())
+            .fold(0.0, f64::max)
+    };
+    let (a, b) = (continuous_euler(input), continuous_euler(out));
+    rotation_channels(input)
+        .into_iter()
+        .map(|c| jump(&b, c) - jump(&a, c))
+        .fold(0.0, f64::max)
+}
+
+/// The file name, the walk, its cycle length (frames) and a 4-cycle loop of
+/// its extracted cycle, as the loop operation makes it.
+fn four_cycle_loop(path: &std::path::Path) -> (String, Bvh, f64, Bvh) {
+    let name = file_name(path);
+    let walk = load(path);
+    let (cycle, _) = extract_cycle(&walk, &CycleOptions::default(), &Never)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let (four, _) = loop_clip(
+        &cycle,
+        &LoopOptions {
+            cycles: 4,
+            ..LoopOptions::default()
+        },
+    )
+    .unwrap_or_else(|e| panic!("{name}: {e}"));
+    (name, walk, cycle.frames as f64, four)
 }
 
 fn measured(b: &Bvh, floors: &Floors, cycle: f64) -> GroundMeasures {
@@ -57,21 +93,10 @@ fn locked_four_cycle_loops_of_every_walk_plant_their_feet_on_the_input_floor() {
     let (mut input, mut looped, mut locked) = (Vec::new(), Vec::new(), Vec::new());
     let (mut plant_before, mut plant_after, mut sink_after) = (Vec::new(), Vec::new(), Vec::new());
     let (mut times, mut unreachable, mut largest) = (Vec::new(), 0usize, 0.0f64);
+    let mut jumps = Vec::new();
     let mut failures = Vec::new();
     for path in &paths {
-        let name = file_name(path);
-        let walk = load(path);
-        let (cycle, _) = extract_cycle(&walk, &CycleOptions::default(), &Never)
-            .unwrap_or_else(|e| panic!("{name}: {e}"));
-        let (four, _) = loop_clip(
-            &cycle,
-            &LoopOptions {
-                cycles: 4,
-                ..LoopOptions::default()
-            },
-        )
-        .unwrap_or_else(|e| panic!("{name}: {e}"));
-        let len = cycle.frames as f64;
+        let (name, walk, len, four) = four_cycle_loop(path);
         let own = ground_report(&walk, &FeetSpec::default(), &o.contact, None, Some(len))
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         let floors = own.floors;
@@ -86,6 +111,13 @@ fn locked_four_cycle_loops_of_every_walk_plant_their_feet_on_the_input_floor() {
             "{name}: report {:?} vs output {after:?}",
             r.after
         );
+        let jump = new_velocity_jump(&four, &out);
+        jumps.push(jump);
+        if jump > 5.0 {
+            failures.push(format!(
+                "{name}: a new velocity jump of {jump:.2} degrees/frame^2"
+            ));
+        }
         let input_slide = own.measures.slide_per_contact_frame;
         input.push(input_slide);
         looped.push(r.before.slide_per_contact_frame);
@@ -122,6 +154,40 @@ fn locked_four_cycle_loops_of_every_walk_plant_their_feet_on_the_input_floor() {
     spread("locked slowest toe, worst cycle, cm/s", plant_after);
     spread("locked deepest toe under the input floor, cm", sink_after);
     spread("foot_lock time per clip, ms", times);
+    spread("new rotation velocity jump, degrees/frame^2", jumps);
     println!("unreachable leg-frames {unreachable}, largest ankle correction {largest:.2} cm");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+#[ignore = "open: locking adds rotation velocity jumps of 3.5 - 33 degrees/frame^2 (median 19) on these loops"]
+fn locked_loops_add_no_rotation_velocity_jumps() {
+    let Some(dir) = data_dir() else { return };
+    let mut failures = Vec::new();
+    for path in &clips_in(&dir.join("walk")) {
+        let (name, walk, len, four) = four_cycle_loop(path);
+        let own = ground_report(
+            &walk,
+            &FeetSpec::default(),
+            &ContactOptions::default(),
+            None,
+            Some(len),
+        )
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let (out, _) = foot_lock(
+            &four,
+            &FeetSpec::default(),
+            Some(&own.floors),
+            Some(len),
+            &FootLockOptions::default(),
+        )
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let jump = new_velocity_jump(&four, &out);
+        if jump > 1.0 {
+            failures.push(format!(
+                "{name}: a new velocity jump of {jump:.2} degrees/frame^2"
+            ));
+        }
+    }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -206,8 +206,9 @@ mod tests {
     }
 
     #[test]
-    fn the_knee_stays_in_the_pole_plane_on_its_own_side() {
+    fn the_knee_stays_in_the_pole_plane_bending_its_own_way() {
         let (hip, knee, ankle) = leg();
+        let hinge = |k: Vector3<f64>, a: Vector3<f64>| (hip - k).cross(&(a - k));
         for target in [
             ankle + v(6.0, 2.0, 3.0),
             ankle + v(-5.0, 8.0, -6.0),
@@ -216,11 +217,11 @@ mod tests {
             let s = two_bone_ik(hip, knee, ankle, target, Vector3::x());
             assert!(s.reached);
             assert!(off_plane(s.knee, hip, target, knee).abs() < 1e-9);
-            // Same side of the hip-target line as the old knee: the knee's
-            // component perpendicular to that line points the same way.
-            let axis = (target - hip).normalize();
-            let perp = |k: Vector3<f64>| (k - hip) - axis * axis.dot(&(k - hip));
-            assert!(perp(s.knee).dot(&perp(knee)) > 0.0);
+            // The pole plane's normal: the new hinge turns the same way
+            // about it as the old one.
+            let normal = (target - hip).cross(&(knee - hip));
+            let old = hinge(knee, ankle).dot(&normal).signum();
+            assert!(hinge(s.knee, s.ankle).dot(&normal) * old > 0.0);
         }
     }
 

@@ -11,7 +11,9 @@
 //! rule changes other than at a strike, the difference between its
 //! corrected path so far and the new rule becomes an offset that fades to
 //! zero over the release time with continuous position and velocity (the
-//! decay curve of the seam inertialization). Targets never go under the
+//! decay curve of the seam inertialization). The foot stays rigid: the
+//! corrected toe keeps the clip's distance from the corrected ankle (the
+//! ankle moves instead while only the toe is pinned). Targets never go under the
 //! floor. Then per frame and leg: the foot turns about the ankle target so
 //! the toe points at its target, the leg's two-bone IK puts the ankle on
 //! its target, and the new hip, knee and ankle rotations are written back
@@ -170,6 +172,33 @@ fn fading(x0: &Vector3<f64>, v0: &Vector3<f64>, k: f64, frames: f64) -> Vector3<
     Vector3::from_fn(|i, _| decaying_offset(x0[i], v0[i], k, frames))
 }
 
+/// Moves frame `f`'s corrected toe (or, when `move_ankle`, the corrected
+/// ankle) along the ankle-toe line so the two are as far apart as in the
+/// clip (`ankle0`, `toe0`): the foot is rigid, and the corrections must say
+/// where its points really go, or the next rule change would start from a
+/// place the foot never was.
+fn keep_foot_length(
+    c: &mut [Vec<Vector3<f64>>; 2],
+    f: usize,
+    ankle0: Vector3<f64>,
+    toe0: Vector3<f64>,
+    move_ankle: bool,
+) {
+    if c[0][f] == Vector3::zeros() && c[1][f] == Vector3::zeros() {
+        return;
+    }
+    let (ankle, toe) = (ankle0 + c[0][f], toe0 + c[1][f]);
+    let length = (toe0 - ankle0).norm();
+    let Some(dir) = (toe - ankle).try_normalize(f64::MIN_POSITIVE) else {
+        return;
+    };
+    if move_ankle {
+        c[0][f] = toe - dir * length - ankle0;
+    } else {
+        c[1][f] = ankle + dir * length - toe0;
+    }
+}
+
 /// The corrections (clip units, per frame) of one foot's ankle and toe
 /// (`points[0]`, `points[1]`) with contacts `on`, pins raised to `floor`
 /// (ankle's, toe's), released over `release_frames`; and the point-frames
@@ -198,13 +227,14 @@ fn corrections(
             (false, true) => Rule::Follow,
             (false, false) => Rule::Free,
         });
-        // A follower reads the pinned point's correction of this frame.
-        let order = if rules[0] == Rule::Follow {
+        // A point that follows, or followed until now, reads the other
+        // point's correction of this frame: that point goes first.
+        let order = if rules[0] == Rule::Follow || state[0].rule == Rule::Follow {
             [1, 0]
         } else {
             [0, 1]
         };
-        for p in order {
+        for (k, p) in order.into_iter().enumerate() {
             let other = 1 - p;
             let rule = rules[p];
             // The rule's own correction at frame `g` (<= f).
@@ -214,15 +244,32 @@ fn corrections(
                 Rule::Free => Vector3::zeros(),
             };
             if f == 0 || rule != state[p].rule {
-                // Where the corrected path was heading: its last value and
-                // velocity.
                 let last = f.checked_sub(1).map_or_else(Vector3::zeros, |g| c[p][g]);
                 let velocity = if f >= 2 {
                     c[p][f - 1] - c[p][f - 2]
                 } else {
                     Vector3::zeros()
                 };
-                let heading = last + velocity;
+                // Where the old rule puts the point in this frame; when it
+                // would need the other point's correction not made yet (both
+                // change rules at once), where the corrected path was heading.
+                let s = &state[p];
+                let old = match s.rule {
+                    Rule::Pinned => Some(s.pin - orig(p, f)),
+                    Rule::Follow => (k == 1).then(|| c[other][f]),
+                    Rule::Free => Some(Vector3::zeros()),
+                };
+                let heading = match old {
+                    Some(v) if f > 0 => {
+                        v + fading(
+                            &s.offset,
+                            &s.offset_velocity,
+                            (f - s.since) as f64,
+                            release_frames,
+                        )
+                    }
+                    _ => last + velocity,
+                };
                 let s = &mut state[p];
                 s.rule = rule;
                 s.since = f;
@@ -251,6 +298,13 @@ fn corrections(
                 pinned += 1;
             }
         }
+        keep_foot_length(
+            &mut c,
+            f,
+            orig(0, f),
+            orig(1, f),
+            rules[1] == Rule::Pinned && rules[0] != Rule::Pinned,
+        );
     }
     (c, pinned)
 }
