@@ -183,6 +183,28 @@ fn locked_loops_add_no_rotation_velocity_jumps() {
         )
         .unwrap_or_else(|e| panic!("{name}: {e}"));
         let jump = new_velocity_jump(&four, &out);
+        if failures.len() < 4 {
+            let (a, b) = (continuous_euler(&four), continuous_euler(&out));
+            let layout = four.channel_layout();
+            let mut worst = (0.0, 0, 0);
+            for c in rotation_channels(&four) {
+                for f in 1..four.frames - 1 {
+                    let d = |x: &Vec<Vec<f64>>| (x[c][f + 1] - 2.0 * x[c][f] + x[c][f - 1]).abs();
+                    if d(&b) - d(&a) > worst.0 {
+                        worst = (d(&b) - d(&a), c, f);
+                    }
+                }
+            }
+            let (_, c, f) = worst;
+            println!(
+                "{name}: {:.2} at {} {} frame {f}: in {:.2?} out {:.2?}",
+                worst.0,
+                four.joints[layout[c].0].name,
+                layout[c].1.name(),
+                &a[c][f - 2..f + 3],
+                &b[c][f - 2..f + 3]
+            );
+        }
         if jump > 1.0 {
             failures.push(format!(
                 "{name}: a new velocity jump of {jump:.2} degrees/frame^2"

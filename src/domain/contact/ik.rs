@@ -13,6 +13,11 @@ use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion, Vector3};
 /// has no usable direction.
 const DEGENERATE: f64 = 1e-9;
 
+/// The share of the leg's length (hip to knee to ankle) over which a
+/// target nearly out of reach is approached softly: the ankle stops short
+/// of such a target by at most 0.37 of it (0.3 cm on an 80 cm leg).
+pub const SOFT_REACH: f64 = 0.01;
+
 /// Below this sine of the angle between hip -> knee and hip -> target the
 /// pole plane fades into the current hinge (about 1 degree).
 const POLE_FADE_SINE: f64 = 0.02;
@@ -27,8 +32,9 @@ pub struct TwoBoneSolution {
     pub hip_turn: UnitQuaternion<f64>,
     /// The knee's new world position.
     pub knee: Vector3<f64>,
-    /// The ankle's new world position: the target when it is reachable,
-    /// else the point of a straight leg pointing at it.
+    /// The ankle's new world position: the target when it is reachable
+    /// (a little short of it near full extension), else the point of a
+    /// straight leg pointing at it.
     pub ankle: Vector3<f64>,
     /// The target was within the leg's reach.
     pub reached: bool,
@@ -53,7 +59,8 @@ fn rotation_of(m: Matrix3<f64>) -> UnitQuaternion<f64> {
 ///
 /// A target farther than the two bones reach straightens the leg toward
 /// it; one nearer than their difference folds the knee as far as the bones
-/// allow. The knee keeps its bending sense (it never inverts).
+/// allow; one within [`SOFT_REACH`] of full extension is approached softly
+/// (the ankle stops a little short). The knee keeps its bending sense (it never inverts).
 pub fn two_bone_ik(
     hip: Vector3<f64>,
     knee: Vector3<f64>,
@@ -70,7 +77,19 @@ pub fn two_bone_ik(
     let longest = l1 + l2;
     let shortest = (l1 - l2).abs();
     let reached = wanted <= longest && wanted >= shortest;
-    let distance = wanted.clamp(shortest, longest);
+    // Soft reach: over the last SOFT_REACH of the leg's length the ankle
+    // approaches full extension exponentially instead of snapping the knee
+    // straight (the knee angle's rate is unbounded as the leg straightens).
+    // A leg already in that zone starts it where it is, so the unchanged
+    // target stays reached exactly.
+    let soft_start = (longest * (1.0 - SOFT_REACH)).max((ankle - hip).norm());
+    let soft = longest - soft_start;
+    let distance = if wanted > soft_start && soft > 0.0 {
+        soft_start + soft * (1.0 - (-(wanted - soft_start) / soft).exp())
+    } else {
+        wanted
+    };
+    let distance = distance.clamp(shortest, longest);
 
     // The knee's interior angle now and for the wanted distance (law of
     // cosines); the bend turns the lower leg about the triangle's normal.
