@@ -225,6 +225,41 @@ mod tests {
     }
 
     #[test]
+    fn near_full_extension_the_knee_straightens_softly() {
+        let (hip, knee, ankle) = leg();
+        let dir = (ankle - hip).normalize();
+        let interior = |s: &TwoBoneSolution| (hip - s.knee).angle(&(s.ankle - s.knee));
+        let mut steps = Vec::new();
+        let mut last = None;
+        // From 78 to 88 in 0.05 steps: through the reach limit (82).
+        for i in 0..200 {
+            let s = two_bone_ik(
+                hip,
+                knee,
+                ankle,
+                hip + dir * (78.0 + 0.05 * i as f64),
+                Vector3::x(),
+            );
+            let a = interior(&s);
+            if let Some(b) = last {
+                steps.push(f64::abs(a - b).to_degrees());
+            }
+            last = Some(a);
+        }
+        // A hard clamp straightens the knee by about 4 degrees in the last
+        // 0.05 before the limit.
+        let worst = steps.iter().copied().fold(0.0, f64::max);
+        assert!(worst < 1.0, "{worst}");
+        // Within the soft zone the ankle stops short by at most 0.37 of it.
+        let s = two_bone_ik(hip, knee, ankle, hip + dir * 82.0, Vector3::x());
+        assert!(
+            (s.ankle - hip).norm() > 82.0 - 0.37 * 0.82,
+            "{}",
+            (s.ankle - hip).norm()
+        );
+    }
+
+    #[test]
     fn the_knee_stays_in_the_pole_plane_bending_its_own_way() {
         let (hip, knee, ankle) = leg();
         let hinge = |k: Vector3<f64>, a: Vector3<f64>| (hip - k).cross(&(a - k));
