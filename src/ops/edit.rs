@@ -411,6 +411,7 @@ impl BlendRequest {
                 Rotation::Average => BlendRotation::Average,
             },
             max_frames: limits.max_frames,
+            keep_floor: None,
         };
         let clips = self
             .motions

@@ -9,12 +9,14 @@
 use nalgebra::{Quaternion, UnitQuaternion};
 
 use crate::domain::bvh::Bvh;
+use crate::domain::contact::FeetSpec;
 use crate::domain::motion::rotation::{euler_to_quat, joint_rotation_order, quat_to_euler};
 use crate::domain::motion::{
     clip_from_columns, continuous_euler, resample_linear, unwrapped_columns,
 };
 
 use super::connect::check_same_skeleton;
+use super::floor::{FloorReport, inputs_floor, lift_onto_floor};
 use super::{DEFAULT_MAX_FRAMES, EditError};
 
 /// How rotations are mixed.
@@ -36,6 +38,10 @@ pub struct BlendOptions {
     pub rotation: BlendRotation,
     /// Largest output, frames.
     pub max_frames: usize,
+    /// Keep the blend on the inputs' common floor (the feet found by these
+    /// names): the root is lifted where the blend's feet go deeper under it
+    /// than the inputs' own feet go. Default off.
+    pub keep_floor: Option<FeetSpec>,
 }
 
 impl Default for BlendOptions {
@@ -44,6 +50,7 @@ impl Default for BlendOptions {
             frames: None,
             rotation: BlendRotation::Slerp,
             max_frames: DEFAULT_MAX_FRAMES,
+            keep_floor: None,
         }
     }
 }
@@ -58,6 +65,9 @@ pub struct BlendReport {
     /// Frames of each input.
     pub source_frames: Vec<usize>,
     pub rotation: BlendRotation,
+    /// How the blend was kept on the inputs' floor, when asked and the
+    /// clips have legs.
+    pub floor: Option<FloorReport>,
 }
 
 fn mix(qs: &[UnitQuaternion<f64>], w: &[f64], how: BlendRotation) -> UnitQuaternion<f64> {
@@ -187,11 +197,16 @@ pub fn blend(clips: &[(&Bvh, f64)], o: &BlendOptions) -> Result<(Bvh, BlendRepor
             }
         }
     }
+    let floor = o.keep_floor.as_ref().and_then(|spec| {
+        let (floors, deepest) = inputs_floor(&bvhs, spec)?;
+        lift_onto_floor(layout, &mut out, 0..frames, &floors, deepest, spec)
+    });
     let report = BlendReport {
         frames,
         weights: w,
         source_frames: bvhs.iter().map(|b| b.frames).collect(),
         rotation: o.rotation,
+        floor,
     };
     Ok((clip_from_columns(layout, out), report))
 }

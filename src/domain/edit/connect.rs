@@ -10,15 +10,17 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::domain::bvh::{Axis, Bvh};
+use crate::domain::contact::FeetSpec;
 use crate::domain::motion::rotation::{euler_to_quat, joint_rotation_order, quat_to_euler};
 use crate::domain::motion::{
     align_to_pose, clip_from_columns, continuous_euler, motion_root, moving_rotation_channels,
     root_position_channels,
 };
 
+use super::floor::{FloorReport, inputs_floor, lift_onto_floor};
 use super::seam::{
-    Calm, SeamWindow, calm_rank, calm_share, median_steps, repair, repair_columns, resolve,
-    root_calm, score_all,
+    Calm, SeamWindow, calm_rank, calm_share, median_steps, repair, repair_columns,
+    repair_within_sides, resolve, root_calm, score_all,
 };
 use super::{DEFAULT_MAX_FRAMES, EditError, INERTIALIZATION_FRAMES, SeamMethod, SeamScores};
 
@@ -46,6 +48,11 @@ pub struct ConnectOptions {
     pub max_frames: usize,
     /// The evaluated stretch holds up to this many frames of each clip.
     pub max_eval_frames: usize,
+    /// Keep both clips on one floor (the feet found by these names): the
+    /// root's height over the seam stays within the two sides' values and
+    /// is lifted where the seam's feet would go deeper under the clips'
+    /// common floor than the clips' own feet go. Default off.
+    pub keep_floor: Option<FeetSpec>,
 }
 
 impl Default for ConnectOptions {
@@ -61,6 +68,7 @@ impl Default for ConnectOptions {
             inertialization_frames: INERTIALIZATION_FRAMES,
             max_frames: DEFAULT_MAX_FRAMES,
             max_eval_frames: 600,
+            keep_floor: None,
         }
     }
 }
@@ -83,6 +91,9 @@ pub struct ConnectReport {
     pub root_offset: [f64; 3],
     /// Turn applied to clip 2 about the vertical, degrees.
     pub heading_turn_deg: f64,
+    /// How the seam was kept on the clips' floor, when asked and both clips
+    /// have legs.
+    pub floor: Option<FloorReport>,
 }
 
 fn skeleton_difference(a: &Bvh, b: &Bvh) -> String {
@@ -387,7 +398,13 @@ pub fn connect(
         .collect();
     let scores = score_all(first, &local, &w(before, m), &calm)?;
     let method = resolve(o.method, &scores);
-    repair_columns(&mut out, &w(l1, m), method)?;
+    let floor = match &o.keep_floor {
+        Some(spec) => keep_seam_on_floor(first, second, &mut out, &w(l1, m), method, spec)?,
+        None => {
+            repair_columns(&mut out, &w(l1, m), method)?;
+            None
+        }
+    };
     let report = ConnectReport {
         method,
         m,
@@ -396,6 +413,37 @@ pub fn connect(
         correlation,
         root_offset,
         heading_turn_deg,
+        floor,
     };
     Ok((clip_from_columns(first, out), report))
+}
+
+/// Repairs the joined columns with the root's height kept within the two
+/// sides' values, then lifts the root where the seam's feet go under the
+/// clips' common floor.
+fn keep_seam_on_floor(
+    first: &Bvh,
+    second: &Bvh,
+    out: &mut [Vec<f64>],
+    w: &SeamWindow,
+    method: SeamMethod,
+    spec: &FeetSpec,
+) -> Result<Option<FloorReport>, EditError> {
+    let layout = first.channel_layout();
+    let height = root_position_channels(first)
+        .into_iter()
+        .find(|&c| layout[c].1.axis == Axis::Y);
+    for (c, col) in out.iter_mut().enumerate() {
+        if Some(c) == height {
+            repair_within_sides(col, w, method)?;
+        } else {
+            repair(col, w, method)?;
+        }
+    }
+    let Some((floors, deepest)) = inputs_floor(&[first, second], spec) else {
+        return Ok(None);
+    };
+    let (b, a) = w.extent(method);
+    let frames = w.seam - b..w.seam + a;
+    Ok(lift_onto_floor(first, out, frames, &floors, deepest, spec))
 }

@@ -206,6 +206,64 @@ fn solve_tridiagonal(sub: &[f64], diag: &[f64], sup: &[f64], rhs: &[f64]) -> Vec
     x
 }
 
+/// A monotone piecewise cubic Hermite curve (Fritsch and Carlson's
+/// slopes, weighted harmonic means of the neighbouring secants): between
+/// two knots it never leaves their range, so a seam bridged with it
+/// cannot dip below both sides. C1, not C2.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MonotoneCubic {
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    /// First derivative at each knot (y units per x unit).
+    slopes: Vec<f64>,
+}
+
+impl MonotoneCubic {
+    /// Fits the curve; needs at least two points.
+    pub fn new(xs: &[f64], ys: &[f64]) -> Result<MonotoneCubic, InterpolateError> {
+        check(xs, ys, 2)?;
+        let n = xs.len();
+        let h: Vec<f64> = xs.windows(2).map(|w| w[1] - w[0]).collect();
+        let secant: Vec<f64> = (0..n - 1).map(|k| (ys[k + 1] - ys[k]) / h[k]).collect();
+        let mut slopes = vec![0.0; n];
+        slopes[0] = secant[0];
+        slopes[n - 1] = secant[n - 2];
+        for k in 1..n - 1 {
+            let (a, b) = (secant[k - 1], secant[k]);
+            // A local extremum or a flat side: a flat tangent keeps the
+            // curve inside the knots' range.
+            if a * b > 0.0 {
+                let (w1, w2) = (2.0 * h[k] + h[k - 1], h[k] + 2.0 * h[k - 1]);
+                slopes[k] = (w1 + w2) / (w1 / a + w2 / b);
+            }
+        }
+        Ok(MonotoneCubic {
+            xs: xs.to_vec(),
+            ys: ys.to_vec(),
+            slopes,
+        })
+    }
+
+    /// Value at `x`; outside the knots, the end value (flat).
+    pub fn eval(&self, x: f64) -> f64 {
+        let n = self.xs.len();
+        if x <= self.xs[0] {
+            return self.ys[0];
+        }
+        if x >= self.xs[n - 1] {
+            return self.ys[n - 1];
+        }
+        let k = self.xs[1..].partition_point(|&v| v <= x).min(n - 2);
+        let h = self.xs[k + 1] - self.xs[k];
+        let t = (x - self.xs[k]) / h;
+        let (t2, t3) = (t * t, t * t * t);
+        (2.0 * t3 - 3.0 * t2 + 1.0) * self.ys[k]
+            + (t3 - 2.0 * t2 + t) * h * self.slopes[k]
+            + (-2.0 * t3 + 3.0 * t2) * self.ys[k + 1]
+            + (t3 - t2) * h * self.slopes[k + 1]
+    }
+}
+
 /// The interpolation methods the seam editor offers.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Interpolation {
@@ -214,6 +272,8 @@ pub enum Interpolation {
     Lagrange,
     /// A cubic spline through the input points.
     Spline(SplineEnds),
+    /// A monotone cubic through the input points (never overshoots them).
+    Monotone,
 }
 
 /// Fits `method` through `(xs, ys)` and evaluates it at every `targets`
@@ -235,6 +295,10 @@ pub fn interpolate(
         Interpolation::Spline(ends) => {
             let spline = CubicSpline::new(xs, ys, ends)?;
             Ok(targets.iter().map(|&t| spline.eval(t)).collect())
+        }
+        Interpolation::Monotone => {
+            let curve = MonotoneCubic::new(xs, ys)?;
+            Ok(targets.iter().map(|&t| curve.eval(t)).collect())
         }
     }
 }
@@ -367,6 +431,36 @@ mod tests {
         for t in 0..=50 {
             let x = t as f64 * 0.1;
             assert!((s.eval(x) - f(x)).abs() < 1e-10);
+        }
+    }
+
+    #[test]
+    fn the_monotone_cubic_stays_within_each_pair_of_knots_and_keeps_lines() {
+        // A seam's input points: two frames each side of a wide gap, the
+        // far side lower (a walk's hips into a run's).
+        let xs = [-15.0, -14.0, 12.0, 13.0];
+        let ys = [88.0, 88.6, 80.0, 79.1];
+        let curve = MonotoneCubic::new(&xs, &ys).unwrap();
+        let lagrange_low = (-14..12)
+            .map(|f| lagrange(&xs, &ys, f as f64).unwrap())
+            .fold(f64::INFINITY, f64::min);
+        assert!(lagrange_low < 79.1, "the polynomial dips: {lagrange_low}");
+        for (k, w) in xs.windows(2).enumerate() {
+            let (lo, hi) = (ys[k].min(ys[k + 1]), ys[k].max(ys[k + 1]));
+            for t in 0..=40 {
+                let x = w[0] + (w[1] - w[0]) * t as f64 / 40.0;
+                let v = curve.eval(x);
+                assert!(v >= lo - 1e-9 && v <= hi + 1e-9, "{x}: {v}");
+            }
+        }
+        for (x, y) in xs.iter().zip(&ys) {
+            assert!((curve.eval(*x) - y).abs() < 1e-12);
+        }
+        let line: Vec<f64> = xs.iter().map(|x| 2.0 - 0.5 * x).collect();
+        let straight = MonotoneCubic::new(&xs, &line).unwrap();
+        for t in -15..13 {
+            let x = t as f64 + 0.25;
+            assert!((straight.eval(x) - (2.0 - 0.5 * x)).abs() < 1e-9);
         }
     }
 

@@ -18,6 +18,7 @@
 
 mod blend;
 mod connect;
+mod floor;
 mod inertialize;
 pub mod interpolate;
 mod looping;
@@ -27,6 +28,7 @@ mod tests;
 
 pub use blend::{BlendOptions, BlendReport, BlendRotation, blend};
 pub use connect::{ConnectOptions, ConnectReport, connect};
+pub use floor::{FloorReport, LIFT_HALF_WIDTH_S};
 pub use looping::AUTO_WIDER;
 pub use looping::{LoopOptions, LoopReport, loop_clip};
 pub use seam::{

@@ -304,6 +304,28 @@ impl SeamWindow {
 /// Repairs one series in place; `y` must hold [`SeamWindow::reach`] frames
 /// before the seam and from it on.
 pub(crate) fn repair(y: &mut [f64], w: &SeamWindow, method: SeamMethod) -> Result<(), EditError> {
+    repair_with(y, w, method, false)
+}
+
+/// [`repair`], kept within the two sides' values: Lagrange and spline
+/// bridge the correction frames with a monotone cubic through the same
+/// input points, and inertialization's curve is clamped to the range of
+/// the frames it reads. For the root's height, so no seam takes the feet
+/// through the floor both clips stand on.
+pub(crate) fn repair_within_sides(
+    y: &mut [f64],
+    w: &SeamWindow,
+    method: SeamMethod,
+) -> Result<(), EditError> {
+    repair_with(y, w, method, true)
+}
+
+fn repair_with(
+    y: &mut [f64],
+    w: &SeamWindow,
+    method: SeamMethod,
+    within_sides: bool,
+) -> Result<(), EditError> {
     if matches!(method, SeamMethod::None | SeamMethod::Auto) {
         return Ok(());
     }
@@ -317,9 +339,18 @@ pub(crate) fn repair(y: &mut [f64], w: &SeamWindow, method: SeamMethod) -> Resul
         SeamMethod::None | SeamMethod::Auto => return Ok(()),
         SeamMethod::Inertialization => {
             let (b, a) = w.extent(method);
+            let (lo, hi) = y[s - before..s + after]
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |r, &v| {
+                    (r.0.min(v), r.1.max(v))
+                });
             inertialize(y, s, b, a);
+            if within_sides {
+                y[s - b..s + a].iter_mut().for_each(|v| *v = v.clamp(lo, hi));
+            }
             return Ok(());
         }
+        _ if within_sides => Interpolation::Monotone,
         SeamMethod::Lagrange => Interpolation::Lagrange,
         SeamMethod::Spline if w.clamped => Interpolation::Spline(SplineEnds::Clamped {
             start_slope: y[lo + 1] - y[lo],

@@ -19,6 +19,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::domain::bvh::{Axis, Bvh};
+use crate::domain::contact::FeetSpec;
 use crate::domain::interrupt::{Interrupt, Never};
 use crate::domain::motion::rotation::joint_rotation_order;
 use crate::domain::motion::{
@@ -26,6 +27,7 @@ use crate::domain::motion::{
 };
 
 use super::cut::cycle_of;
+use super::legs_root::legs_root;
 use super::features::AttributeFeature;
 use super::model::{CycleMode, GaitModel, TrainingError};
 use super::score::{ClipScore, EmphasisError, clip_score};
@@ -74,6 +76,10 @@ pub struct EmphasisRequest {
     pub cycles: usize,
     /// How to cut the input (default: the model's training setting).
     pub cycle: Option<CycleMode>,
+    /// Derive the root's travel, height and bob from the synthesised legs
+    /// (the feet found by these names; see [`super::legs_root`]) instead of
+    /// keeping the input's. Default off: the input's root channels.
+    pub root_from_legs: Option<FeetSpec>,
 }
 
 impl Default for EmphasisRequest {
@@ -85,6 +91,7 @@ impl Default for EmphasisRequest {
             mode: EmphasisMode::Shift,
             cycles: 1,
             cycle: None,
+            root_from_legs: None,
         }
     }
 }
@@ -98,6 +105,20 @@ pub struct Emphasis {
     /// Frames of the input cycle and of one output cycle.
     pub input_cycle_frames: usize,
     pub output_cycle_frames: usize,
+    /// What the legs gave the root, when asked and the clip has legs.
+    pub root_from_legs: Option<RootFromLegs>,
+}
+
+/// The root motion derived from the legs. Lengths in clip units
+/// (centimetres for the Bandai clips).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RootFromLegs {
+    /// Horizontal travel per output cycle.
+    pub travel_per_cycle: f64,
+    /// The input cycle's own horizontal travel.
+    pub input_travel_per_cycle: f64,
+    /// Output cycle frames with no foot on the ground (bridged).
+    pub flight_frames: usize,
 }
 
 fn feature<'a>(
@@ -239,24 +260,34 @@ pub fn emphasize(
     // Back from the model's phase to the input's.
     let f = model.frames;
     let x_input_phase = roll(&x_new, f, (f - shift % f) % f);
-    let bvh = synthesise(model, &cycle.bvh, &x_input_phase, out_frames, req.cycles)?;
+    let (bvh, root_from_legs) = synthesise(
+        model,
+        &cycle.bvh,
+        &x_input_phase,
+        out_frames,
+        req.cycles,
+        req.root_from_legs.as_ref(),
+    )?;
     Ok(Emphasis {
         bvh,
         before,
         after,
         input_cycle_frames: cycle.bvh.frames,
         output_cycle_frames: out_frames,
+        root_from_legs,
     })
 }
 
-/// Builds the output clip from the input cycle and the new vector.
+/// Builds the output clip from the input cycle and the new vector, the
+/// root's translation from the legs when `legs` names them.
 fn synthesise(
     model: &GaitModel,
     cycle: &Bvh,
     x: &[f64],
     out_frames: usize,
     cycles: usize,
-) -> Result<Bvh, EmphasisError> {
+    legs: Option<&FeetSpec>,
+) -> Result<(Bvh, Option<RootFromLegs>), EmphasisError> {
     let t_in = cycle.frames;
     let mut cols = unwrapped_columns(cycle);
     // The body's horizontal position advances by one stride per cycle.
@@ -303,6 +334,26 @@ fn synthesise(
             cols[offsets[j] + s] = triples.iter().map(|t| t[a]).collect();
         }
     }
+    let mut root_from_legs = None;
+    if let Some(spec) = legs {
+        let one = clip_from_columns(cycle, cols.clone());
+        if let Some(derived) = legs_root(cycle, &one, spec) {
+            let input_travel = horizontal
+                .iter()
+                .map(|&c| drifts[c] * drifts[c])
+                .sum::<f64>()
+                .sqrt();
+            for (c, values, drift) in derived.channels {
+                cols[c] = values;
+                drifts[c] = drift;
+            }
+            root_from_legs = Some(RootFromLegs {
+                travel_per_cycle: derived.travel,
+                input_travel_per_cycle: input_travel,
+                flight_frames: derived.flight_frames,
+            });
+        }
+    }
     let looped: Vec<Vec<f64>> = cols
         .iter()
         .enumerate()
@@ -313,5 +364,5 @@ fn synthesise(
                 .collect()
         })
         .collect();
-    Ok(clip_from_columns(cycle, looped))
+    Ok((clip_from_columns(cycle, looped), root_from_legs))
 }

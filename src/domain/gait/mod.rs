@@ -14,6 +14,7 @@
 //! - [`labels`]: the labels table and one label column per attribute;
 //! - [`features`]: naming components after attributes and fitting their
 //!   axes;
+//! - [`legs_root`]: the root motion of an emphasised cycle from its legs;
 //! - [`score`](mod@score) and [`emphasize`](mod@emphasize): a clip in the
 //!   model's space, and a clip with its features moved. They need the model
 //!   and vectorisation only, never training.
@@ -43,6 +44,7 @@ pub mod cut;
 pub mod emphasize;
 pub mod features;
 pub mod labels;
+pub mod legs_root;
 pub mod model;
 pub mod score;
 pub mod train;
@@ -51,7 +53,7 @@ pub mod vectorise;
 pub use cut::{CycleClip, cycle_of, training_cycle_options};
 pub use emphasize::{
     ComponentShift, Emphasis, EmphasisMode, EmphasisRequest, FeatureShift, MAX_AMOUNT, MAX_CYCLES,
-    MAX_OUTPUT_FRAMES, SPEED_RANGE, emphasize, shifted_scores,
+    MAX_OUTPUT_FRAMES, RootFromLegs, SPEED_RANGE, emphasize, shifted_scores,
 };
 pub use features::{
     AttributeFeature, FeatureError, FeatureParams, GroupAxis, LabelColumn, SHRINKAGE_GRID,

@@ -1,0 +1,215 @@
+//! Emphasised real walks whose root follows their legs (issue 12, SPEC
+//! section 8): the model trained on the 175 shared walks, every walk
+//! emphasised +3 SD toward each group of gender, age and energy, 4 cycles.
+//! Needs `MOTIONSMITH_DATA`; without it the test says it is skipped and
+//! passes. Run with `--nocapture` for the measured numbers.
+
+#[allow(dead_code)]
+mod common;
+
+use std::time::Instant;
+
+use motionsmith::domain::bvh::{self, Axis, Bvh, BvhLimits};
+use motionsmith::domain::contact::{
+    ContactOptions, FeetSpec, Floors, foot_tracks, ground_report, ground_report_of,
+};
+use motionsmith::domain::gait::{
+    self, EmphasisRequest, FeatureParams, FeatureShift, TrainingClip, TrainingOptions,
+};
+use motionsmith::domain::interrupt::Never;
+use motionsmith::domain::motion::root_position_channels;
+
+use common::data::{data_dir, labelled_walks};
+
+const DIRECTIONS: [(&str, &str); 6] = [
+    ("gender", "female"),
+    ("gender", "male"),
+    ("age", "old"),
+    ("age", "young"),
+    ("energy", "high"),
+    ("energy", "low"),
+];
+
+/// The root's horizontal position at every frame.
+fn root_xz(b: &Bvh) -> Vec<[f64; 2]> {
+    let layout = b.channel_layout();
+    let root = root_position_channels(b);
+    let find = |axis| root.iter().copied().find(|&c| layout[c].1.axis == axis);
+    let (x, z) = (find(Axis::X).expect("x"), find(Axis::Z).expect("z"));
+    (0..b.frames).map(|f| [b.value(f, x), b.value(f, z)]).collect()
+}
+
+/// Over every pair of successive plants of the same foot (contact runs
+/// away from the clip's ends, placed at their middle frame's toe), the
+/// distance between them over the root's travel in the same time.
+fn stride_over_travel(b: &Bvh, floors: &Floors, cycle: f64) -> Vec<f64> {
+    let tracks = foot_tracks(b, &FeetSpec::default()).expect("legs");
+    let report = ground_report_of(
+        &tracks,
+        &ContactOptions::default(),
+        Some(floors),
+        Some(floors),
+        Some(cycle),
+    )
+    .expect("report");
+    let root = root_xz(b);
+    let mut ratios = Vec::new();
+    for s in 0..2 {
+        let flags = report.contacts.feet[s].foot();
+        let mut mids = Vec::new();
+        let mut start = None;
+        for (f, &on) in flags.iter().chain(std::iter::once(&false)).enumerate() {
+            match (on, start) {
+                (true, None) => start = Some(f),
+                (false, Some(a)) => {
+                    if a > 0 && f < b.frames {
+                        mids.push((a + f) / 2);
+                    }
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        for w in mids.windows(2) {
+            // A stance the detector splits in two is one plant, not a stride.
+            let gap = (w[1] - w[0]) as f64;
+            if !(0.75 * cycle..=1.25 * cycle).contains(&gap) {
+                continue;
+            }
+            let (p, q) = (tracks.points[s][1][w[0]], tracks.points[s][1][w[1]]);
+            let stride = (q[0] - p[0]).hypot(q[2] - p[2]);
+            let (r0, r1) = (root[w[0]], root[w[1]]);
+            let travel = (r1[0] - r0[0]).hypot(r1[1] - r0[1]);
+            if travel > 0.0 {
+                ratios.push(stride / travel);
+            }
+        }
+    }
+    ratios
+}
+
+fn summary(mut v: Vec<f64>) -> String {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return "none".into();
+    }
+    format!(
+        "min {:.4} median {:.4} max {:.4}",
+        v[0],
+        v[v.len() / 2],
+        v[v.len() - 1]
+    )
+}
+
+#[test]
+fn emphasised_walks_travel_as_far_as_their_strides_reach() {
+    let Some(root) = data_dir() else { return };
+    let clips: Vec<TrainingClip> = labelled_walks(&root)
+        .into_iter()
+        .map(|w| TrainingClip {
+            name: format!("walk/{}", w.name),
+            bvh: bvh::parse(&w.text, &BvhLimits::default()).expect("walk parses"),
+            labels: w.labels,
+        })
+        .collect();
+    let model = gait::train(
+        &clips,
+        &TrainingOptions::default(),
+        &FeatureParams::default(),
+        &Never,
+    )
+    .expect("train");
+    let o = ContactOptions::default();
+    let mut worst_ratio: Vec<f64> = Vec::new();
+    let mut slide_on = Vec::new();
+    let mut slide_off = Vec::new();
+    let mut slide_in = Vec::new();
+    let mut sink_on = Vec::new();
+    let mut speed_ratio: Vec<(String, f64)> = Vec::new();
+    let mut elapsed = Vec::new();
+    for clip in &clips {
+        let input = foot_tracks(&clip.bvh, &FeetSpec::default()).expect("legs");
+        let floors = Floors::common(&[&input], o.floor_percentile);
+        let own = ground_report_of(&input, &o, None, None, None).expect("input report");
+        slide_in.push(own.measures.slide_per_contact_frame);
+        for (attribute, toward) in DIRECTIONS {
+            let req = EmphasisRequest {
+                features: vec![FeatureShift {
+                    attribute: attribute.into(),
+                    toward: toward.into(),
+                    amount: 3.0,
+                }],
+                cycles: 4,
+                root_from_legs: Some(FeetSpec::default()),
+                ..EmphasisRequest::default()
+            };
+            let t0 = Instant::now();
+            let on = gait::emphasize(&model, Some(&clip.bvh), &req, &Never).expect("emphasize");
+            elapsed.push(t0.elapsed().as_secs_f64() * 1e3);
+            let off = gait::emphasize(
+                &model,
+                Some(&clip.bvh),
+                &EmphasisRequest {
+                    root_from_legs: None,
+                    ..req.clone()
+                },
+                &Never,
+            )
+            .expect("emphasize");
+            let derived = on.root_from_legs.as_ref().expect("legs found");
+            let cycle = on.output_cycle_frames as f64;
+            let ratios = stride_over_travel(&on.bvh, &floors, cycle);
+            let worst = ratios
+                .iter()
+                .map(|r| (r - 1.0).abs())
+                .fold(0.0, f64::max);
+            worst_ratio.push(worst);
+            let m_on = ground_report(&on.bvh, &FeetSpec::default(), &o, Some(&floors), Some(cycle))
+                .expect("report")
+                .measures;
+            let m_off =
+                ground_report(&off.bvh, &FeetSpec::default(), &o, Some(&floors), Some(cycle))
+                    .expect("report")
+                    .measures;
+            slide_on.push(m_on.slide_per_contact_frame);
+            slide_off.push(m_off.slide_per_contact_frame);
+            sink_on.push(m_on.deepest_toe_below_floor);
+            speed_ratio.push((
+                format!("{} {toward}", clip.name),
+                derived.travel_per_cycle / derived.input_travel_per_cycle,
+            ));
+            let m_in = &own.measures;
+            if worst > 0.05 || m_on.slide_per_contact_frame > 3.0 * m_in.slide_per_contact_frame {
+                eprintln!(
+                    "{} toward {toward}: plants {ratios:?}, slide {:.3} (input {:.3}, input's root {:.3}), flight {}",
+                    clip.name,
+                    m_on.slide_per_contact_frame,
+                    m_in.slide_per_contact_frame,
+                    m_off.slide_per_contact_frame,
+                    derived.flight_frames
+                );
+            }
+            assert!(
+                worst <= 0.05,
+                "{} toward {toward}: plants {ratios:?} of the root's travel",
+                clip.name
+            );
+        }
+    }
+    eprintln!(
+        "stride / travel, worst |ratio - 1| per clip: {}",
+        summary(worst_ratio)
+    );
+    eprintln!(
+        "slide cm per contact frame: input {}; emphasised with the input's root {}; root from the legs {}",
+        summary(slide_in),
+        summary(slide_off),
+        summary(slide_on)
+    );
+    eprintln!("toe under the input's floor, cm: {}", summary(sink_on));
+    eprintln!(
+        "travel per cycle over the input's: {}",
+        summary(speed_ratio.iter().map(|r| r.1).collect())
+    );
+    eprintln!("emphasize with root from legs, ms: {}", summary(elapsed));
+}
