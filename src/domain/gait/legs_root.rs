@@ -30,7 +30,7 @@ use crate::domain::motion::{motion_root, root_position_channels};
 
 /// Every foot point this much higher over its lowest (cm for a reference
 /// leg) means the body is in flight in that frame.
-pub const FLIGHT_HEIGHT_CM: f64 = 9.0;
+pub const FLIGHT_HEIGHT_CM: f64 = 15.0;
 
 /// The root's translation over one cycle from its legs.
 #[derive(Debug, Clone, PartialEq)]
@@ -78,6 +78,7 @@ pub(crate) fn legs_root(input: &Bvh, cycle: &Bvh, spec: &FeetSpec) -> Option<Leg
     let parent = cycle.joints[root].parent;
     let mut rel: [[Vec<Vector3<f64>>; 2]; 2] = Default::default();
     let mut parent_frame = (Vector3::zeros(), Matrix3::identity());
+    let mut root_world = Vec::with_capacity(n);
     for f in 0..n {
         let pose = frame_pose(cycle, f)?;
         if f == 0
@@ -86,6 +87,7 @@ pub(crate) fn legs_root(input: &Bvh, cycle: &Bvh, spec: &FeetSpec) -> Option<Leg
             parent_frame = (Vector3::from(pose.positions[p]), pose.orientations[p]);
         }
         let r = Vector3::from(pose.positions[root]);
+        root_world.push(r);
         for (s, leg) in legs.iter().enumerate() {
             let toe = match leg.toe {
                 ToePoint::EndSite(j) => pose.end_sites[j].unwrap_or(pose.positions[j]),
@@ -117,36 +119,59 @@ pub(crate) fn legs_root(input: &Bvh, cycle: &Bvh, spec: &FeetSpec) -> Option<Leg
         .iter()
         .filter(|w| w.iter().flatten().all(|&x| x == 0.0))
         .count();
-    // Horizontal steps f -> f + 1 and heights, None where nothing stands.
+    // The points' steps relative to the root, f -> f + 1 (circular).
+    let rel_steps: Vec<[[Vector3<f64>; 2]; 2]> = (0..n)
+        .map(|f| {
+            let g = (f + 1) % n;
+            [0, 1].map(|s| [0, 1].map(|p| rel[s][p][g] - rel[s][p][f]))
+        })
+        .collect();
+    // A low point can still be swinging (the heel just before it strikes):
+    // a planted point also moves backward under the body at the body's
+    // speed. The speed starts as the input's and is refined twice from the
+    // steps it gives.
+    let sigma = ContactOptions::default().slide_speed_cm_s * scale * cycle.frame_time;
+    let mut speed = {
+        let (a, b) = (root_world[0], root_world[n - 1]);
+        (b - a) / (n - 1) as f64
+    };
     let mut steps: [Vec<Option<f64>>; 2] = [vec![None; n], vec![None; n]];
     let mut heights = vec![None; n];
-    for f in 0..n {
-        let g = (f + 1) % n;
-        let (mut sx, mut sz, mut sw) = (0.0, 0.0, 0.0);
-        let (mut hy, mut hw) = (0.0, 0.0);
-        for s in 0..2 {
-            for p in 0..2 {
-                let w = weights[f][s][p] + weights[g][s][p];
-                let d = rel[s][p][g] - rel[s][p][f];
-                sx -= w * d.x;
-                sz -= w * d.z;
-                sw += w;
-                let wf = weights[f][s][p];
-                hy += wf * (floors.point(s, p) - rel[s][p][f].y);
-                hw += wf;
+    for _ in 0..3 {
+        let mut sum = Vector3::zeros();
+        for f in 0..n {
+            let g = (f + 1) % n;
+            let (mut sx, mut sz, mut sw) = (0.0, 0.0, 0.0);
+            let (mut hy, mut hw) = (0.0, 0.0);
+            for s in 0..2 {
+                for p in 0..2 {
+                    let d = rel_steps[f][s][p];
+                    let world = Vector3::new(d.x + speed.x, 0.0, d.z + speed.z).norm();
+                    let w = (weights[f][s][p] + weights[g][s][p]) * (-world / sigma).exp();
+                    sx -= w * d.x;
+                    sz -= w * d.z;
+                    sw += w;
+                    // The height needs no speed: whatever is lowest stands.
+                    let wf = weights[f][s][p];
+                    hy += wf * (floors.point(s, p) - rel[s][p][f].y);
+                    hw += wf;
+                }
+            }
+            steps[0][f] = (sw > 1e-12).then(|| sx / sw);
+            steps[1][f] = (sw > 1e-12).then(|| sz / sw);
+            heights[f] = (hw > 1e-12).then(|| hy / hw);
+            if let (Some(x), Some(z)) = (steps[0][f], steps[1][f]) {
+                sum += Vector3::new(x, 0.0, z);
             }
         }
-        if sw > 0.0 {
-            steps[0][f] = Some(sx / sw);
-            steps[1][f] = Some(sz / sw);
-        }
-        if hw > 0.0 {
-            heights[f] = Some(hy / hw);
+        let known = steps[0].iter().filter(|v| v.is_some()).count();
+        if known > 0 {
+            speed = sum / known as f64;
         }
     }
     let [step_x, step_z] = [bridge(&steps[0])?, bridge(&steps[1])?];
     let height = bridge(&heights)?;
-    let start = frame_pose(cycle, 0)?.positions[root];
+    let start = root_world[0];
     let (mut x, mut z) = (start[0], start[2]);
     let mut world = Vec::with_capacity(n);
     for f in 0..n {
