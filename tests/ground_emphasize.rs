@@ -36,7 +36,9 @@ fn root_xz(b: &Bvh) -> Vec<[f64; 2]> {
     let root = root_position_channels(b);
     let find = |axis| root.iter().copied().find(|&c| layout[c].1.axis == axis);
     let (x, z) = (find(Axis::X).expect("x"), find(Axis::Z).expect("z"));
-    (0..b.frames).map(|f| [b.value(f, x), b.value(f, z)]).collect()
+    (0..b.frames)
+        .map(|f| [b.value(f, x), b.value(f, z)])
+        .collect()
 }
 
 /// Over every pair of successive plants of the same foot (contact runs
@@ -173,13 +175,24 @@ fn emphasised_walks_travel_as_far_as_their_strides_reach() {
             let typical = off_by.get(off_by.len() / 2).copied().unwrap_or(0.0);
             worst_ratio.push(worst);
             median_ratio.push(typical);
-            let m_on = ground_report(&on.bvh, &FeetSpec::default(), &o, Some(&floors), Some(cycle))
-                .expect("report")
-                .measures;
-            let m_off =
-                ground_report(&off.bvh, &FeetSpec::default(), &o, Some(&floors), Some(cycle))
-                    .expect("report")
-                    .measures;
+            let m_on = ground_report(
+                &on.bvh,
+                &FeetSpec::default(),
+                &o,
+                Some(&floors),
+                Some(cycle),
+            )
+            .expect("report")
+            .measures;
+            let m_off = ground_report(
+                &off.bvh,
+                &FeetSpec::default(),
+                &o,
+                Some(&floors),
+                Some(cycle),
+            )
+            .expect("report")
+            .measures;
             slide_on.push(m_on.slide_per_contact_frame);
             sliding_on.push(m_on.sliding_share);
             plant_on.push(m_on.slowest_toe_speed_worst_cycle);
@@ -213,7 +226,10 @@ fn emphasised_walks_travel_as_far_as_their_strides_reach() {
         summary(worst_ratio)
     );
     eprintln!("share of contact frames sliding: {}", summary(sliding_on));
-    eprintln!("slowest toe speed, worst cycle, cm/s: {}", summary(plant_on));
+    eprintln!(
+        "slowest toe speed, worst cycle, cm/s: {}",
+        summary(plant_on)
+    );
     eprintln!(
         "slide cm per contact frame: input {}; emphasised with the input's root {}; root from the legs {}",
         summary(slide_in),
@@ -237,4 +253,3 @@ fn emphasised_walks_travel_as_far_as_their_strides_reach() {
         &speed_ratio[speed_ratio.len() - 3..]
     );
 }
-

@@ -1,13 +1,15 @@
 //! Root motion for engines: taking the horizontal travel out of a clip.
 //!
 //! The travel is the motion root's horizontal path smoothed over one cycle
-//! (a centred box of one stride): what is left, the sway of the hips over
+//! (a centred box of one stride, applied twice as `2B - B^2`, which keeps
+//! the slow changes of speed in the travel): what is left, the sway of the hips over
 //! the stance foot and the surge within each step, stays in the clip. The
 //! sway is part of the walk's style and of its balance (the body moves over
 //! the planted foot); an engine that moves the character by the reported
 //! velocity wants the steady travel, not a velocity that wobbles twice a
-//! stride. Near the clip's ends the box shrinks to fit, so the first frame
-//! keeps its captured position.
+//! stride. Past the clip's ends the path is continued by one cycle's
+//! travel, so the sway stays up to the first and last frame (a clip shorter
+//! than two cycles has the box shrunk to fit instead).
 //!
 //! ```
 //! use motionsmith::domain::contact::in_place;
@@ -48,21 +50,41 @@ pub struct RootVelocity {
 }
 
 /// The centred box mean of `x` over `window` frames (real: the end samples
-/// count by their overlap), the box shrunk symmetrically near the ends.
+/// count by their overlap). Beyond the ends the series goes on one cycle
+/// (`window` rounded) over, shifted by that cycle's travel, so a steady
+/// walk keeps its sway up to the first and last frame; a clip shorter than
+/// two cycles has the box shrunk to fit instead.
 fn box_mean(x: &[f64], window: f64) -> Vec<f64> {
     let n = x.len();
+    let period = window.round() as usize;
+    let repeats = period >= 1 && n > 2 * period;
+    // x[g] for g outside 0..n: the same phase one cycle in, moved back by
+    // the travel over that first (or last) cycle.
+    let at = |g: isize| -> f64 {
+        if g < 0 {
+            let k = (g + period as isize) as usize;
+            x[k] - (x[period] - x[0])
+        } else if g as usize >= n {
+            let k = g as usize - period;
+            x[k] + (x[n - 1] - x[n - 1 - period])
+        } else {
+            x[g as usize]
+        }
+    };
     (0..n)
         .map(|f| {
-            // Half width, at most the distance to the nearer end (+ half a
-            // sample, so the end frame itself counts whole).
-            let room = f.min(n - 1 - f) as f64 + 0.5;
-            let half = (0.5 * window).min(room).max(0.5);
-            let reach = (half - 0.5).ceil() as usize;
+            let half = if repeats {
+                (0.5 * window).min(period as f64 - 0.5)
+            } else {
+                // At most the distance to the nearer end, plus half a
+                // sample so the end frame itself counts whole.
+                (0.5 * window).min(f.min(n - 1 - f) as f64 + 0.5).max(0.5)
+            };
+            let reach = (half - 0.5).ceil() as isize;
             let (mut sum, mut weight) = (0.0, 0.0);
-            for g in f.saturating_sub(reach)..=(f + reach).min(n - 1) {
-                let k = g as f64 - f as f64;
-                let w = ((k + 0.5).min(half) - (k - 0.5).max(-half)).max(0.0);
-                sum += w * x[g];
+            for k in -reach..=reach {
+                let w = ((k as f64 + 0.5).min(half) - (k as f64 - 0.5).max(-half)).max(0.0);
+                sum += w * at(f as isize + k);
                 weight += w;
             }
             if weight > 0.0 { sum / weight } else { x[f] }
@@ -103,7 +125,12 @@ pub fn in_place(bvh: &Bvh, cycle_frames: Option<f64>) -> (Bvh, RootVelocity) {
         for (k, axis) in [(0, Axis::X), (1, Axis::Z)] {
             let Some(c) = channel(axis) else { continue };
             let x: Vec<f64> = (0..n).map(|f| bvh.value(f, c)).collect();
-            let travel = box_mean(&x, window);
+            // Twice boxed (2B - B^2): the box alone leaves a trace of the
+            // walk's changes of speed in the treadmill clip; the second
+            // pass takes most of that out and still keeps the sway.
+            let once = box_mean(&x, window);
+            let twice = box_mean(&once, window);
+            let travel: Vec<f64> = once.iter().zip(&twice).map(|(a, b)| 2.0 * a - b).collect();
             for f in 0..n {
                 out.frame_mut(f)[c] = x[f] - (travel[f] - travel[0]);
                 if f + 1 < n {
@@ -141,8 +168,10 @@ mod tests {
         for (f, v) in m.iter().enumerate().take(140).skip(20) {
             assert!((v - 3.0 * f as f64).abs() < 0.1, "frame {f}: {v}");
         }
-        assert_eq!(m[0], x[0]);
-        assert_eq!(m[159], x[159]);
+        // A steady walk is continued past its ends: the sway stays there too.
+        assert!(m[0].abs() < 0.1 && (m[159] - 3.0 * 159.0).abs() < 0.1);
+        let short = box_mean(&x[..40], period);
+        assert_eq!((short[0], short[39]), (x[0], x[39]));
         let line: Vec<f64> = (0..50).map(|f| 7.0 - 0.25 * f as f64).collect();
         for (a, b) in box_mean(&line, 11.5).iter().zip(&line) {
             assert!((a - b).abs() < 1e-9);

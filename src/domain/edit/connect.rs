@@ -48,8 +48,9 @@ pub struct ConnectOptions {
     pub max_frames: usize,
     /// The evaluated stretch holds up to this many frames of each clip.
     pub max_eval_frames: usize,
-    /// Keep both clips on one floor (the feet found by these names): the
-    /// root's height over the seam stays within the two sides' values and
+    /// Keep both clips on one floor (the feet found by these names): clip 2
+    /// keeps its own height (no height offset), the root's height over the
+    /// seam stays within the two sides' values and
     /// is lifted where the seam's feet would go deeper under the clips'
     /// common floor than the clips' own feet go. Default off.
     pub keep_floor: Option<FeetSpec>,
@@ -284,7 +285,13 @@ pub fn connect(
             0.0
         };
         let target = cols1[c][l1 - 1] + 0.5 * (end_step + start_step);
-        let d = target - cols2[c][0];
+        // Both clips stand on one floor: clip 2 keeps its own height and the
+        // seam bridges the two.
+        let d = if ch.axis == Axis::Y && o.keep_floor.is_some() {
+            0.0
+        } else {
+            target - cols2[c][0]
+        };
         if ch.axis == Axis::Y {
             for (f, v) in cols2[c].iter_mut().enumerate().take(settle) {
                 let u = f as f64 / settle as f64;

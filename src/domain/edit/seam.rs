@@ -346,7 +346,9 @@ fn repair_with(
                 });
             inertialize(y, s, b, a);
             if within_sides {
-                y[s - b..s + a].iter_mut().for_each(|v| *v = v.clamp(lo, hi));
+                y[s - b..s + a]
+                    .iter_mut()
+                    .for_each(|v| *v = v.clamp(lo, hi));
             }
             return Ok(());
         }

@@ -27,8 +27,8 @@ use crate::domain::motion::{
 };
 
 use super::cut::cycle_of;
-use super::legs_root::legs_root;
 use super::features::AttributeFeature;
+use super::legs_root::legs_root;
 use super::model::{CycleMode, GaitModel, TrainingError};
 use super::score::{ClipScore, EmphasisError, clip_score};
 use super::vectorise::{roll, to_euler};

@@ -108,7 +108,11 @@ pub(crate) fn legs_root(input: &Bvh, cycle: &Bvh, spec: &FeetSpec) -> Option<Leg
     let weights: Vec<[[f64; 2]; 2]> = (0..n)
         .map(|f| {
             let excess = [0, 1].map(|s| [0, 1].map(|p| rel[s][p][f].y - lowest[s][p]));
-            let least = excess.iter().flatten().copied().fold(f64::INFINITY, f64::min);
+            let least = excess
+                .iter()
+                .flatten()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
             if least > flight {
                 return [[0.0; 2]; 2];
             }
@@ -212,10 +216,7 @@ mod tests {
     fn bridging_interpolates_around_the_circle() {
         let s = [None, Some(2.0), None, None, Some(8.0), None];
         // From 8 at frame 4 back round to 2 at frame 1 (7 = 1 + 6) over 3.
-        assert_eq!(
-            bridge(&s).unwrap(),
-            vec![4.0, 2.0, 4.0, 6.0, 8.0, 6.0]
-        );
+        assert_eq!(bridge(&s).unwrap(), vec![4.0, 2.0, 4.0, 6.0, 8.0, 6.0]);
         assert_eq!(bridge(&[None, None]), None);
         assert_eq!(bridge(&[Some(1.0), None]).unwrap(), vec![1.0, 1.0]);
     }
