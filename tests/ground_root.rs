@@ -83,8 +83,8 @@ fn the_walker_walks_on_the_spot_at_heading_0_and_180_and_its_velocity_puts_the_t
             // Only the root's horizontal channels change.
             let root = root_position_channels(&keep);
             let layout = keep.channel_layout();
-            for c in 0..keep.channel_count() {
-                if root.contains(&c) && layout[c].1.axis != Axis::Y {
+            for (c, (_, channel)) in layout.iter().enumerate() {
+                if root.contains(&c) && channel.axis != Axis::Y {
                     continue;
                 }
                 for f in 0..keep.frames {

@@ -99,9 +99,9 @@ pub(crate) fn lift_onto_floor(
     let start = frames.start.saturating_sub(half);
     let end = (frames.end + half).min(len);
     let mut largest: f64 = 0.0;
-    for g in start..end {
+    for (g, v) in cols[height].iter_mut().enumerate().take(end).skip(start) {
         let lift = lift_at(&short, g as f64 - frames.start as f64, half);
-        cols[height][g] += lift;
+        *v += lift;
         largest = largest.max(lift);
     }
     let before = lowest_toe(&tracks, floors, 0..n);
