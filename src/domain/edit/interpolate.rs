@@ -437,14 +437,14 @@ mod tests {
     #[test]
     fn the_monotone_cubic_stays_within_each_pair_of_knots_and_keeps_lines() {
         // A seam's input points: two frames each side of a wide gap, the
-        // far side lower (a walk's hips into a run's).
+        // far side lower and rising (a walk's hips into a run's).
         let xs = [-15.0, -14.0, 12.0, 13.0];
-        let ys = [88.0, 88.6, 80.0, 79.1];
+        let ys = [88.0, 87.4, 80.0, 80.9];
         let curve = MonotoneCubic::new(&xs, &ys).unwrap();
         let lagrange_low = (-14..12)
             .map(|f| lagrange(&xs, &ys, f as f64).unwrap())
             .fold(f64::INFINITY, f64::min);
-        assert!(lagrange_low < 79.1, "the polynomial dips: {lagrange_low}");
+        assert!(lagrange_low < 78.0, "the polynomial dips: {lagrange_low}");
         for (k, w) in xs.windows(2).enumerate() {
             let (lo, hi) = (ys[k].min(ys[k + 1]), ys[k].max(ys[k + 1]));
             for t in 0..=40 {

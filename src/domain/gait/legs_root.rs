@@ -15,8 +15,9 @@
 //!   weighted step of the points relative to the root; flight steps are
 //!   bridged linearly between the stance steps around them (the cycle is
 //!   circular). The cycle's travel is the sum of the steps.
-//! - Height: the root sits so that the weighted points stand on their
-//!   floors (the input cycle's, one more forward kinematics pass), bridged
+//! - Height: the root sits so that the lowest point against its floor (the
+//!   input cycle's, one more forward kinematics pass) stands on it: no
+//!   point goes through the floor, and the stance foot touches it. Bridged
 //!   over flight the same way.
 
 use nalgebra::{Matrix3, Vector3};
@@ -146,7 +147,7 @@ pub(crate) fn legs_root(input: &Bvh, cycle: &Bvh, spec: &FeetSpec) -> Option<Leg
         for f in 0..n {
             let g = (f + 1) % n;
             let (mut sx, mut sz, mut sw) = (0.0, 0.0, 0.0);
-            let (mut hy, mut hw) = (0.0, 0.0);
+            let mut stand = f64::NEG_INFINITY;
             for s in 0..2 {
                 for p in 0..2 {
                     let d = rel_steps[f][s][p];
@@ -155,15 +156,16 @@ pub(crate) fn legs_root(input: &Bvh, cycle: &Bvh, spec: &FeetSpec) -> Option<Leg
                     sx -= w * d.x;
                     sz -= w * d.z;
                     sw += w;
-                    // The height needs no speed: whatever is lowest stands.
-                    let wf = weights[f][s][p];
-                    hy += wf * (floors.point(s, p) - rel[s][p][f].y);
-                    hw += wf;
+                    // The height: the lowest point (against its floor)
+                    // stands on it, so none goes through.
+                    if weights[f][s][p] > 0.0 {
+                        stand = stand.max(floors.point(s, p) - rel[s][p][f].y);
+                    }
                 }
             }
             steps[0][f] = (sw > 1e-12).then(|| sx / sw);
             steps[1][f] = (sw > 1e-12).then(|| sz / sw);
-            heights[f] = (hw > 1e-12).then(|| hy / hw);
+            heights[f] = stand.is_finite().then_some(stand);
             if let (Some(x), Some(z)) = (steps[0][f], steps[1][f]) {
                 sum += Vector3::new(x, 0.0, z);
             }
@@ -211,6 +213,101 @@ pub(crate) fn legs_root(input: &Bvh, cycle: &Bvh, spec: &FeetSpec) -> Option<Leg
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::domain::bvh::{Channel, Joint};
+
+    /// A treadmill walk scripted by positions (every rotation zero): the
+    /// hips stay at (0, 90, 0); each ankle slides back by `stride` over the
+    /// `stance` frames of every `period` and swings forward in an arc
+    /// (12 high) over the rest; the right foot half a period later; each
+    /// toe 8 below and 10 ahead of its ankle.
+    fn treadmill(period: usize, stance: usize, stride: f64) -> Bvh {
+        let names = [
+            ("Hips", None, false),
+            ("UpperLeg_L", Some(0), false),
+            ("LowerLeg_L", Some(1), false),
+            ("Foot_L", Some(2), false),
+            ("Toes_L", Some(3), true),
+            ("UpperLeg_R", Some(0), false),
+            ("LowerLeg_R", Some(5), false),
+            ("Foot_R", Some(6), false),
+            ("Toes_R", Some(7), true),
+        ];
+        let joints: Vec<Joint> = names
+            .iter()
+            .map(|&(name, parent, end)| Joint {
+                name: name.into(),
+                parent,
+                offset: [0.0; 3],
+                channels: Channel::POSITION_THEN_ZXY_ROTATION.to_vec(),
+                end_site: end.then_some([0.0; 3]),
+            })
+            .collect();
+        let cc = joints.len() * 6;
+        let mut values = Vec::new();
+        for f in 0..period {
+            let mut row = vec![0.0; cc];
+            row[1] = 90.0;
+            for (base, shift, x) in [(1, 0, 10.0), (5, period / 2, -10.0)] {
+                let i = (f + shift) % period;
+                let (y, z) = if i < stance {
+                    (8.0, 0.5 * stride - stride * i as f64 / stance as f64)
+                } else {
+                    let u = (i - stance) as f64 / (period - stance) as f64;
+                    (
+                        8.0 + 12.0 * (std::f64::consts::PI * u).sin(),
+                        -0.5 * stride + stride * u,
+                    )
+                };
+                let put = |row: &mut Vec<f64>, j: usize, t: [f64; 3]| {
+                    row[j * 6..j * 6 + 3].copy_from_slice(&t);
+                };
+                put(&mut row, base, [x, 0.0, 0.0]);
+                put(&mut row, base + 1, [0.0, -40.0, 0.0]);
+                // The ankle's world position: hips + hip + knee + this.
+                put(&mut row, base + 2, [0.0, y - 50.0, z]);
+                put(&mut row, base + 3, [0.0, -8.0, 10.0]);
+            }
+            values.extend(row);
+        }
+        Bvh {
+            joints,
+            frame_time: 1.0 / 30.0,
+            frames: period,
+            values,
+        }
+    }
+
+    #[test]
+    fn the_body_travels_what_the_stance_foot_slides_under_it_and_stands_on_the_floor() {
+        let (period, stance, stride) = (30, 18, 60.0);
+        let clip = treadmill(period, stance, stride);
+        let got = legs_root(&clip, &clip, &FeetSpec::default()).expect("legs");
+        // The stance foot slides `stride` in `stance` frames: the body
+        // moves at that speed for the whole period.
+        let want = stride * period as f64 / stance as f64;
+        assert!(
+            (got.travel - want).abs() < 0.02 * want,
+            "travel {} against {want}",
+            got.travel
+        );
+        assert_eq!(got.flight_frames, 0);
+        let column = |axis: usize| {
+            &got.channels
+                .iter()
+                .find(|c| c.0 == axis)
+                .expect("channel")
+                .1
+        };
+        let (y, z) = (column(1), column(2));
+        // Mid-stance of the left foot (frames 4 to 12: the right is in
+        // swing): the ankle stays put in the world and the hips stand at
+        // 90, the floor (8) plus the leg (82).
+        let ankle_z = |f: usize| z[f] + (0.5 * stride - stride * f as f64 / stance as f64);
+        for f in 4..12 {
+            assert!((ankle_z(f) - ankle_z(4)).abs() < 0.02 * stride, "frame {f}");
+            assert!((y[f] - 90.0).abs() < 0.1, "frame {f}: height {}", y[f]);
+        }
+    }
 
     #[test]
     fn bridging_interpolates_around_the_circle() {
