@@ -12,6 +12,7 @@ use motionsmith::domain::contact::{FeetSpec, Floors, foot_tracks};
 use motionsmith::domain::edit::{BlendOptions, ConnectOptions, blend, connect};
 
 use common::data::data_dir;
+use common::ground::summary;
 
 const STYLES: [&str; 7] = [
     "active",
@@ -41,16 +42,6 @@ fn lowest_toe(b: &Bvh, floors: &Floors, frames: std::ops::Range<usize>) -> f64 {
                 .map(move |p| p[1] - floors.toe[s])
         })
         .fold(f64::INFINITY, f64::min)
-}
-
-fn summary(mut v: Vec<f64>) -> String {
-    v.sort_by(f64::total_cmp);
-    format!(
-        "min {:.2} median {:.2} max {:.2}",
-        v[0],
-        v[v.len() / 2],
-        v[v.len() - 1]
-    )
 }
 
 #[test]
@@ -119,10 +110,10 @@ fn connected_clips_keep_their_toes_on_the_common_floor() {
     assert_eq!(pairs, 21);
     eprintln!(
         "21 connects, lowest toe over the seam above the common floor (cm): without {}; with {}; lift {}; whole clip with {}",
-        summary(before),
-        summary(after),
-        summary(lifts),
-        summary(whole)
+        summary(before, 2),
+        summary(after, 2),
+        summary(lifts, 2),
+        summary(whole, 2)
     );
 }
 
@@ -151,7 +142,7 @@ fn blended_walks_keep_their_toes_on_the_common_floor() {
     }
     eprintln!(
         "6 blends, lowest toe above the common floor (cm): without {}; with {}",
-        summary(plain_lows),
-        summary(lows)
+        summary(plain_lows, 2),
+        summary(lows, 2)
     );
 }

@@ -9,7 +9,7 @@ mod common;
 
 use std::time::Instant;
 
-use motionsmith::domain::bvh::{self, Axis, Bvh, BvhLimits};
+use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
 use motionsmith::domain::contact::{
     ContactOptions, FeetSpec, Floors, foot_tracks, ground_report, ground_report_of,
 };
@@ -17,9 +17,9 @@ use motionsmith::domain::gait::{
     self, EmphasisRequest, FeatureParams, FeatureShift, TrainingClip, TrainingOptions,
 };
 use motionsmith::domain::interrupt::Never;
-use motionsmith::domain::motion::root_position_channels;
 
 use common::data::{data_dir, labelled_walks};
+use common::ground::{root_xz, summary};
 
 const DIRECTIONS: [(&str, &str); 6] = [
     ("gender", "female"),
@@ -29,17 +29,6 @@ const DIRECTIONS: [(&str, &str); 6] = [
     ("energy", "high"),
     ("energy", "low"),
 ];
-
-/// The root's horizontal position at every frame.
-fn root_xz(b: &Bvh) -> Vec<[f64; 2]> {
-    let layout = b.channel_layout();
-    let root = root_position_channels(b);
-    let find = |axis| root.iter().copied().find(|&c| layout[c].1.axis == axis);
-    let (x, z) = (find(Axis::X).expect("x"), find(Axis::Z).expect("z"));
-    (0..b.frames)
-        .map(|f| [b.value(f, x), b.value(f, z)])
-        .collect()
-}
 
 /// Over every pair of successive plants of the same foot (contact runs
 /// away from the clip's ends, placed at their middle frame's toe), the
@@ -88,19 +77,6 @@ fn stride_over_travel(b: &Bvh, floors: &Floors, cycle: f64) -> Vec<f64> {
         }
     }
     ratios
-}
-
-fn summary(mut v: Vec<f64>) -> String {
-    v.sort_by(f64::total_cmp);
-    if v.is_empty() {
-        return "none".into();
-    }
-    format!(
-        "min {:.4} median {:.4} max {:.4}",
-        v[0],
-        v[v.len() / 2],
-        v[v.len() - 1]
-    )
 }
 
 #[test]
@@ -222,29 +198,32 @@ fn emphasised_walks_travel_as_far_as_their_strides_reach() {
     }
     eprintln!(
         "stride / travel, |ratio - 1| per clip: median pair {}; worst pair {}",
-        summary(median_ratio),
-        summary(worst_ratio)
+        summary(median_ratio, 4),
+        summary(worst_ratio, 4)
     );
-    eprintln!("share of contact frames sliding: {}", summary(sliding_on));
+    eprintln!(
+        "share of contact frames sliding: {}",
+        summary(sliding_on, 4)
+    );
     eprintln!(
         "slowest toe speed, worst cycle, cm/s: {}",
-        summary(plant_on)
+        summary(plant_on, 4)
     );
     eprintln!(
         "slide cm per contact frame: input {}; emphasised with the input's root {}; root from the legs {}",
-        summary(slide_in),
-        summary(slide_off),
-        summary(slide_on)
+        summary(slide_in, 4),
+        summary(slide_off, 4),
+        summary(slide_on, 4)
     );
-    eprintln!("toe under the input's floor, cm: {}", summary(sink_on));
+    eprintln!("toe under the input's floor, cm: {}", summary(sink_on, 4));
     eprintln!(
         "travel per cycle over the input's: {}",
-        summary(speed_ratio.iter().map(|r| r.1).collect())
+        summary(speed_ratio.iter().map(|r| r.1).collect(), 4)
     );
     eprintln!(
         "emphasize (test profile), ms: root from the legs {}; the input's root {}",
-        summary(elapsed),
-        summary(elapsed_off)
+        summary(elapsed, 4),
+        summary(elapsed_off, 4)
     );
     speed_ratio.sort_by(|a, b| a.1.total_cmp(&b.1));
     eprintln!(

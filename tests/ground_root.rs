@@ -12,16 +12,7 @@ use motionsmith::domain::motion::root_position_channels;
 use motionsmith::domain::synth::{WalkerParams, walker};
 
 use common::data::{clips_in, data_dir, file_name};
-
-fn root_xz(b: &Bvh) -> Vec<[f64; 2]> {
-    let layout = b.channel_layout();
-    let root = root_position_channels(b);
-    let find = |axis| root.iter().copied().find(|&c| layout[c].1.axis == axis);
-    let (x, z) = (find(Axis::X).expect("x"), find(Axis::Z).expect("z"));
-    (0..b.frames)
-        .map(|f| [b.value(f, x), b.value(f, z)])
-        .collect()
-}
+use common::ground::root_xz;
 
 /// The in-place root plus the integrated velocity, against the kept root:
 /// the largest horizontal distance over the frames.

@@ -8,6 +8,7 @@
 //! `tests/api/main.rs`, names the path.
 
 pub mod data;
+pub mod ground;
 pub mod http;
 pub mod server;
 pub mod walkers;

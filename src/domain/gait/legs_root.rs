@@ -303,9 +303,9 @@ mod tests {
         // swing): the ankle stays put in the world and the hips stand at
         // 90, the floor (8) plus the leg (82).
         let ankle_z = |f: usize| z[f] + (0.5 * stride - stride * f as f64 / stance as f64);
-        for f in 4..12 {
+        for (f, height) in y.iter().enumerate().take(12).skip(4) {
             assert!((ankle_z(f) - ankle_z(4)).abs() < 0.02 * stride, "frame {f}");
-            assert!((y[f] - 90.0).abs() < 0.1, "frame {f}: height {}", y[f]);
+            assert!((height - 90.0).abs() < 0.1, "frame {f}: height {height}");
         }
     }
 
