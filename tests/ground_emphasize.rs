@@ -151,24 +151,12 @@ fn emphasised_walks_travel_as_far_as_their_strides_reach() {
             let typical = off_by.get(off_by.len() / 2).copied().unwrap_or(0.0);
             worst_ratio.push(worst);
             median_ratio.push(typical);
-            let m_on = ground_report(
-                &on.bvh,
-                &FeetSpec::default(),
-                &o,
-                Some(&floors),
-                Some(cycle),
-            )
-            .expect("report")
-            .measures;
-            let m_off = ground_report(
-                &off.bvh,
-                &FeetSpec::default(),
-                &o,
-                Some(&floors),
-                Some(cycle),
-            )
-            .expect("report")
-            .measures;
+            let measures = |b: &Bvh| {
+                ground_report(b, &FeetSpec::default(), &o, Some(&floors), Some(cycle))
+                    .expect("report")
+                    .measures
+            };
+            let (m_on, m_off) = (measures(&on.bvh), measures(&off.bvh));
             slide_on.push(m_on.slide_per_contact_frame);
             sliding_on.push(m_on.sliding_share);
             plant_on.push(m_on.slowest_toe_speed_worst_cycle);
