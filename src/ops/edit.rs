@@ -314,8 +314,12 @@ impl ConnectRequest {
     /// The operation behind `POST /v1/connect` (and `motionsmith connect`):
     /// parses both clips and connects them.
     pub fn connect(&self, limits: &BvhLimits) -> Result<ClipAnswer<ConnectReport>, Problem> {
+        let plan = self.ground.plan();
         let d = ConnectOptions::default();
         let o = ConnectOptions {
+            // Foot locking pins the feet; the seam must not take the root
+            // (and so the feet) through the floor first.
+            keep_floor: plan.foot_lock.then(|| plan.feet.clone()),
             method: self.method.unwrap_or_default().into(),
             i: count("i", self.i, d.i)?,
             j: count("j", self.j, d.j)?,
@@ -327,7 +331,6 @@ impl ConnectRequest {
         let first = parse_clip(&self.first, limits).map_err(|e| e.in_field("first"))?;
         let second = parse_clip(&self.second, limits).map_err(|e| e.in_field("second"))?;
         let (out, r) = edit::connect(&first, &second, &o)?;
-        let plan = self.ground.plan();
         let floor = plan
             .wants_feet()
             .then(|| ground::common_floor(&[&first, &second], &plan.feet))
@@ -438,6 +441,7 @@ impl BlendRequest {
     /// parses the clips and blends them.
     pub fn blend(&self, limits: &BvhLimits) -> Result<ClipAnswer<BlendReport>, Problem> {
         let rotation = self.rotation.unwrap_or_default();
+        let plan = self.ground.plan();
         let o = BlendOptions {
             frames: self.frames,
             rotation: match rotation {
@@ -445,6 +449,7 @@ impl BlendRequest {
                 Rotation::Average => BlendRotation::Average,
             },
             max_frames: limits.max_frames,
+            keep_floor: plan.foot_lock.then(|| plan.feet.clone()),
         };
         let clips = self
             .motions
@@ -458,7 +463,6 @@ impl BlendRequest {
             .collect::<Result<Vec<_>, Problem>>()?;
         let refs: Vec<(&Bvh, f64)> = clips.iter().map(|(c, w)| (c, *w)).collect();
         let (out, r) = edit::blend(&refs, &o)?;
-        let plan = self.ground.plan();
         let floor = plan
             .wants_feet()
             .then(|| {

@@ -171,8 +171,11 @@ impl EmphasizeBody {
             Some(text) => Some(parse_clip(text, limits).map_err(|e| e.in_field("bvh"))?),
             None => None,
         };
+        let plan = self.ground.plan();
         let d = EmphasisRequest::default();
         let req = EmphasisRequest {
+            // With foot locking, the body travels over the planted feet.
+            root_from_legs: plan.foot_lock.then(|| plan.feet.clone()),
             features: self
                 .features
                 .iter()
@@ -194,9 +197,9 @@ impl EmphasizeBody {
             mode: self.mode.unwrap_or(d.mode),
             cycles: self.cycles.unwrap_or(d.cycles),
             cycle: self.cycle,
+            ..d
         };
         let out = gait::emphasize(model, input.as_ref(), &req, interrupt)?;
-        let plan = self.ground.plan();
         let floor = match (&input, plan.wants_feet()) {
             (Some(clip), true) => ground::common_floor(&[clip], &plan.feet),
             _ => None,

@@ -422,7 +422,7 @@ pub fn apply(
         }
     }
     if in_place {
-        let (placed, v) = contact::in_place(&clip);
+        let (placed, v) = contact::in_place(&clip, at.cycle_frames);
         clip = placed;
         out.root_velocity = Some(v.velocity);
     }
