@@ -166,6 +166,57 @@ async fn json_output_is_the_endpoints_json_answer() {
 }
 
 #[tokio::test]
+async fn a_cut_that_does_not_close_is_a_warning_on_stderr_and_in_the_report() {
+    // No cut of a captured-like walk closes to a hundredth of a step.
+    let args = [
+        "extract-cycle",
+        "--seam-ratio-limit",
+        "0.01",
+        "--json",
+        WALK,
+    ];
+    let out = run(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let api = post_raw(
+        &app(),
+        "/v1/extract-cycle?seam_ratio_limit=0.01",
+        walk_text(),
+    )
+    .await;
+    assert_eq!(api.status, StatusCode::OK, "{}", api.text());
+    assert_eq!(out.stdout, api.body);
+    let answer: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let report = &answer["report"];
+    let warning = &report["warnings"][0];
+    assert_eq!(warning["code"], "seam-does-not-close");
+    assert_eq!(warning["seam_ratio"], report["seam_ratio"]);
+    assert_eq!(warning["limit"], 0.01);
+    assert!(
+        warning["channels"]
+            .as_array()
+            .is_some_and(|c| !c.is_empty())
+    );
+    let message = warning["message"].as_str().expect("a message");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(stderr.trim_end(), format!("warning: {message}"));
+    assert_eq!(report["closing_search"]["moved"].is_boolean(), true);
+    // At the default limit the walk's cut closes: nothing on stderr and no
+    // warnings in the report.
+    let calm = run(&["extract-cycle", "--json", WALK]);
+    assert!(
+        calm.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&calm.stderr)
+    );
+    let answer: Value = serde_json::from_slice(&calm.stdout).expect("JSON");
+    assert!(answer["report"].get("warnings").is_none(), "{answer}");
+}
+
+#[tokio::test]
 async fn plot_writes_the_endpoints_chart_to_a_file() {
     let dir = scratch("plot");
     let svg_path = dir.join("loop.svg");

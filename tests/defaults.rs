@@ -64,6 +64,11 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
                 ("refine_cut", cycle.refine_cut.to_string()),
                 ("trim_end", cycle.trim_end.to_string()),
                 ("balanced_start", cycle.balanced_start.to_string()),
+                ("seam_ratio_limit", cycle.seam_ratio_limit.to_string()),
+                (
+                    "closing_score_tolerance",
+                    cycle.closing_score_tolerance.to_string(),
+                ),
                 ("curve", cycle.include_curve.to_string()),
                 ("plot", not_asked.clone()),
             ],

@@ -1,6 +1,7 @@
 //! Cycle extraction on the real Bandai Namco clips under `$MOTIONSMITH_DATA`
 //! (175 walks from a stand, 14 runs, 14 right-hand waves). Prints the
-//! distribution of periods by style (run with `--nocapture` to see it).
+//! distribution of periods by style and the seam ratios of the cuts (run
+//! with `--nocapture` to see them).
 
 #[allow(dead_code)]
 mod common;
@@ -50,6 +51,7 @@ fn every_real_walk_has_a_stride_between_0_7_and_1_7_s_and_the_cut_closes() {
     let mut seams = Vec::new();
     let mut search_seams = Vec::new();
     let mut bad = Vec::new();
+    let mut reports = Vec::new();
     for (name, style, clip) in &walks {
         let report: CycleReport =
             cycle::find_cycle(clip, &opts, &Never).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -66,7 +68,9 @@ fn every_real_walk_has_a_stride_between_0_7_and_1_7_s_and_the_cut_closes() {
             .push(report.period_s);
         seams.push(report.seam_ratio);
         search_seams.push(report.search_seam_ratio);
+        reports.push(report);
     }
+    closing_cuts("walks", &reports);
     for (style, periods) in by_style.iter_mut() {
         periods.sort_by(f64::total_cmp);
         eprintln!(
@@ -99,11 +103,33 @@ fn every_real_walk_has_a_stride_between_0_7_and_1_7_s_and_the_cut_closes() {
     );
     assert!(bad.is_empty(), "periods outside 0.7..1.7 s: {bad:#?}");
     let closing = seams.iter().filter(|&&r| r <= 3.0).count();
-    assert!(
-        closing * 100 >= 95 * seams.len(),
+    assert_eq!(
+        closing,
+        seams.len(),
         "only {closing} of {} cuts close (seam ratio <= 3)",
         seams.len()
     );
+}
+
+/// Seam ratios of a set's reports: how many close (at most 3), the worst,
+/// printed; and every report's warning says exactly when it does not close.
+fn closing_cuts(set: &str, reports: &[CycleReport]) -> usize {
+    let mut worst: f64 = 0.0;
+    let mut widened = 0;
+    for r in reports {
+        worst = worst.max(r.seam_ratio);
+        widened += usize::from(r.closing_search.is_some());
+        assert_eq!(r.open_seam.is_some(), r.seam_ratio > 3.0, "{r:?}");
+        if let Some(open) = &r.open_seam {
+            assert!(!open.jumps.is_empty(), "{r:?}");
+        }
+    }
+    let closing = reports.iter().filter(|r| r.seam_ratio <= 3.0).count();
+    eprintln!(
+        "{set}: {closing} of {} cuts close (seam ratio <= 3), worst {worst:.2}; the wider search ran on {widened}",
+        reports.len()
+    );
+    closing
 }
 
 #[test]
@@ -111,6 +137,7 @@ fn at_least_13_of_the_14_real_runs_have_a_stride_between_0_45_and_1_s() {
     let Some(runs) = clips("run") else { return };
     assert_eq!(runs.len(), 14);
     let mut good = 0;
+    let mut reports = Vec::new();
     for (name, _, clip) in &runs {
         match cycle::find_cycle(clip, &CycleOptions::default(), &Never) {
             Ok(r) => {
@@ -121,11 +148,37 @@ fn at_least_13_of_the_14_real_runs_have_a_stride_between_0_45_and_1_s() {
                 if (0.45..=1.0).contains(&r.period_s) {
                     good += 1;
                 }
+                reports.push(r);
             }
             Err(e) => eprintln!("{name}: {} frames, {e}", clip.frames),
         }
     }
     assert!(good >= 13, "{good} of 14 runs in range");
+    assert_eq!(closing_cuts("runs", &reports), 14);
+}
+
+#[test]
+fn two_strides_cut_from_each_real_run_give_the_runs_period() {
+    let Some(runs) = clips("run") else { return };
+    for (name, _, clip) in &runs {
+        let whole = cycle::find_cycle(clip, &CycleOptions::default(), &Never)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let (start, period) = (whole.start_frame, whole.period_frames);
+        // Two strides from the cycle's start, or the last two of the clip
+        // where the cycle starts late.
+        let from = start.min(clip.frames.saturating_sub(2 * period));
+        let short = clip.slice_frames(from, from + 2 * period);
+        let r = cycle::find_cycle(&short, &CycleOptions::default(), &Never)
+            .unwrap_or_else(|e| panic!("{name}: two strides from frame {from}: {e}"));
+        eprintln!(
+            "{name}: two strides of {period} frames from frame {from}: period {} frames (refined {:.2})",
+            r.period_frames, r.period_frames_refined
+        );
+        assert!(
+            r.period_frames.abs_diff(period) <= 2,
+            "{name}: {period} frames in the whole clip, {r:?} in two strides"
+        );
+    }
 }
 
 #[test]
@@ -136,6 +189,7 @@ fn real_right_hand_waves_use_mostly_the_right_arm_and_mostly_find_a_period() {
     assert_eq!(waves.len(), 14);
     let mut good = 0;
     let (mut arm_total, mut used_total, mut arm_majority) = (0, 0, 0);
+    let mut reports = Vec::new();
     for (name, _, clip) in &waves {
         match cycle::find_cycle(clip, &CycleOptions::default(), &Never) {
             Ok(r) => {
@@ -160,6 +214,7 @@ fn real_right_hand_waves_use_mostly_the_right_arm_and_mostly_find_a_period() {
                 if (0.3..=2.5).contains(&r.period_s) {
                     good += 1;
                 }
+                reports.push(r);
             }
             Err(e) => eprintln!("{name}: {e}"),
         }
@@ -169,6 +224,7 @@ fn real_right_hand_waves_use_mostly_the_right_arm_and_mostly_find_a_period() {
     );
     assert!(arm_total * 2 > used_total, "{arm_total} of {used_total}");
     assert!(good >= 12, "{good} of 14 waves with a period in 0.3..2.5 s");
+    assert!(closing_cuts("waves", &reports) >= 13);
 }
 
 #[test]

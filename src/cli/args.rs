@@ -139,6 +139,15 @@ pub struct ExtractCycleArgs {
     /// Rank starts by peak height times the cycle-to-cycle spread ratio (default true).
     #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true")]
     pub balanced_start: Option<bool>,
+    /// Seam ratio above which the cut does not close (default 3): the
+    /// search widens to nearby starts and periods, and a cut still above
+    /// it is reported as a warning on stderr.
+    #[arg(long)]
+    pub seam_ratio_limit: Option<f64>,
+    /// Score a cut of that wider search may lose against the best
+    /// autocorrelation peak (default 0.05).
+    #[arg(long)]
+    pub closing_score_tolerance: Option<f64>,
     /// Add A(tau) at the chosen start to the report (with `--json`).
     #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true")]
     pub curve: Option<bool>,

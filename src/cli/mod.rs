@@ -343,12 +343,18 @@ fn extract_cycle(a: ExtractCycleArgs) -> Result<(), Failure> {
         refine_cut: a.refine_cut,
         trim_end: a.trim_end,
         balanced_start: a.balanced_start,
+        seam_ratio_limit: a.seam_ratio_limit,
+        closing_score_tolerance: a.closing_score_tolerance,
         curve: a.curve,
         plot: a.plot.is_some().then_some(true),
     };
     let answer = params
         .extract(&clip, false, &Never)
         .map_err(|e| Sources::one(&a.input).failure(e))?;
+    // A pipeline reads these to send the cycle on to loop repair.
+    for w in &answer.report.warnings {
+        warn(&w.message);
+    }
     emit_clip(&a.out, &answer, a.plot.as_deref())
 }
 

@@ -7,7 +7,9 @@ use utoipa::ToSchema;
 use super::answer::ClipAnswer;
 use super::problem::Problem;
 use crate::domain::bvh::Bvh;
-use crate::domain::cycle::{self, CycleError, CycleOptions, CycleReport};
+use crate::domain::cycle::{
+    self, ChannelJump, ClosingSearch, CycleError, CycleOptions, CycleReport, OpenSeam,
+};
 use crate::domain::interrupt::Interrupt;
 use crate::domain::plot;
 
@@ -64,6 +66,15 @@ pub struct CycleParams {
     /// Rank starts by peak height times the cycle-to-cycle spread ratio (default true).
     #[serde(default)]
     pub balanced_start: Option<bool>,
+    /// Seam ratio above which the cut does not close (default 3): with
+    /// `refine_cut` the search then widens to nearby starts and periods,
+    /// and a cut still above it gets a warning in the report.
+    #[serde(default)]
+    pub seam_ratio_limit: Option<f64>,
+    /// Score a cut of that wider search may lose against the best
+    /// autocorrelation peak (default 0.05).
+    #[serde(default)]
+    pub closing_score_tolerance: Option<f64>,
     /// Add A(tau) at the chosen start to the report (default false).
     #[serde(default)]
     pub curve: Option<bool>,
@@ -87,6 +98,10 @@ impl CycleParams {
             refine_cut: self.refine_cut.unwrap_or(d.refine_cut),
             trim_end: self.trim_end.unwrap_or(d.trim_end),
             balanced_start: self.balanced_start.unwrap_or(d.balanced_start),
+            seam_ratio_limit: self.seam_ratio_limit.unwrap_or(d.seam_ratio_limit),
+            closing_score_tolerance: self
+                .closing_score_tolerance
+                .unwrap_or(d.closing_score_tolerance),
             include_curve: curve || self.curve.unwrap_or(false),
             ..d
         }
@@ -154,6 +169,14 @@ pub struct CycleReportBody {
     pub search_start_frame: usize,
     pub search_period_frames: usize,
     pub search_seam_ratio: f64,
+    /// What the wider search for a closing cut tried; present only when it
+    /// ran (the cut's seam ratio was above `seam_ratio_limit`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub closing_search: Option<ClosingSearchBody>,
+    /// Present only when the cut still does not close: a pipeline can
+    /// route such a cycle to loop repair (`POST /v1/loop`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<CycleWarning>,
     /// A(tau) for tau = 0, 1, ... frames, with `curve=true`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub curve: Option<Vec<f64>>,
@@ -173,7 +196,106 @@ impl From<CycleReport> for CycleReportBody {
             search_start_frame: r.search_start_frame,
             search_period_frames: r.search_period_frames,
             search_seam_ratio: r.search_seam_ratio,
+            closing_search: r.closing_search.map(ClosingSearchBody::from),
+            warnings: r.open_seam.into_iter().map(CycleWarning::from).collect(),
             curve: r.curve,
+        }
+    }
+}
+
+/// The wider search for a closing cut: every start within two periods of
+/// the cut and every cycle length within a sixteenth of the period (at
+/// least 2 frames), ranked by how well each cut closes; the best closing
+/// cut whose score is at least `min_score` is taken.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ClosingSearchBody {
+    /// Seam ratio of the cut before this search.
+    pub seam_ratio_before: f64,
+    /// First and last start frame tried.
+    pub start_frames: [usize; 2],
+    /// Shortest and longest cycle tried, frames.
+    pub period_frames: [usize; 2],
+    /// Cuts that close better than the one before.
+    pub candidates: usize,
+    /// Of those, the cuts whose score was computed (best closing first,
+    /// at most 64) until one reached `min_score`.
+    pub scored: usize,
+    /// Lowest score a cut could have: the best autocorrelation peak minus
+    /// `closing_score_tolerance`.
+    pub min_score: f64,
+    /// Whether a better closing cut was found and taken.
+    pub moved: bool,
+}
+
+impl From<ClosingSearch> for ClosingSearchBody {
+    fn from(c: ClosingSearch) -> Self {
+        ClosingSearchBody {
+            seam_ratio_before: c.seam_ratio_before,
+            start_frames: c.start_frames,
+            period_frames: c.period_frames,
+            candidates: c.candidates,
+            scored: c.scored,
+            min_score: c.min_score,
+            moved: c.moved,
+        }
+    }
+}
+
+/// Something about the cut a caller should know.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct CycleWarning {
+    /// What kind: `seam-does-not-close` (the only kind so far).
+    pub code: String,
+    /// The warning in words.
+    pub message: String,
+    /// The cut's seam ratio.
+    pub seam_ratio: f64,
+    /// The `seam_ratio_limit` it is above.
+    pub limit: f64,
+    /// The moving channels that jump at the seam (own seam step over their
+    /// median step above the limit), largest first, at most 10.
+    pub channels: Vec<ChannelJumpBody>,
+}
+
+/// One channel's step across a seam that does not close.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ChannelJumpBody {
+    /// `Joint.Channel`.
+    pub channel: String,
+    /// First frame minus last frame of the cycle, degrees.
+    pub step_deg: f64,
+    /// That step over the channel's median frame-to-frame step.
+    pub ratio: f64,
+}
+
+impl From<OpenSeam> for CycleWarning {
+    fn from(o: OpenSeam) -> Self {
+        let names: Vec<&str> = o.jumps.iter().take(3).map(|j| j.channel.as_str()).collect();
+        CycleWarning {
+            code: "seam-does-not-close".into(),
+            message: format!(
+                "the cut does not close: seam ratio {:.2} is above {}; jumping most: {}",
+                o.seam_ratio,
+                o.limit,
+                if names.is_empty() {
+                    "no single channel".to_string()
+                } else {
+                    names.join(", ")
+                }
+            ),
+            seam_ratio: o.seam_ratio,
+            limit: o.limit,
+            channels: o.jumps.into_iter().map(ChannelJumpBody::from).collect(),
+        }
+    }
+}
+
+impl From<ChannelJump> for ChannelJumpBody {
+    fn from(j: ChannelJump) -> Self {
+        ChannelJumpBody {
+            channel: j.channel,
+            step_deg: j.step_deg,
+            ratio: j.ratio,
         }
     }
 }

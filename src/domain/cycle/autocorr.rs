@@ -99,18 +99,29 @@ impl Signals {
     /// root of the smaller over the larger of their variances summed over
     /// channels (degrees squared, so the large, clean channels dominate).
     /// 1 for a steady motion, lower while it grows from a stand or fades.
-    /// Needs `s + 2 tau <= frames`.
+    /// Where the clip ends before the next cycle does (a clip of about two
+    /// cycles), the next cycle is what remains and variances are per frame.
+    /// Needs `s + tau < frames`.
     pub fn spread_ratio(&self, s: usize, tau: usize) -> f64 {
-        let n = tau as f64;
+        let next_end = (s + 2 * tau).min(self.frames);
+        let next_len = next_end - s - tau;
+        // Equal windows compare sums (as the ranking always has); only a
+        // short next cycle needs the per-frame scale.
+        let scale = if next_len == tau {
+            1.0
+        } else {
+            tau as f64 / next_len as f64
+        };
         let (mut v1, mut v2) = (0.0, 0.0);
         for (p1, p2) in self.p1.iter().zip(&self.p2) {
             let var = |a: usize, b: usize| {
                 let s1 = p1[b] - p1[a];
-                (p2[b] - p2[a] - s1 * s1 / n).max(0.0)
+                (p2[b] - p2[a] - s1 * s1 / (b - a) as f64).max(0.0)
             };
             v1 += var(s, s + tau);
-            v2 += var(s + tau, s + 2 * tau);
+            v2 += var(s + tau, next_end);
         }
+        v2 *= scale;
         let hi = v1.max(v2);
         if hi <= 0.0 {
             0.0

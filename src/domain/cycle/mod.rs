@@ -14,6 +14,16 @@
 //!    `[S, S + T)`. With `refine_cut` (on by default) the cut then moves by
 //!    up to `max_cut_shift` frames in start and one in length where that
 //!    closes the loop better at almost the same score.
+//! 5. Where the cut still does not close (seam ratio above
+//!    [`CycleOptions::seam_ratio_limit`]), a wider search over starts
+//!    within two periods and lengths within a sixteenth of the period takes
+//!    the best closing cut whose score stays near the best peak
+//!    ([`ClosingSearch`]); a cut that still does not close is reported
+//!    ([`OpenSeam`]).
+//!
+//! A clip needs two cycles of the shortest period to be searched at all,
+//! and shows a period of T frames from 2 (T - w) frames on (w the
+//! derivative's half window), so two strides are enough.
 //!
 //! Cost: prefix sums for window means and variances, lagged products by
 //! block FFT, and a coarse-to-fine search over S on long clips keep it near
@@ -44,13 +54,24 @@ use crate::domain::bvh::Bvh;
 use crate::domain::interrupt::{Interrupt, Interrupted, Never};
 use autocorr::{LagSums, Signals};
 use savgol::{PeakRule, parabolic_offset};
-use search::{Plan, Strategy};
+use search::{Plan, Strategy, Windows};
 
 /// Longest period searched, in frames (20 s at 120 fps): bounds memory and time.
 pub const MAX_PERIOD_FRAMES: usize = 2400;
 
 /// Default of [`CycleOptions::energy_share`].
 pub const ENERGY_SHARE_DEFAULT: f64 = 1.0;
+
+/// Default of [`CycleOptions::seam_ratio_limit`].
+pub const SEAM_RATIO_LIMIT_DEFAULT: f64 = 3.0;
+
+/// The wider search for a closing cut looks at starts within this many
+/// periods of the cut either side.
+const CLOSING_START_PERIODS: usize = 2;
+/// ... and at lengths within this fraction of the period (at least 2 frames).
+const CLOSING_LENGTH_SHARE: f64 = 1.0 / 16.0;
+/// An [`OpenSeam`] names at most this many channels.
+const OPEN_SEAM_CHANNELS: usize = 10;
 
 /// Settings of the extraction. Periods are in seconds.
 #[derive(Debug, Clone, PartialEq)]
@@ -98,6 +119,14 @@ pub struct CycleOptions {
     pub max_cut_shift: usize,
     /// Score the moved cut may lose against the found one. Default 0.02.
     pub cut_score_tolerance: f64,
+    /// A cut whose seam ratio is above this does not close: with
+    /// `refine_cut` the search widens (see [`ClosingSearch`]), and a cut
+    /// still above it carries an [`OpenSeam`] in the report. Default 3
+    /// (the paper's method gives about 1.5 on real walks).
+    pub seam_ratio_limit: f64,
+    /// Score a cut of the wider search may lose against the search's best
+    /// peak. Default 0.05.
+    pub closing_score_tolerance: f64,
     /// Return A(tau) at the chosen start in the report. Default off.
     pub include_curve: bool,
 }
@@ -117,6 +146,8 @@ impl Default for CycleOptions {
             refine_cut: true,
             max_cut_shift: 2,
             cut_score_tolerance: 0.02,
+            seam_ratio_limit: SEAM_RATIO_LIMIT_DEFAULT,
+            closing_score_tolerance: 0.05,
             include_curve: false,
         }
     }
@@ -155,8 +186,65 @@ pub struct CycleReport {
     pub search_period_frames: usize,
     /// Seam ratio of the cut the search found.
     pub search_seam_ratio: f64,
+    /// What the wider search for a closing cut tried; `None` when the
+    /// cut closed without it (or `refine_cut` is off).
+    pub closing_search: Option<ClosingSearch>,
+    /// Set when the cut still does not close: the seam ratio is above
+    /// [`CycleOptions::seam_ratio_limit`]. Loop repair smooths such a seam.
+    pub open_seam: Option<OpenSeam>,
     /// A(tau) for tau = 0, 1, ... frames at `start_frame`, when asked for.
     pub curve: Option<Vec<f64>>,
+}
+
+/// The wider search that runs when the cut's seam ratio is above
+/// [`CycleOptions::seam_ratio_limit`]: every start within two periods of
+/// the cut and every length within a sixteenth of the period (at least 2
+/// frames), ranked by how well the cut closes; the best closing one whose
+/// score (the autocorrelation from its start at its length, which is how
+/// alike one cycle is to the next over the rest of the clip) is within
+/// [`CycleOptions::closing_score_tolerance`] of the search's best peak wins.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosingSearch {
+    /// Seam ratio of the cut before the wider search.
+    pub seam_ratio_before: f64,
+    /// First and last start frame tried.
+    pub start_frames: [usize; 2],
+    /// Shortest and longest cycle tried, frames.
+    pub period_frames: [usize; 2],
+    /// Cuts that close better than the one before (measured in that
+    /// cut's median steps).
+    pub candidates: usize,
+    /// Of those, the cuts whose score was computed, best closing first,
+    /// until one reached `min_score` (at most 64).
+    pub scored: usize,
+    /// Lowest score a cut could have: the best peak minus the tolerance.
+    pub min_score: f64,
+    /// Whether a better closing cut was found (and taken).
+    pub moved: bool,
+}
+
+/// A cut that does not close.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OpenSeam {
+    /// The cut's seam ratio.
+    pub seam_ratio: f64,
+    /// The limit it is above ([`CycleOptions::seam_ratio_limit`]).
+    pub limit: f64,
+    /// The moving channels whose own seam step is above the limit times
+    /// their median step, largest first (at most 10).
+    pub jumps: Vec<ChannelJump>,
+}
+
+/// One channel's step across an open seam.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChannelJump {
+    /// `Joint.Channel` (`column <c>` for [`find_cycle_in_columns`]).
+    pub channel: String,
+    /// Step from the cycle's last frame back to its first, degrees (signed:
+    /// first minus last).
+    pub step_deg: f64,
+    /// That step over the channel's median frame-to-frame step in the cycle.
+    pub ratio: f64,
 }
 
 /// Why no cycle was extracted.
@@ -302,10 +390,14 @@ fn peak_rule(opts: &CycleOptions, frame_time_s: f64) -> Result<PeakRule, CycleEr
         ("min_prominence", opts.min_prominence),
         ("stride_margin", opts.stride_margin),
         ("cut_score_tolerance", opts.cut_score_tolerance),
+        ("closing_score_tolerance", opts.closing_score_tolerance),
     ] {
         if !(v.is_finite() && (0.0..=2.0).contains(&v)) {
             return Err(invalid(field, "must be in [0, 2]"));
         }
+    }
+    if !(opts.seam_ratio_limit.is_finite() && opts.seam_ratio_limit > 0.0) {
+        return Err(invalid("seam_ratio_limit", "must be a positive number"));
     }
     if opts.max_cut_shift > 10 {
         return Err(invalid("max_cut_shift", "must be at most 10 frames"));
@@ -357,16 +449,14 @@ fn analyse(
 ) -> Result<CycleReport, CycleError> {
     let rule = peak_rule(opts, frame_time_s)?;
     let frames = columns.first().map_or(0, Vec::len);
-    let mut plan = Plan::new(rule);
-    // `plan` may be narrowed to a trimmed stretch below.
-    plan.balanced = opts.balanced_start;
-    if frames < plan.min_remaining() {
+    let whole = Plan::new(rule, Windows::Whole, opts.balanced_start);
+    let short = Plan::new(rule, Windows::Short, opts.balanced_start);
+    if frames < short.min_remaining() {
         return Err(CycleError::TooShort {
             frames,
-            needed: plan.min_remaining(),
+            needed: short.min_remaining(),
         });
     }
-    plan.lags = plan.lags.min(frames / 2);
     let kept = channels::select_by_range(columns, opts.epsilon, opts.energy_share);
     // The seam is judged on every moving channel, not only the ones that
     // carry the period: a small channel that jumps at the seam still shows.
@@ -376,30 +466,35 @@ fn analyse(
         return Err(CycleError::NoMovingChannels);
     }
     let kept_cols: Vec<Vec<f64>> = kept.iter().map(|&c| columns[c].clone()).collect();
-    let mut sig = Signals::new(&kept_cols);
-    let mut result = search::search(&sig, &plan, strategy, interrupt)?;
-    if opts.trim_end
-        && let Some(end) = trimmed_end(&kept_cols, &plan, strategy, interrupt)?
-        && end < frames
-        && end >= plan.min_remaining()
+    // Windows of whole cycles first; windows a little short of a cycle
+    // only where those show no period (a clip of about two cycles): short
+    // windows correlate higher by chance, and on the shared waves late
+    // starts with them won over better cuts.
+    let mut result = if frames >= whole.min_remaining() {
+        search_stretch(&kept_cols, whole, opts.trim_end, strategy, interrupt)?
+    } else {
+        None
+    };
+    if result
+        .as_ref()
+        .is_none_or(|r| r.found.peak.height < opts.threshold)
+        && let Some(r) = search_stretch(&kept_cols, short, opts.trim_end, strategy, interrupt)?
+        && result
+            .as_ref()
+            .is_none_or(|b| r.found.peak.height > b.found.peak.height)
     {
-        let cols: Vec<Vec<f64>> = kept_cols.iter().map(|c| c[..end].to_vec()).collect();
-        let trimmed = Signals::new(&cols);
-        let mut trimmed_plan = plan;
-        trimmed_plan.lags = plan.lags.min(end / 2);
-        if let Some(r) = search::search(&trimmed, &trimmed_plan, strategy, interrupt)?
-            && result.as_ref().is_none_or(|b| r.0.rank > b.0.rank)
-        {
-            result = Some(r);
-            sig = trimmed;
-            plan = trimmed_plan;
-        }
+        result = Some(r);
     }
     let no_peak = || CycleError::NoPeak {
         min_period_s: opts.min_period_s,
         max_period_s: opts.max_period_s,
     };
-    let (found, mut state) = result.ok_or_else(no_peak)?;
+    let Searched {
+        found,
+        mut state,
+        sig,
+        plan,
+    } = result.ok_or_else(no_peak)?;
     if found.peak.height < opts.threshold {
         return Err(CycleError::NotPeriodic {
             score: found.peak.height,
@@ -414,7 +509,7 @@ fn analyse(
         len: found.peak.lag,
         score: found.peak.height,
     };
-    let cut = if opts.refine_cut {
+    let mut cut = if opts.refine_cut {
         seam::adjust_cut(
             &sig,
             &pose,
@@ -427,6 +522,55 @@ fn analyse(
     } else {
         searched
     };
+    let mut seam_ratio = seam::seam_ratio(&pose, cut.start, cut.len);
+    let mut closing_search = None;
+    if opts.refine_cut && seam_ratio > opts.seam_ratio_limit {
+        let reach = seam::Reach {
+            starts: CLOSING_START_PERIODS * cut.len,
+            lengths: ((cut.len as f64 * CLOSING_LENGTH_SHARE).round() as usize).max(2),
+            min_len: rule.min_period,
+            max_len: rule.max_period,
+            min_score: searched.score - opts.closing_score_tolerance,
+        };
+        let (closed, tried) = seam::close_cut(&sig, &pose, cut, reach);
+        let closed_ratio = seam::seam_ratio(&pose, closed.start, closed.len);
+        // Judged on the fixed scale, a cut can still close worse on its own.
+        let moved = closed != cut && closed_ratio < seam_ratio;
+        closing_search = Some(ClosingSearch {
+            seam_ratio_before: seam_ratio,
+            start_frames: tried.starts,
+            period_frames: tried.lengths,
+            candidates: tried.candidates,
+            scored: tried.scored,
+            min_score: reach.min_score,
+            moved,
+        });
+        if moved {
+            cut = closed;
+            seam_ratio = closed_ratio;
+        }
+    }
+    let open_seam = (seam_ratio > opts.seam_ratio_limit).then(|| {
+        let mut jumps: Vec<ChannelJump> = seam::channel_seams(&pose, cut.start, cut.len)
+            .into_iter()
+            .zip(&moving)
+            .filter_map(|(ratio, &c)| {
+                let ratio = ratio.filter(|r| *r > opts.seam_ratio_limit)?;
+                Some(ChannelJump {
+                    channel: labels[c].clone(),
+                    step_deg: columns[c][cut.start] - columns[c][cut.start + cut.len - 1],
+                    ratio,
+                })
+            })
+            .collect();
+        jumps.sort_by(|a, b| b.ratio.total_cmp(&a.ratio));
+        jumps.truncate(OPEN_SEAM_CHANNELS);
+        OpenSeam {
+            seam_ratio,
+            limit: opts.seam_ratio_limit,
+            jumps,
+        }
+    });
     let curve = opts
         .include_curve
         .then(|| curve_at(&sig, &plan, &mut state, cut.start));
@@ -439,12 +583,66 @@ fn analyse(
         score: cut.score,
         channels_used: kept.iter().map(|&c| labels[c].clone()).collect(),
         channel_indices: kept.iter().map(|&c| index[c]).collect(),
-        seam_ratio: seam::seam_ratio(&pose, cut.start, cut.len),
+        seam_ratio,
         search_start_frame: searched.start,
         search_period_frames: searched.len,
         search_seam_ratio: seam::seam_ratio(&pose, searched.start, searched.len),
+        closing_search,
+        open_seam,
         curve,
     })
+}
+
+/// The best start of one search: the peak, the lagged sums there, and the
+/// stretch and plan it was found with.
+struct Searched {
+    found: search::Found,
+    state: LagSums,
+    sig: Signals,
+    plan: Plan,
+}
+
+/// The search over the whole clip and, with `trim_end`, over the periodic
+/// stretch the reversed search finds; the better ranked of the two.
+fn search_stretch(
+    kept_cols: &[Vec<f64>],
+    plan: Plan,
+    trim_end: bool,
+    strategy: Strategy,
+    interrupt: &dyn Interrupt,
+) -> Result<Option<Searched>, Interrupted> {
+    let frames = kept_cols.first().map_or(0, Vec::len);
+    let mut plan = plan;
+    plan.lags = plan.usable_lags(frames, 0);
+    let sig = Signals::new(kept_cols);
+    let mut result =
+        search::search(&sig, &plan, strategy, interrupt)?.map(|(found, state)| Searched {
+            found,
+            state,
+            sig,
+            plan,
+        });
+    if trim_end
+        && let Some(end) = trimmed_end(kept_cols, &plan, strategy, interrupt)?
+        && end < frames
+        && end >= plan.min_remaining()
+    {
+        let cols: Vec<Vec<f64>> = kept_cols.iter().map(|c| c[..end].to_vec()).collect();
+        let trimmed = Signals::new(&cols);
+        let mut trimmed_plan = plan;
+        trimmed_plan.lags = plan.usable_lags(end, 0);
+        if let Some((found, state)) = search::search(&trimmed, &trimmed_plan, strategy, interrupt)?
+            && result.as_ref().is_none_or(|b| found.rank > b.found.rank)
+        {
+            result = Some(Searched {
+                found,
+                state,
+                sig: trimmed,
+                plan: trimmed_plan,
+            });
+        }
+    }
+    Ok(result)
 }
 
 /// The end of the periodic stretch: the start the search finds on the

@@ -41,15 +41,23 @@ pub(super) fn median_steps(cols: &[Vec<f64>], start: usize, end: usize) -> Vec<f
 /// the cycle, then the median over channels. Channels that do not move in
 /// the cycle are left out; 0 when none moves.
 pub(super) fn seam_ratio(cols: &[Vec<f64>], start: usize, len: usize) -> f64 {
-    let end = start + len;
-    let steps = median_steps(cols, start, end);
-    let mut ratios: Vec<f64> = cols
-        .iter()
-        .zip(&steps)
-        .filter(|(_, s)| **s > 0.0)
-        .map(|(x, s)| (x[start] - x[end - 1]).abs() / s)
+    let mut ratios: Vec<f64> = channel_seams(cols, start, len)
+        .into_iter()
+        .flatten()
         .collect();
     median(&mut ratios).unwrap_or(0.0)
+}
+
+/// Per channel, the step from the cycle's last frame back to its first over
+/// the channel's median step in the cycle; `None` for a channel that does
+/// not move in the cycle.
+pub(super) fn channel_seams(cols: &[Vec<f64>], start: usize, len: usize) -> Vec<Option<f64>> {
+    let end = start + len;
+    let steps = median_steps(cols, start, end);
+    cols.iter()
+        .zip(&steps)
+        .map(|(x, &s)| (s > 0.0).then(|| (x[start] - x[end - 1]).abs() / s))
+        .collect()
 }
 
 /// Root mean square over channels of `(x[start + len] - x[start]) / step`:
@@ -131,6 +139,105 @@ pub(super) fn adjust_cut(
     best
 }
 
+/// Most candidates [`close_cut`] computes a score for: each costs a
+/// correlation over the rest of the clip.
+const MAX_SCORED: usize = 64;
+
+/// How far [`close_cut`] looks around a cut, and what it may lose.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Reach {
+    /// Starts within this many frames either side of the cut's start.
+    pub starts: usize,
+    /// Lengths within this many frames of the cut's length.
+    pub lengths: usize,
+    pub min_len: usize,
+    pub max_len: usize,
+    /// Lowest score a cut may have.
+    pub min_score: f64,
+}
+
+/// What [`close_cut`] looked at.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Tried {
+    pub starts: [usize; 2],
+    pub lengths: [usize; 2],
+    /// Cuts whose closure was measured.
+    pub candidates: usize,
+    /// Cuts whose score was computed, best closing first, until one had
+    /// at least the lowest score.
+    pub scored: usize,
+}
+
+/// The median over channels of the seam step `|x[start] - x[start + len -
+/// 1]|` in units of `steps` (one step per channel, 0 for a still channel,
+/// which is left out).
+fn seam_in_steps(cols: &[Vec<f64>], steps: &[f64], start: usize, len: usize) -> f64 {
+    let mut ratios: Vec<f64> = cols
+        .iter()
+        .zip(steps)
+        .filter(|(_, s)| **s > 0.0)
+        .map(|(x, s)| (x[start] - x[start + len - 1]).abs() / s)
+        .collect();
+    median(&mut ratios).unwrap_or(0.0)
+}
+
+/// The cut within `reach` of `cut` whose seam over the `pose` columns is
+/// smallest (measured in the median steps of `cut`, so that every
+/// candidate is judged on one scale) among those whose score on `sig` is
+/// at least `reach.min_score`. Candidates are ranked by their seam first
+/// and scored in that order, so only the few that close best cost a
+/// correlation. Keeps `cut` when nothing closes better.
+pub(super) fn close_cut(sig: &Signals, pose: &[Vec<f64>], cut: Cut, reach: Reach) -> (Cut, Tried) {
+    let frames = sig.frames;
+    let steps = median_steps(pose, cut.start, cut.start + cut.len);
+    let lengths = [
+        cut.len
+            .saturating_sub(reach.lengths)
+            .max(reach.min_len.max(2)),
+        (cut.len + reach.lengths).min(reach.max_len),
+    ];
+    let starts = [
+        cut.start.saturating_sub(reach.starts),
+        cut.start + reach.starts,
+    ];
+    let current = seam_in_steps(pose, &steps, cut.start, cut.len);
+    let mut candidates: Vec<(f64, usize, usize)> = Vec::new();
+    for len in lengths[0]..=lengths[1] {
+        // The score needs a whole cycle of overlap, as in `adjust_cut`.
+        let last = (frames.saturating_sub(2 * len)).min(starts[1]);
+        for start in starts[0]..=last {
+            let seam = seam_in_steps(pose, &steps, start, len);
+            if seam < current {
+                candidates.push((seam, start, len));
+            }
+        }
+    }
+    // Ties go to the cut nearest the found one, then the earlier start.
+    candidates.sort_by(|a, b| {
+        a.0.total_cmp(&b.0)
+            .then(a.1.abs_diff(cut.start).cmp(&b.1.abs_diff(cut.start)))
+            .then(a.2.abs_diff(cut.len).cmp(&b.2.abs_diff(cut.len)))
+            .then(a.1.cmp(&b.1))
+    });
+    let mut tried = Tried {
+        starts: [
+            starts[0],
+            starts[1].min(frames.saturating_sub(2 * lengths[0])),
+        ],
+        lengths,
+        candidates: candidates.len(),
+        scored: 0,
+    };
+    for &(_, start, len) in candidates.iter().take(MAX_SCORED) {
+        tried.scored += 1;
+        let score = sig.mean_at(start, len);
+        if score >= reach.min_score {
+            return (Cut { start, len, score }, tried);
+        }
+    }
+    (cut, tried)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -172,6 +279,44 @@ mod tests {
         let adjusted = adjust_cut(&sig, &sig.cols, found, 2, 5, 100, 0.05);
         assert_eq!(adjusted.len, 30);
         assert!(adjusted.score > found.score, "{adjusted:?}");
+    }
+
+    #[test]
+    fn the_wider_search_brings_a_cut_three_frames_too_long_back_to_the_period() {
+        let cols = vec![
+            sine(30.0, 300, 0.0),
+            sine(30.0, 300, 1.0),
+            sine(15.0, 300, 0.3),
+        ];
+        let sig = Signals::new(&cols);
+        let cut = Cut {
+            start: 50,
+            len: 33,
+            score: sig.mean_at(50, 33),
+        };
+        let reach = Reach {
+            starts: 60,
+            lengths: 3,
+            min_len: 5,
+            max_len: 100,
+            min_score: 0.9,
+        };
+        let (closed, tried) = close_cut(&sig, &sig.cols, cut, reach);
+        assert_eq!(closed.len, 30, "{closed:?}");
+        assert!(closed.start.abs_diff(50) <= 60, "{closed:?}");
+        assert!(closed.score > 0.99, "{closed:?}");
+        assert!(seam_ratio(&cols, closed.start, closed.len) < 1.5);
+        assert_eq!(tried.lengths, [30, 36]);
+        assert_eq!(tried.starts[0], 0);
+        assert!(tried.candidates > 0 && tried.scored >= 1, "{tried:?}");
+        // With a score nothing reaches, the cut stays.
+        let strict = Reach {
+            min_score: 1.5,
+            ..reach
+        };
+        let (kept, tried) = close_cut(&sig, &sig.cols, cut, strict);
+        assert_eq!(kept, cut);
+        assert_eq!(tried.scored, tried.candidates.min(MAX_SCORED));
     }
 
     #[test]

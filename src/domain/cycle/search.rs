@@ -39,6 +39,16 @@ pub(super) struct Found {
     pub rank: f64,
 }
 
+/// How long the two windows compared at a lag must be.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Windows {
+    /// A whole cycle each, and the peak finder's derivative inside them.
+    Whole,
+    /// Down to a cycle less twice the derivative's half window: for clips
+    /// of about two cycles, where whole windows show no period.
+    Short,
+}
+
 /// Everything the search needs besides the signals.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Plan {
@@ -49,27 +59,52 @@ pub(super) struct Plan {
     /// Rank starts by the variance-balanced coefficient at the peak instead
     /// of the peak height itself.
     pub balanced: bool,
+    pub windows: Windows,
 }
 
 impl Plan {
-    pub fn new(rule: PeakRule) -> Plan {
+    pub fn new(rule: PeakRule, windows: Windows, balanced: bool) -> Plan {
         Plan {
             rule,
             lags: rule.max_period + rule.half_window + 2,
-            balanced: true,
+            balanced,
+            windows,
         }
     }
 
-    /// Fewest frames from S to the end for a peak at the minimum period to
-    /// be seen with at least one full cycle of overlap.
+    /// Fewest frames from S to the end for a peak at the shortest period
+    /// to be seen: two of those cycles (short windows), and the
+    /// derivative's reach past each (whole windows).
     pub fn min_remaining(&self) -> usize {
-        2 * (self.rule.min_period + self.rule.half_window + 1)
+        match self.windows {
+            Windows::Whole => 2 * (self.rule.min_period + self.rule.half_window + 1),
+            Windows::Short => 2 * self.rule.min_period,
+        }
     }
 
-    /// The largest lag usable from `start`: the windows keep at least
-    /// `lag` frames (one cycle compared with the next).
+    /// The longest period that can be seen from `start`, frames. With
+    /// whole windows, half the frames left less the derivative's half
+    /// window w and one: a period of T frames needs 2 (T + w + 1) frames,
+    /// so a clip of two strides shows only its step. With short windows,
+    /// half the frames left plus w: a clip of exactly two cycles shows its
+    /// period even when the peak falls a frame or two late, and the
+    /// shortest clip showing T holds 2 (T - w) frames (the windows compared
+    /// at T then hold T - 2w frames each, most of a cycle).
+    pub fn longest_visible(&self, frames: usize, start: usize) -> usize {
+        let half = (frames - start) / 2;
+        match self.windows {
+            Windows::Whole => half.saturating_sub(self.rule.half_window + 1),
+            Windows::Short => half + self.rule.half_window,
+        }
+    }
+
+    /// The largest lag computed from `start`: the longest visible period
+    /// plus the derivative's reach past it (the peak rule needs the
+    /// smoothed derivative one frame beyond a peak), and at least one frame
+    /// left in each window.
     pub fn usable_lags(&self, frames: usize, start: usize) -> usize {
-        self.lags.min((frames - start) / 2)
+        let reach = self.longest_visible(frames, start) + self.rule.half_window + 1;
+        self.lags.min(reach).min(frames - start - 1)
     }
 
     /// Last start frame that can still show a peak.
@@ -287,14 +322,15 @@ mod tests {
             .collect()
     }
 
-    fn plan(min_period: usize, max_period: usize) -> Plan {
-        Plan::new(PeakRule {
+    fn plan(min_period: usize, max_period: usize, windows: Windows) -> Plan {
+        let rule = PeakRule {
             min_period,
             max_period,
             half_window: 2,
             prominence: 0.1,
             stride_margin: 0.05,
-        })
+        };
+        Plan::new(rule, windows, true)
     }
 
     /// The peak rule with its longest period capped to what `upto` lags
@@ -324,12 +360,14 @@ mod tests {
             if let Some(peak) = first_peak(&curve, &rule) {
                 let rank = if plan.balanced {
                     let t = peak.lag;
+                    // Per frame: the next cycle may be cut short by the clip's end.
                     let var = |c: &[f64]| {
-                        let m = c.iter().sum::<f64>() / t as f64;
-                        c.iter().map(|v| (v - m).powi(2)).sum::<f64>()
+                        let m = c.iter().sum::<f64>() / c.len() as f64;
+                        c.iter().map(|v| (v - m).powi(2)).sum::<f64>() / c.len() as f64
                     };
+                    let next = (s + 2 * t).min(frames);
                     let v1: f64 = cols.iter().map(|x| var(&x[s..s + t])).sum();
-                    let v2: f64 = cols.iter().map(|x| var(&x[s + t..s + 2 * t])).sum();
+                    let v2: f64 = cols.iter().map(|x| var(&x[s + t..next])).sum();
                     peak.height * (v1.min(v2) / v1.max(v2)).sqrt()
                 } else {
                     peak.height
@@ -355,11 +393,14 @@ mod tests {
             (70, 17.0, 240, 3, false),
             (30, 21.0, 160, 4, false),
         ];
-        for (lead, period, frames, seed, balanced) in cases {
+        let windows = [Windows::Whole, Windows::Short];
+        for ((lead, period, frames, seed, balanced), windows) in
+            cases.into_iter().zip(windows.into_iter().cycle())
+        {
             let cols = lead_in_columns(lead, period, frames, seed);
             let plan = Plan {
                 balanced,
-                ..plan(8, 60)
+                ..plan(8, 60, windows)
             };
             let want = direct_search(&cols, &plan).expect("a peak");
             let (got, _) = search(&Signals::new(&cols), &plan, Strategy::Exhaustive, &Never)
@@ -386,13 +427,22 @@ mod tests {
     fn the_partial_curve_gives_the_peak_of_the_whole_curve_at_every_start() {
         // Periods from short to near the longest lag, with and without a
         // stand, so peaks fall early, late and beyond the first prefix.
-        for (case, (lead, period)) in [(0, 9.0), (40, 23.0), (10, 41.5), (0, 58.0), (80, 13.0)]
-            .into_iter()
-            .enumerate()
+        let windows = [Windows::Whole, Windows::Short];
+        for (case, ((lead, period), windows)) in [
+            (0, 9.0),
+            (40, 23.0),
+            (10, 41.5),
+            (0, 58.0),
+            (80, 13.0),
+            (0, 41.5),
+        ]
+        .into_iter()
+        .zip(windows.into_iter().cycle())
+        .enumerate()
         {
             let cols = lead_in_columns(lead, period, 260, case as u64 + 10);
             let sig = Signals::new(&cols);
-            let plan = plan(8, 60);
+            let plan = plan(8, 60, windows);
             let mut sums = LagSums::at_end(&sig, plan.lags);
             let mut hint = 0;
             let mut seen = 0;
@@ -417,7 +467,7 @@ mod tests {
     #[test]
     fn coarse_to_fine_agrees_with_the_exhaustive_search_on_a_long_clip() {
         let cols = lead_in_columns(300, 37.0, 3000, 5);
-        let plan = plan(8, 90);
+        let plan = plan(8, 90, Windows::Whole);
         let sig = Signals::new(&cols);
         let (all, _) = search(&sig, &plan, Strategy::Exhaustive, &Never)
             .expect("not interrupted")

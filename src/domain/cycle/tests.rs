@@ -2,9 +2,10 @@
 //! and against clips that must be refused.
 
 use super::*;
+use crate::domain::bvh::Axis;
 use crate::domain::motion::rotation::euler_twin;
 use crate::domain::rng::SplitMix64;
-use crate::domain::synth::{self, SynthMotion, WalkerParams};
+use crate::domain::synth::{self, StyleShift, SynthMotion, WalkerParams};
 
 fn walk(fps: f64, period: f64, lead: usize, cycles: f64, noise: f64, seed: u64) -> Bvh {
     let params = WalkerParams {
@@ -286,11 +287,12 @@ fn a_single_slow_sweep_of_every_joint_is_not_periodic() {
 
 #[test]
 fn a_clip_too_short_for_two_cycles_says_so() {
-    let clip = walk(30.0, 32.0, 0, 0.5, 0.0, 1);
+    // Two cycles of the shortest period (0.25 s, 8 frames at 30 fps) is the least.
+    let clip = walk(30.0, 32.0, 0, 0.45, 0.0, 1);
     match find_cycle(&clip, &CycleOptions::default(), &Never) {
         Err(CycleError::TooShort { frames, needed }) => {
-            assert_eq!(frames, 16);
-            assert!(needed > frames);
+            assert_eq!(frames, 15);
+            assert_eq!(needed, 16);
         }
         other => panic!("{other:?}"),
     }
@@ -473,5 +475,252 @@ fn assert_not_periodic(err: &CycleError) {
             CycleError::NotPeriodic { .. } | CycleError::NoPeak { .. }
         ),
         "{err:?}"
+    );
+}
+
+/// A walk whose frames go over from `from` to `to` (same skeleton, period
+/// and length) between the frames `fade[0]` and `fade[1]`, value by value:
+/// a slow drift when the fade spans the clip, a change of style mid-clip
+/// when it is short.
+fn crossfade(from: &WalkerParams, to: &WalkerParams, fade: [usize; 2]) -> Bvh {
+    let a = synth::walker(from).expect("valid walker parameters");
+    let b = synth::walker(to).expect("valid walker parameters");
+    let mut out = a.clone();
+    let span = (fade[1] - fade[0]).max(1) as f64;
+    for f in 0..out.frames {
+        let w = (f.saturating_sub(fade[0]) as f64 / span).min(1.0);
+        let (ra, rb) = (a.frame(f), b.frame(f));
+        for (c, v) in out.frame_mut(f).iter_mut().enumerate() {
+            *v = (1.0 - w) * ra[c] + w * rb[c];
+        }
+    }
+    out
+}
+
+/// The walks that make closing hard, at 24, 30 and 120 fps, with a stride of
+/// about 1.1 s: (name, fps, true period in frames, clip).
+fn hard_to_close() -> Vec<(String, f64, f64, Bvh)> {
+    let mut out = Vec::new();
+    for (fps, period) in [(24.0, 26.5), (30.0, 33.0), (120.0, 132.0)] {
+        let base = WalkerParams {
+            fps,
+            period_frames: period,
+            lead_in_frames: (period * 0.8) as usize,
+            frames: (period * 7.0) as usize,
+            noise_deg: 0.2,
+            seed: fps as u64,
+            ..WalkerParams::default()
+        };
+        let frames = base.frames;
+        // Amplitude from 0.8 to 1.2 of the walker's over the whole clip.
+        let drift = crossfade(
+            &WalkerParams {
+                amplitude_scale: 0.8,
+                ..base.clone()
+            },
+            &WalkerParams {
+                amplitude_scale: 1.2,
+                ..base.clone()
+            },
+            [base.lead_in_frames, frames],
+        );
+        out.push((format!("drift at {fps} fps"), fps, period, drift));
+        // Arms lower and knees more bent from the middle on, over a third of
+        // a stride.
+        let styled = WalkerParams {
+            styles: vec![
+                StyleShift::new("UpperArm_L", Axis::Z, 8.0),
+                StyleShift::new("UpperArm_R", Axis::Z, -8.0),
+                StyleShift::new("LowerLeg_L", Axis::X, 6.0),
+                StyleShift::new("LowerLeg_R", Axis::X, 6.0),
+                StyleShift::new("Spine", Axis::X, 5.0),
+            ],
+            ..base.clone()
+        };
+        let middle = frames / 2;
+        let change = crossfade(&base, &styled, [middle, middle + (period / 3.0) as usize]);
+        out.push((format!("style change at {fps} fps"), fps, period, change));
+        let noisy = synth::walker(&WalkerParams {
+            noise_deg: 1.0,
+            ..base.clone()
+        })
+        .expect("valid walker parameters");
+        out.push((
+            format!("1 degree of noise at {fps} fps"),
+            fps,
+            period,
+            noisy,
+        ));
+    }
+    out
+}
+
+#[test]
+fn walks_that_drift_change_style_or_are_noisy_give_a_closing_cut_and_their_period() {
+    for (name, _, period, clip) in hard_to_close() {
+        let report = find_cycle(&clip, &CycleOptions::default(), &Never)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let case = format!("{name}: {report:?}");
+        assert!(report.seam_ratio <= 3.0, "{case}");
+        assert!(report.open_seam.is_none(), "{case}");
+        assert!(
+            (report.period_frames as f64 - period).abs() <= 1.0,
+            "{case}"
+        );
+        assert!(
+            (report.period_frames_refined - period).abs() <= 1.0,
+            "{case}"
+        );
+    }
+}
+
+#[test]
+fn a_seam_that_cannot_close_is_searched_wider_and_then_reported_with_its_channels() {
+    // Two channels swing with a period of 24 frames; three climb 0.3 degree
+    // a frame while they wobble with it: every cycle of those ends about 7
+    // degrees above where it started, whatever the cut.
+    let cols: Vec<Vec<f64>> = (0..5)
+        .map(|k| {
+            (0..200)
+                .map(|f| {
+                    let w = std::f64::consts::TAU * f as f64 / 24.0 + 0.7 * k as f64;
+                    if k < 2 {
+                        15.0 * w.sin()
+                    } else {
+                        0.3 * f as f64 + 3.0 * w.sin()
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let report =
+        find_cycle_in_columns(&cols, 1.0 / 30.0, &CycleOptions::default()).expect("periodic");
+    // The wider search may shorten the cut by a frame (a smaller climb).
+    assert!(report.period_frames.abs_diff(24) <= 1, "{report:?}");
+    assert!(
+        (report.period_frames_refined - 24.0).abs() < 0.1,
+        "{report:?}"
+    );
+    let tried = report
+        .closing_search
+        .as_ref()
+        .expect("the wider search ran");
+    assert!(tried.seam_ratio_before > 3.0, "{tried:?}");
+    // Two frames either side of the cut's length at least (a sixteenth of 24).
+    let [shortest, longest] = tried.period_frames;
+    assert!(
+        shortest <= 24 && longest >= 24 && longest - shortest >= 4,
+        "{tried:?}"
+    );
+    assert!(
+        tried.start_frames[1] - tried.start_frames[0] >= 48,
+        "{tried:?}"
+    );
+    let open = report.open_seam.as_ref().expect("the seam stays open");
+    assert_eq!(open.seam_ratio, report.seam_ratio);
+    assert!(open.seam_ratio > 3.0 && open.limit == 3.0, "{open:?}");
+    assert!(!open.jumps.is_empty(), "{open:?}");
+    for pair in open.jumps.windows(2) {
+        assert!(pair[0].ratio >= pair[1].ratio, "{open:?}");
+    }
+    let mut jumping: Vec<usize> = Vec::new();
+    for jump in &open.jumps {
+        let c: usize = jump.channel["column ".len()..]
+            .parse()
+            .expect("a column label");
+        let (s, e) = (
+            report.start_frame,
+            report.start_frame + report.period_frames - 1,
+        );
+        assert!(
+            (jump.step_deg - (cols[c][s] - cols[c][e])).abs() < 1e-9,
+            "{jump:?}"
+        );
+        assert!(jump.step_deg < -4.0 && jump.ratio > 3.0, "{jump:?}");
+        jumping.push(c);
+    }
+    jumping.sort_unstable();
+    assert_eq!(jumping, vec![2, 3, 4], "{open:?}");
+    // Without the cut adjustments nothing is searched, and the warning stays.
+    let literal = CycleOptions {
+        refine_cut: false,
+        ..CycleOptions::default()
+    };
+    let plain = find_cycle_in_columns(&cols, 1.0 / 30.0, &literal).expect("periodic");
+    assert!(plain.closing_search.is_none());
+    assert!(plain.open_seam.is_some());
+    // A limit above the seam ratio means no search and no warning.
+    let lenient = CycleOptions {
+        seam_ratio_limit: report.seam_ratio + 1.0,
+        ..CycleOptions::default()
+    };
+    let calm = find_cycle_in_columns(&cols, 1.0 / 30.0, &lenient).expect("periodic");
+    assert!(
+        calm.closing_search.is_none() && calm.open_seam.is_none(),
+        "{calm:?}"
+    );
+}
+
+#[test]
+fn cuts_that_close_at_once_are_not_searched_further() {
+    let clip = walk(30.0, 32.0, 20, 5.0, 0.3, 9);
+    let report = find_cycle(&clip, &CycleOptions::default(), &Never).expect("periodic");
+    assert!(report.seam_ratio <= 3.0, "{report:?}");
+    assert_eq!((report.closing_search, report.open_seam), (None, None));
+}
+
+#[test]
+fn the_first_1_4_s_of_a_120_fps_run_give_the_stride() {
+    // 168 frames: two strides of 84 frames (0.7 s), or a little more than
+    // two of the shorter ones.
+    for (period, seed) in [(84.0, 1), (81.5, 2), (78.0, 3)] {
+        let clip = synth::walker(&WalkerParams {
+            motion: SynthMotion::Run,
+            fps: 120.0,
+            period_frames: period,
+            frames: 168,
+            noise_deg: 0.5,
+            seed,
+            ..WalkerParams::default()
+        })
+        .expect("valid");
+        let report = find_cycle(&clip, &CycleOptions::default(), &Never)
+            .unwrap_or_else(|e| panic!("period {period}: {e}"));
+        assert!(
+            (report.period_frames as f64 - period).abs() <= 2.0,
+            "period {period}: {report:?}"
+        );
+        assert!(report.start_frame + report.period_frames <= 168);
+    }
+}
+
+#[test]
+fn a_clip_of_exactly_two_cycles_gives_its_period_and_one_frame_less_does_not() {
+    // Two channels, period 25 frames at 30 fps, 50 frames in all.
+    let columns = |frames: usize| -> Vec<Vec<f64>> {
+        (0..2)
+            .map(|k| {
+                (0..frames)
+                    .map(|f| {
+                        let w = std::f64::consts::TAU * f as f64 / 25.0 + k as f64;
+                        20.0 * w.sin() + 6.0 * (2.0 * w).cos()
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let report = find_cycle_in_columns(&columns(50), 1.0 / 30.0, &CycleOptions::default())
+        .expect("two cycles");
+    assert_eq!(report.period_frames, 25, "{report:?}");
+    assert_eq!(report.start_frame, 0, "{report:?}");
+    // The windows at the peak may fall short of a cycle by the derivative's
+    // half window (2 frames at 30 fps), no more: at 45 frames the period is
+    // out of sight.
+    let short = find_cycle_in_columns(&columns(46), 1.0 / 30.0, &CycleOptions::default())
+        .expect("still two cycles less two frames");
+    assert_eq!(short.period_frames, 25, "{short:?}");
+    assert!(
+        find_cycle_in_columns(&columns(45), 1.0 / 30.0, &CycleOptions::default())
+            .map_or(true, |r| r.period_frames != 25)
     );
 }
