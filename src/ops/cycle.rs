@@ -205,8 +205,10 @@ impl From<CycleReport> for CycleReportBody {
 
 /// The wider search for a closing cut: every start within two periods of
 /// the cut and every cycle length within a sixteenth of the period (at
-/// least 2 frames), ranked by how well each cut closes; the best closing
-/// cut whose score is at least `min_score` is taken.
+/// least 2 frames), ranked by how well each cut closes (the pose after the
+/// cycle against its first pose); in that order, the first cut whose score
+/// is at least `min_score` and whose seam ratio is within the limit is
+/// taken, or else the best closing one with that score.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct ClosingSearchBody {
     /// Seam ratio of the cut before this search.
@@ -218,7 +220,8 @@ pub struct ClosingSearchBody {
     /// Cuts that close better than the one before.
     pub candidates: usize,
     /// Of those, the cuts whose score was computed (best closing first,
-    /// at most 64) until one reached `min_score`.
+    /// at most 64) until one reached `min_score` with a seam ratio within
+    /// the limit (else the best closing one that reached `min_score`).
     pub scored: usize,
     /// Lowest score a cut could have: the best autocorrelation peak minus
     /// `closing_score_tolerance`.

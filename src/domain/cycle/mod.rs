@@ -199,10 +199,13 @@ pub struct CycleReport {
 /// The wider search that runs when the cut's seam ratio is above
 /// [`CycleOptions::seam_ratio_limit`]: every start within two periods of
 /// the cut and every length within a sixteenth of the period (at least 2
-/// frames), ranked by how well the cut closes; the best closing one whose
-/// score (the autocorrelation from its start at its length, which is how
-/// alike one cycle is to the next over the rest of the clip) is within
-/// [`CycleOptions::closing_score_tolerance`] of the search's best peak wins.
+/// frames), ranked by how well the cut closes (the pose after the cycle
+/// against its first pose); in that order, the first whose score (the
+/// autocorrelation from its start at its length: how alike one cycle is
+/// to the next over the rest of the clip) is within
+/// [`CycleOptions::closing_score_tolerance`] of the search's best peak and
+/// whose seam ratio is within the limit wins, or else the best closing one
+/// with that score. The cut moves only where its seam ratio is lower.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClosingSearch {
     /// Seam ratio of the cut before the wider search.
@@ -211,11 +214,12 @@ pub struct ClosingSearch {
     pub start_frames: [usize; 2],
     /// Shortest and longest cycle tried, frames.
     pub period_frames: [usize; 2],
-    /// Cuts that close better than the one before (measured in that
-    /// cut's median steps).
+    /// Cuts that close better than the one before: the pose after the
+    /// cycle nearer its first pose (in the median steps of the cut before).
     pub candidates: usize,
     /// Of those, the cuts whose score was computed, best closing first,
-    /// until one reached `min_score` (at most 64).
+    /// until one reached `min_score` with a seam ratio within the limit
+    /// (at most 64; else the best closing one that reached `min_score`).
     pub scored: usize,
     /// Lowest score a cut could have: the best peak minus the tolerance.
     pub min_score: f64,
@@ -531,6 +535,7 @@ fn analyse(
             min_len: rule.min_period,
             max_len: rule.max_period,
             min_score: searched.score - opts.closing_score_tolerance,
+            seam_limit: opts.seam_ratio_limit,
         };
         let (closed, tried) = seam::close_cut(&sig, &pose, cut, reach);
         let closed_ratio = seam::seam_ratio(&pose, closed.start, closed.len);

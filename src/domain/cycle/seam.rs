@@ -154,6 +154,8 @@ pub(super) struct Reach {
     pub max_len: usize,
     /// Lowest score a cut may have.
     pub min_score: f64,
+    /// Seam ratio at or below which a cut closes.
+    pub seam_limit: f64,
 }
 
 /// What [`close_cut`] looked at.
@@ -164,29 +166,33 @@ pub(super) struct Tried {
     /// Cuts whose closure was measured.
     pub candidates: usize,
     /// Cuts whose score was computed, best closing first, until one had
-    /// at least the lowest score.
+    /// at least the lowest score and a seam ratio within the limit.
     pub scored: usize,
 }
 
-/// The median over channels of the seam step `|x[start] - x[start + len -
-/// 1]|` in units of `steps` (one step per channel, 0 for a still channel,
-/// which is left out).
-fn seam_in_steps(cols: &[Vec<f64>], steps: &[f64], start: usize, len: usize) -> f64 {
+/// The median over channels of `|x[start + len] - x[start]|` in units of
+/// `steps` (one step per channel, 0 for a still channel, which is left
+/// out): how far the motion after the cycle is from the cycle's first pose.
+/// Unlike the seam step itself it is not lowered by a cut one frame too
+/// long (which repeats a pose at the seam); needs `start + len < frames`.
+fn closure_in_steps(cols: &[Vec<f64>], steps: &[f64], start: usize, len: usize) -> f64 {
     let mut ratios: Vec<f64> = cols
         .iter()
         .zip(steps)
         .filter(|(_, s)| **s > 0.0)
-        .map(|(x, s)| (x[start] - x[start + len - 1]).abs() / s)
+        .map(|(x, s)| (x[start + len] - x[start]).abs() / s)
         .collect();
     median(&mut ratios).unwrap_or(0.0)
 }
 
-/// The cut within `reach` of `cut` whose seam over the `pose` columns is
-/// smallest (measured in the median steps of `cut`, so that every
-/// candidate is judged on one scale) among those whose score on `sig` is
-/// at least `reach.min_score`. Candidates are ranked by their seam first
-/// and scored in that order, so only the few that close best cost a
-/// correlation. Keeps `cut` when nothing closes better.
+/// The cut within `reach` of `cut` that closes best over the `pose`
+/// columns ([`closure_in_steps`], in the median steps of `cut`, so that
+/// every candidate is judged on one scale) among those whose score on `sig`
+/// is at least `reach.min_score`: the first, in that order, whose seam ratio
+/// is within `reach.seam_limit`, or else the best closing one. Candidates
+/// are ranked by closure first and scored in that order, so only the few
+/// that close best cost a correlation. Keeps `cut` when nothing closes
+/// better.
 pub(super) fn close_cut(sig: &Signals, pose: &[Vec<f64>], cut: Cut, reach: Reach) -> (Cut, Tried) {
     let frames = sig.frames;
     let steps = median_steps(pose, cut.start, cut.start + cut.len);
@@ -200,15 +206,19 @@ pub(super) fn close_cut(sig: &Signals, pose: &[Vec<f64>], cut: Cut, reach: Reach
         cut.start.saturating_sub(reach.starts),
         cut.start + reach.starts,
     ];
-    let current = seam_in_steps(pose, &steps, cut.start, cut.len);
+    let current = if cut.start + cut.len < frames {
+        closure_in_steps(pose, &steps, cut.start, cut.len)
+    } else {
+        f64::INFINITY
+    };
     let mut candidates: Vec<(f64, usize, usize)> = Vec::new();
     for len in lengths[0]..=lengths[1] {
         // The score needs a whole cycle of overlap, as in `adjust_cut`.
         let last = (frames.saturating_sub(2 * len)).min(starts[1]);
         for start in starts[0]..=last {
-            let seam = seam_in_steps(pose, &steps, start, len);
-            if seam < current {
-                candidates.push((seam, start, len));
+            let closure = closure_in_steps(pose, &steps, start, len);
+            if closure < current {
+                candidates.push((closure, start, len));
             }
         }
     }
@@ -228,14 +238,20 @@ pub(super) fn close_cut(sig: &Signals, pose: &[Vec<f64>], cut: Cut, reach: Reach
         candidates: candidates.len(),
         scored: 0,
     };
+    let mut best_closing = None;
     for &(_, start, len) in candidates.iter().take(MAX_SCORED) {
         tried.scored += 1;
         let score = sig.mean_at(start, len);
-        if score >= reach.min_score {
-            return (Cut { start, len, score }, tried);
+        if score < reach.min_score {
+            continue;
         }
+        let candidate = Cut { start, len, score };
+        if seam_ratio(pose, start, len) <= reach.seam_limit {
+            return (candidate, tried);
+        }
+        best_closing.get_or_insert(candidate);
     }
-    (cut, tried)
+    (best_closing.unwrap_or(cut), tried)
 }
 
 #[cfg(test)]
@@ -300,6 +316,7 @@ mod tests {
             min_len: 5,
             max_len: 100,
             min_score: 0.9,
+            seam_limit: 3.0,
         };
         let (closed, tried) = close_cut(&sig, &sig.cols, cut, reach);
         assert_eq!(closed.len, 30, "{closed:?}");

@@ -651,7 +651,7 @@ fn a_seam_that_cannot_close_is_searched_wider_and_then_reported_with_its_channel
     assert!(plain.open_seam.is_some());
     // A limit above the seam ratio means no search and no warning.
     let lenient = CycleOptions {
-        seam_ratio_limit: report.seam_ratio + 1.0,
+        seam_ratio_limit: tried.seam_ratio_before + 1.0,
         ..CycleOptions::default()
     };
     let calm = find_cycle_in_columns(&cols, 1.0 / 30.0, &lenient).expect("periodic");
