@@ -203,7 +203,7 @@ async fn a_cut_that_does_not_close_is_a_warning_on_stderr_and_in_the_report() {
     let message = warning["message"].as_str().expect("a message");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(stderr.trim_end(), format!("warning: {message}"));
-    assert_eq!(report["closing_search"]["moved"].is_boolean(), true);
+    assert!(report["closing_search"]["moved"].is_boolean());
     // At the default limit the walk's cut closes: nothing on stderr and no
     // warnings in the report.
     let calm = run(&["extract-cycle", "--json", WALK]);

@@ -55,14 +55,7 @@ fn walker_grid(noise: f64, seed0: u64) -> Vec<(f64, f64, usize, CycleReport, usi
 fn synthetic_walks_give_the_true_period_and_a_start_after_the_lead_in() {
     for (fps, period, lead, report, frames) in walker_grid(0.1, 10) {
         let case = format!("fps {fps} period {period} lead {lead}: {report:?}");
-        assert!(
-            (report.period_frames as f64 - period).abs() <= 1.0,
-            "{case}"
-        );
-        assert!(
-            (report.period_frames_refined - period).abs() <= 1.0,
-            "{case}"
-        );
+        assert_period_within_a_frame(&report, period, &case);
         assert!(report.start_frame >= lead, "{case}");
         assert!(
             report.start_frame + report.period_frames <= frames,
@@ -467,6 +460,19 @@ fn an_interrupt_stops_the_search_and_no_interrupt_changes_nothing() {
     );
 }
 
+/// The cut's length and the refined period are both within a frame of
+/// `period`.
+fn assert_period_within_a_frame(report: &CycleReport, period: f64, case: &str) {
+    assert!(
+        (report.period_frames as f64 - period).abs() <= 1.0,
+        "{case}"
+    );
+    assert!(
+        (report.period_frames_refined - period).abs() <= 1.0,
+        "{case}"
+    );
+}
+
 /// The refusal of a clip without a periodic motion.
 fn assert_not_periodic(err: &CycleError) {
     assert!(
@@ -498,8 +504,8 @@ fn crossfade(from: &WalkerParams, to: &WalkerParams, fade: [usize; 2]) -> Bvh {
 }
 
 /// The walks that make closing hard, at 24, 30 and 120 fps, with a stride of
-/// about 1.1 s: (name, fps, true period in frames, clip).
-fn hard_to_close() -> Vec<(String, f64, f64, Bvh)> {
+/// about 1.1 s: (name, true period in frames, clip).
+fn hard_to_close() -> Vec<(String, f64, Bvh)> {
     let mut out = Vec::new();
     for (fps, period) in [(24.0, 26.5), (30.0, 33.0), (120.0, 132.0)] {
         let base = WalkerParams {
@@ -524,7 +530,7 @@ fn hard_to_close() -> Vec<(String, f64, f64, Bvh)> {
             },
             [base.lead_in_frames, frames],
         );
-        out.push((format!("drift at {fps} fps"), fps, period, drift));
+        out.push((format!("drift at {fps} fps"), period, drift));
         // Arms lower and knees more bent from the middle on, over a third of
         // a stride.
         let styled = WalkerParams {
@@ -539,38 +545,26 @@ fn hard_to_close() -> Vec<(String, f64, f64, Bvh)> {
         };
         let middle = frames / 2;
         let change = crossfade(&base, &styled, [middle, middle + (period / 3.0) as usize]);
-        out.push((format!("style change at {fps} fps"), fps, period, change));
+        out.push((format!("style change at {fps} fps"), period, change));
         let noisy = synth::walker(&WalkerParams {
             noise_deg: 1.0,
             ..base.clone()
         })
         .expect("valid walker parameters");
-        out.push((
-            format!("1 degree of noise at {fps} fps"),
-            fps,
-            period,
-            noisy,
-        ));
+        out.push((format!("1 degree of noise at {fps} fps"), period, noisy));
     }
     out
 }
 
 #[test]
 fn walks_that_drift_change_style_or_are_noisy_give_a_closing_cut_and_their_period() {
-    for (name, _, period, clip) in hard_to_close() {
+    for (name, period, clip) in hard_to_close() {
         let report = find_cycle(&clip, &CycleOptions::default(), &Never)
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         let case = format!("{name}: {report:?}");
         assert!(report.seam_ratio <= 3.0, "{case}");
         assert!(report.open_seam.is_none(), "{case}");
-        assert!(
-            (report.period_frames as f64 - period).abs() <= 1.0,
-            "{case}"
-        );
-        assert!(
-            (report.period_frames_refined - period).abs() <= 1.0,
-            "{case}"
-        );
+        assert_period_within_a_frame(&report, period, &case);
     }
 }
 
