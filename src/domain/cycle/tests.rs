@@ -689,7 +689,7 @@ fn the_first_1_4_s_of_a_120_fps_run_give_the_stride() {
 }
 
 #[test]
-fn a_clip_of_exactly_two_cycles_gives_its_period_and_one_frame_less_does_not() {
+fn a_clip_of_two_cycles_gives_its_period_down_to_twice_the_period_less_the_window() {
     // Two channels, period 25 frames at 30 fps, 50 frames in all.
     let columns = |frames: usize| -> Vec<Vec<f64>> {
         (0..2)
