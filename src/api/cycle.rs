@@ -58,6 +58,8 @@ pub struct CurveParam {
             content(
                 (ClipResponse<CycleReportBody> = "application/json"),
                 (String = "text/plain"),
+                (Object = "model/gltf+json"),
+                (Vec<u8> = "model/gltf-binary"),
             )
         ),
         ClipProblems,
@@ -67,12 +69,17 @@ async fn extract_cycle(
     budget: Budget,
     format: OutputFormat,
     query: Result<Query<CurveParam>, QueryRejection>,
-    ClipInput { bvh, mut options }: ClipInput<CycleParams>,
+    ClipInput {
+        bvh,
+        mut options,
+        output,
+    }: ClipInput<CycleParams>,
 ) -> Result<Response, Problem> {
     let Query(query) = query?;
     let curve_query = query.curve.unwrap_or(false);
-    options.plot = Some(plot_requested(options.plot, query.plot, format)?);
+    let output = format.with_body(&output);
+    options.plot = Some(plot_requested(options.plot, query.plot, output.format)?);
     budget
-        .run(move |stop| options.extract(&bvh, curve_query, stop)?.render(format))
+        .run(move |stop| options.extract(&bvh, curve_query, stop)?.render(&output))
         .await
 }

@@ -51,6 +51,8 @@ pub fn router() -> OpenApiRouter<AppState> {
             content(
                 (ClipResponse<LoopReport> = "application/json"),
                 (String = "text/plain"),
+                (Object = "model/gltf+json"),
+                (Vec<u8> = "model/gltf-binary"),
             )
         ),
         ClipProblems,
@@ -61,12 +63,17 @@ async fn loop_clip(
     budget: Budget,
     format: OutputFormat,
     query: PlotParam,
-    ClipInput { bvh, mut options }: ClipInput<LoopParams>,
+    ClipInput {
+        bvh,
+        mut options,
+        output,
+    }: ClipInput<LoopParams>,
 ) -> Result<Response, Problem> {
-    options.plot = Some(plot_requested(options.plot, query.plot, format)?);
+    let output = format.with_body(&output);
+    options.plot = Some(plot_requested(options.plot, query.plot, output.format)?);
     options.plot_channel = options.plot_channel.or(query.plot_channel);
     budget
-        .run(move |stop| options.loop_clip(bvh, &state.limits, stop)?.render(format))
+        .run(move |stop| options.loop_clip(bvh, &state.limits, stop)?.render(&output))
         .await
 }
 
@@ -85,6 +92,8 @@ async fn loop_clip(
             content(
                 (ClipResponse<ConnectReport> = "application/json"),
                 (String = "text/plain"),
+                (Object = "model/gltf+json"),
+                (Vec<u8> = "model/gltf-binary"),
             )
         ),
         ClipProblems,
@@ -96,9 +105,10 @@ async fn connect(
     query: PlotParam,
     JsonBody(mut body): JsonBody<ConnectRequest>,
 ) -> Result<Response, Problem> {
-    body.plot = Some(plot_requested(body.plot, query.plot, format)?);
+    let output = format.with_body(&body.output);
+    body.plot = Some(plot_requested(body.plot, query.plot, output.format)?);
     body.plot_channel = body.plot_channel.or(query.plot_channel);
-    blocking(move || body.connect(&state.limits)?.render(format)).await
+    blocking(move || body.connect(&state.limits)?.render(&output)).await
 }
 
 /// Blend clips of one skeleton.
@@ -116,6 +126,8 @@ async fn connect(
             content(
                 (ClipResponse<BlendReport> = "application/json"),
                 (String = "text/plain"),
+                (Object = "model/gltf+json"),
+                (Vec<u8> = "model/gltf-binary"),
             )
         ),
         ClipProblems,
@@ -126,7 +138,8 @@ async fn blend(
     format: OutputFormat,
     JsonBody(body): JsonBody<BlendRequest>,
 ) -> Result<Response, Problem> {
-    blocking(move || body.blend(&state.limits)?.render(format)).await
+    let output = format.with_body(&body.output);
+    blocking(move || body.blend(&state.limits)?.render(&output)).await
 }
 
 /// Score a clip with C and D.
@@ -151,7 +164,7 @@ async fn blend(
     )
 )]
 async fn evaluate_clip(
-    ClipInput { bvh, options }: ClipInput<EvaluateParams>,
+    ClipInput { bvh, options, .. }: ClipInput<EvaluateParams>,
 ) -> Result<axum::Json<EvaluateResponse>, Problem> {
     blocking(move || options.evaluate(&bvh).map(axum::Json)).await
 }

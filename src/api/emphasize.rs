@@ -22,8 +22,8 @@ pub fn router() -> OpenApiRouter<AppState> {
 
 /// Emphasise a clip's gait features (or generate from the mean walk).
 ///
-/// Answers `{bvh, report}`, or the BVH alone with `?format=bvh` or
-/// `Accept: text/plain`.
+/// Answers `{bvh, report}`, the BVH alone with `?format=bvh` or
+/// `Accept: text/plain`, or glTF with `format=gltf` or `glb`.
 #[utoipa::path(
     post,
     path = "/v1/emphasize",
@@ -35,6 +35,8 @@ pub fn router() -> OpenApiRouter<AppState> {
             content(
                 (crate::ops::answer::ClipResponse<EmphasizeReport> = "application/json"),
                 (String = "text/plain"),
+                (Object = "model/gltf+json"),
+                (Vec<u8> = "model/gltf-binary"),
             )
         ),
         ModelProblems,
@@ -47,8 +49,9 @@ async fn emphasize(
     JsonBody(mut body): JsonBody<EmphasizeBody>,
 ) -> Result<Response, Problem> {
     let model = resolve(&state, body.model_id.as_deref(), body.model.take())?;
+    let output = format.with_body(&body.output);
     budget
-        .run(move |stop| body.emphasize(&model, &state.limits, stop)?.render(format))
+        .run(move |stop| body.emphasize(&model, &state.limits, stop)?.render(&output))
         .await
 }
 

@@ -15,13 +15,10 @@
 //! A handler using it:
 //!
 //! ```ignore
-//! async fn extract(format: OutputFormat, ClipInput { bvh, options }: ClipInput<CycleOptions>)
+//! async fn extract(format: OutputFormat, ClipInput { bvh, options, .. }: ClipInput<CycleParams>)
 //!     -> Result<Response, Problem>
 //! {
-//!     blocking(move || {
-//!         let (clip, report) = domain::cycle::extract(&bvh, &options.into())?;
-//!         render_clip(format, &clip, &report)
-//!     })
+//!     blocking(move || options.extract(&bvh, false, &Never)?.render(&format.from_query()))
 //!     .await
 //! }
 //! ```
@@ -35,6 +32,7 @@ use axum::extract::rejection::BytesRejection;
 use axum::extract::{FromRequest, FromRequestParts, Query, Request};
 use axum::http::request::Parts;
 use axum::http::{HeaderMap, StatusCode, header};
+use serde::Deserialize;
 use serde::de::DeserializeOwned;
 
 use super::AppState;
@@ -42,6 +40,7 @@ use super::guard::RETRY_AFTER_SECS;
 use super::layers::{BodyLimit, body_too_large};
 use crate::domain::bvh::{self, Bvh};
 use crate::domain::interrupt::Interrupt;
+use crate::ops::answer::OutputOptions;
 use crate::ops::problem::Problem;
 
 /// Media types accepted as a raw BVH body (besides a missing content type).
@@ -60,6 +59,10 @@ pub const RAW_BVH_TYPES: [&str; 3] = [
 pub struct ClipInput<O> {
     pub bvh: Bvh,
     pub options: O,
+    /// The output options among a JSON body's fields (`format`,
+    /// `bvh_form`, `unit_scale`); for a raw body they are in the query,
+    /// which [`super::output::OutputFormat`] reads, and this is empty.
+    pub output: OutputOptions,
 }
 
 /// How a request body is encoded.
@@ -115,14 +118,22 @@ where
                 let Query(options) = Query::<O>::try_from_uri(req.uri())?;
                 let bytes = body_bytes(req, state).await?;
                 let bvh = blocking(move || bvh::parse_bytes(&bytes, &limits)).await?;
-                Ok(ClipInput { bvh, options })
+                Ok(ClipInput {
+                    bvh,
+                    options,
+                    output: OutputOptions::default(),
+                })
             }
             BodyKind::Json => {
                 let bytes = body_bytes(req, state).await?;
                 blocking(move || {
-                    let (text, options) = decode_envelope::<O>(&bytes)?;
+                    let (text, options, output) = decode_envelope::<O>(&bytes)?;
                     let bvh = bvh::parse(&text, &limits)?;
-                    Ok::<_, Problem>(ClipInput { bvh, options })
+                    Ok::<_, Problem>(ClipInput {
+                        bvh,
+                        options,
+                        output,
+                    })
                 })
                 .await
             }
@@ -130,8 +141,11 @@ where
     }
 }
 
-/// Splits `{"bvh": "...", ...options}` into the BVH text and the options.
-fn decode_envelope<O: DeserializeOwned>(bytes: &[u8]) -> Result<(String, O), Problem> {
+/// Splits `{"bvh": "...", ...options}` into the BVH text, the options and
+/// the output options.
+fn decode_envelope<O: DeserializeOwned>(
+    bytes: &[u8],
+) -> Result<(String, O, OutputOptions), Problem> {
     let mut map: serde_json::Map<String, serde_json::Value> = serde_json::from_slice(bytes)?;
     let text = match map.remove("bvh") {
         Some(serde_json::Value::String(text)) => text,
@@ -143,10 +157,13 @@ fn decode_envelope<O: DeserializeOwned>(bytes: &[u8]) -> Result<(String, O), Pro
         }
         None => return Err(Problem::unprocessable("missing field `bvh`").with_type("json/data")),
     };
-    let options = serde_json::from_value(serde_json::Value::Object(map)).map_err(|e| {
+    let invalid = |e: serde_json::Error| {
         Problem::unprocessable(format!("invalid options: {e}")).with_type("json/data")
-    })?;
-    Ok((text, options))
+    };
+    let output =
+        OutputOptions::deserialize(serde_json::Value::Object(map.clone())).map_err(invalid)?;
+    let options = serde_json::from_value(serde_json::Value::Object(map)).map_err(invalid)?;
+    Ok((text, options, output))
 }
 
 /// A JSON body of type `T`, decoded on the blocking pool (bodies can be tens
@@ -391,7 +408,7 @@ mod tests {
         cycles: u32,
     }
 
-    async fn echo(ClipInput { bvh, options }: ClipInput<Opts>) -> String {
+    async fn echo(ClipInput { bvh, options, .. }: ClipInput<Opts>) -> String {
         format!("{} {:?} {}", bvh.frames, options.epsilon, options.cycles)
     }
 

@@ -1,16 +1,14 @@
 //! `POST /v1/inspect`: a clip's skeleton and timing, or (`?format=bvh`) the
 //! clip written back, which makes the endpoint a round-trip check.
 
-use axum::response::{IntoResponse, Response};
+use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::AppState;
 use super::input::{ClipInput, blocking};
-use super::output::{FormatParam, OutputFormat, bvh_text};
+use super::output::{FormatParam, OutputFormat, encoded};
 use super::problems::ClipProblems;
-use crate::domain::bvh;
-use crate::ops::answer::ClipFormat;
 use crate::ops::inspect::{BvhRequest, InspectResponse, NoOptions};
 use crate::ops::problem::Problem;
 
@@ -22,7 +20,8 @@ pub fn router() -> OpenApiRouter<AppState> {
 ///
 /// Takes JSON `{"bvh": "..."}` or the BVH itself as the body. With
 /// `?format=bvh` (or `Accept: text/plain`) the answer is the clip written
-/// back by the service's lossless writer.
+/// back by the service's lossless writer (`bvh_form=portable`: in the
+/// portable form); `format=gltf` or `glb` gives the clip as glTF.
 #[utoipa::path(
     post,
     path = "/v1/inspect",
@@ -41,6 +40,8 @@ pub fn router() -> OpenApiRouter<AppState> {
             content(
                 (InspectResponse = "application/json"),
                 (String = "text/plain"),
+                (Object = "model/gltf+json"),
+                (Vec<u8> = "model/gltf-binary"),
             )
         ),
         ClipProblems,
@@ -48,13 +49,13 @@ pub fn router() -> OpenApiRouter<AppState> {
 )]
 async fn inspect(
     format: OutputFormat,
-    ClipInput { bvh, .. }: ClipInput<NoOptions>,
+    ClipInput { bvh, output, .. }: ClipInput<NoOptions>,
 ) -> Result<Response, Problem> {
+    let output = format.with_body(&output);
     blocking(move || {
-        Ok::<_, Problem>(match format.0 {
-            ClipFormat::Bvh => bvh_text(bvh::write(&bvh)),
-            ClipFormat::Json => axum::Json(InspectResponse::from(&bvh)).into_response(),
-        })
+        let summary =
+            || serde_json::to_vec(&InspectResponse::from(&bvh)).map_err(Problem::internal);
+        output.encode_clip(&bvh, summary).map(encoded)
     })
     .await
 }

@@ -1,46 +1,74 @@
 //! Responses of clip-producing endpoints: JSON `{"bvh": "...", "report":
-//! {...}}`, or the BVH text alone when the client asks with `?format=bvh` or
-//! `Accept: text/plain`.
+//! {...}}`, the BVH text alone when the client asks with `?format=bvh` or
+//! `Accept: text/plain`, or glTF (`?format=gltf`, `?format=glb`); the BVH
+//! in the lossless or the portable form (`bvh_form`).
 
 use axum::extract::{FromRequestParts, Query};
 use axum::http::request::Parts;
 use axum::http::{HeaderMap, HeaderValue, header};
 use axum::response::{IntoResponse, Response};
-use serde::{Deserialize, Serialize};
-use utoipa::IntoParams;
+use serde::Serialize;
 
-use super::input::blocking;
-use crate::domain::bvh::{self, Bvh};
-use crate::ops::answer::{ClipAnswer, ClipFormat, clip_json};
+use crate::ops::answer::{ClipAnswer, ClipFormat, Encoded, Output, OutputOptions};
 use crate::ops::problem::Problem;
 
 /// Media type of BVH text answers.
-pub const BVH_TEXT: &str = "text/plain; charset=utf-8";
+pub const BVH_TEXT: &str = ClipFormat::Bvh.media_type();
 
-/// The `format` query parameter of clip-producing endpoints.
-#[derive(Debug, Clone, Deserialize, IntoParams)]
-#[into_params(parameter_in = Query)]
-pub struct FormatParam {
-    /// `bvh` answers with the BVH text alone; `json` (the default, unless
-    /// `Accept` prefers `text/plain`) with the JSON document.
-    pub format: Option<ClipFormat>,
+/// The output options of clip-producing endpoints in the query string
+/// (`format`, `bvh_form`, `unit_scale`), documented as query parameters.
+pub type FormatParam = OutputOptions;
+
+/// Extractor for the answer's output: the query's options, and the format
+/// `Accept` prefers for when neither the query nor the body names one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutputFormat {
+    query: OutputOptions,
+    accepted: ClipFormat,
 }
 
-/// Extractor for the answer format: `?format=` wins, then `Accept`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct OutputFormat(pub ClipFormat);
+impl OutputFormat {
+    /// The query's options, `accepted` the default format.
+    pub fn new(query: OutputOptions, accepted: ClipFormat) -> Self {
+        OutputFormat { query, accepted }
+    }
+
+    /// The same query options with `format` as the default format,
+    /// whatever `Accept` prefers.
+    pub fn defaulting_to(self, format: ClipFormat) -> Self {
+        OutputFormat {
+            accepted: format,
+            ..self
+        }
+    }
+
+    /// The output: each option from the query, else from the JSON body's
+    /// fields, else its default (the format `Accept` prefers).
+    pub fn with_body(&self, body: &OutputOptions) -> Output {
+        self.query.or(body).resolve(self.accepted)
+    }
+
+    /// The output of a request whose options are all in the query.
+    pub fn from_query(&self) -> Output {
+        self.with_body(&OutputOptions::default())
+    }
+}
 
 impl<S: Send + Sync> FromRequestParts<S> for OutputFormat {
     type Rejection = Problem;
 
     async fn from_request_parts(parts: &mut Parts, _state: &S) -> Result<Self, Self::Rejection> {
-        let Query(param) = Query::<FormatParam>::try_from_uri(&parts.uri).map_err(|_| {
-            Problem::bad_request("`format` must be `json` or `bvh`").with_type("query")
+        let Query(query) = Query::<OutputOptions>::try_from_uri(&parts.uri).map_err(|_| {
+            Problem::bad_request(
+                "`format` must be `json`, `bvh`, `gltf` or `glb`, `bvh_form` `lossless` or \
+                 `portable`, and `unit_scale` a number",
+            )
+            .with_type("query")
         })?;
-        let format = param
-            .format
-            .unwrap_or_else(|| preferred_by_accept(&parts.headers));
-        Ok(OutputFormat(format))
+        Ok(OutputFormat::new(
+            query,
+            preferred_by_accept(&parts.headers),
+        ))
     }
 }
 
@@ -87,50 +115,22 @@ fn preferred_by_accept(headers: &HeaderMap) -> ClipFormat {
     }
 }
 
-/// Renders a clip and its report in the asked format. Writing a long clip is
-/// CPU work: call this inside a [`blocking`] closure, or use
-/// [`clip_response`].
-pub fn render_clip<R: Serialize>(
-    format: OutputFormat,
-    clip: &Bvh,
-    report: &R,
-) -> Result<Response, Problem> {
-    render_clip_with_plot(format, clip, report, None)
-}
-
 impl<R: Serialize> ClipAnswer<R> {
-    /// The answer in the asked format (CPU work: call it in a blocking
+    /// The answer in the asked output (CPU work: call it in a blocking
     /// closure).
-    pub fn render(self, format: OutputFormat) -> Result<Response, Problem> {
-        render_clip_with_plot(format, &self.clip, &self.report, self.plot)
+    pub fn render(self, output: &Output) -> Result<Response, Problem> {
+        self.encode(output).map(encoded)
     }
 }
 
-/// [`render_clip`] with an optional SVG chart in the JSON answer's `plot`
-/// field (the handler has refused `plot` with the BVH format already).
-pub fn render_clip_with_plot<R: Serialize>(
-    format: OutputFormat,
-    clip: &Bvh,
-    report: &R,
-    plot: Option<String>,
-) -> Result<Response, Problem> {
-    let text = bvh::write(clip);
-    match format.0 {
-        ClipFormat::Bvh => Ok(bvh_text(text)),
-        ClipFormat::Json => Ok(json_bytes(clip_json(text, report, plot)?)),
-    }
-}
-
-/// [`render_clip`] on the blocking pool.
-pub async fn clip_response<R>(
-    format: OutputFormat,
-    clip: Bvh,
-    report: R,
-) -> Result<Response, Problem>
-where
-    R: Serialize + Send + 'static,
-{
-    blocking(move || render_clip(format, &clip, &report)).await
+/// An encoded answer with its media type.
+pub fn encoded(answer: Encoded) -> Response {
+    let mut response = answer.bytes.into_response();
+    response.headers_mut().insert(
+        header::CONTENT_TYPE,
+        HeaderValue::from_static(answer.media_type),
+    );
+    response
 }
 
 /// A BVH text answer.

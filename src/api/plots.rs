@@ -21,7 +21,6 @@ use utoipa_axum::routes;
 use super::AppState;
 use super::input::blocking;
 use super::models::{ModelProblems, resolve};
-use super::output::OutputFormat;
 use crate::domain::gait::GaitModel;
 use crate::ops::answer::ClipFormat;
 use crate::ops::plots::{self, GroupMeansQuery, ImportanceQuery, ScoresQuery};
@@ -51,16 +50,16 @@ pub struct ModelPath {
 /// The chart travels as the `plot` string of the JSON answer, beside the
 /// clip and the report, so one request gives a front end all three (and
 /// the edit is not computed twice); the BVH-only answer has no room for
-/// it, so asking for both is refused.
+/// it, so asking for both is refused (glTF and GLB carry it in `extras`).
 /// `plot` may come in the body's options or in the query string (so that
 /// `?plot=true` works with a JSON body too); either asks for it.
 pub fn plot_requested(
     body: Option<bool>,
     query: Option<bool>,
-    format: OutputFormat,
+    format: ClipFormat,
 ) -> Result<bool, Problem> {
     let plot = body.unwrap_or(false) || query.unwrap_or(false);
-    if plot && format.0 == ClipFormat::Bvh {
+    if plot && format == ClipFormat::Bvh {
         return Err(Problem::bad_request(
             "`plot` adds an SVG string to the JSON answer; it cannot be combined with \
              `format=bvh` (or an `Accept` preferring text/plain)",

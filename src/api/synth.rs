@@ -1,6 +1,7 @@
 //! `GET /v1/synth`: a clip from the synthetic walker, so that examples and
 //! the preview page have a clip without uploading one. Answers the BVH text
-//! by default, `{bvh, report}` with `?format=json`.
+//! by default, `{bvh, report}` with `?format=json`, glTF with `gltf` or
+//! `glb`.
 
 use axum::extract::{Query, State};
 use axum::response::Response;
@@ -9,7 +10,7 @@ use utoipa_axum::routes;
 
 use super::AppState;
 use super::input::blocking;
-use super::output::OutputFormat;
+use super::output::{FormatParam, OutputFormat};
 use super::problems::QueryProblems;
 use crate::ops::answer::{ClipFormat, ClipResponse};
 use crate::ops::problem::Problem;
@@ -27,12 +28,14 @@ pub fn router() -> OpenApiRouter<AppState> {
     get,
     path = "/v1/synth",
     tag = "clips",
-    params(SynthQuery),
+    params(SynthQuery, FormatParam),
     responses(
-        (status = 200, description = "The synthetic clip",
+        (status = 200, description = "The synthetic clip (BVH unless `format` says otherwise)",
             content(
                 (String = "text/plain"),
                 (ClipResponse<SynthReport> = "application/json"),
+                (Object = "model/gltf+json"),
+                (Vec<u8> = "model/gltf-binary"),
             )
         ),
         QueryProblems,
@@ -40,10 +43,13 @@ pub fn router() -> OpenApiRouter<AppState> {
 )]
 async fn synth_clip(
     State(state): State<AppState>,
+    format: OutputFormat,
     query: Result<Query<SynthQuery>, axum::extract::rejection::QueryRejection>,
 ) -> Result<Response, Problem> {
     let Query(query) = query?;
-    let format = OutputFormat(query.format.unwrap_or(ClipFormat::Bvh));
+    // The BVH text unless the query asks for another format, whatever
+    // `Accept` says: a GET of a clip file.
+    let output = format.defaulting_to(ClipFormat::Bvh).from_query();
     let max_frames = state.config.parser.max_frames;
-    blocking(move || synthesize(&query, max_frames)?.render(format)).await
+    blocking(move || synthesize(&query, max_frames)?.render(&output)).await
 }

@@ -12,6 +12,7 @@ use serde::de::DeserializeOwned;
 use crate::config::ParserLimits;
 use crate::domain::gait::{CycleMode, EmphasisMode, Representation};
 use crate::domain::pca::Centering;
+use crate::ops::answer::{BvhForm, ClipFormat, OutputOptions};
 use crate::ops::edit::{Method, Rotation};
 use crate::ops::gait::{ComponentShiftIn, FeatureShiftIn};
 
@@ -76,12 +77,45 @@ fn component_shift(text: &str) -> Result<ComponentShiftIn, String> {
 #[derive(Debug, Clone, PartialEq, Args)]
 pub struct ClipOutput {
     /// Write the endpoint's JSON answer `{"bvh": ..., "report": ...}`
-    /// instead of the BVH alone.
+    /// instead of the BVH alone (the same as `--format json`).
     #[arg(long)]
     pub json: bool,
-    /// Write to this file instead of stdout.
+    /// Write to this file instead of stdout; a name ending in `.glb` or
+    /// `.gltf` picks that format when `--format` is not given.
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+    #[command(flatten)]
+    pub encoding: EncodingArgs,
+}
+
+/// The output options of every clip answer (the endpoints' `format`,
+/// `bvh_form` and `unit_scale`).
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct EncodingArgs {
+    /// `bvh` (default: the BVH alone), `json`, `gltf` (glTF JSON, buffer
+    /// embedded) or `glb` (binary glTF), the report in the glTF `extras`.
+    #[arg(long, value_parser = api_value::<ClipFormat>)]
+    pub format: Option<ClipFormat>,
+    /// `lossless` (default) or `portable` (constant position channels of
+    /// non-root joints folded into OFFSET, zero OFFSET where position
+    /// channels stay: three.js's BVHLoader reads it right).
+    #[arg(long, value_parser = api_value::<BvhForm>)]
+    pub bvh_form: Option<BvhForm>,
+    /// Metres per length unit of the clip for glTF (default 0.01:
+    /// centimetres; the synthetic CMU skeleton's unit is about 0.056444 m).
+    #[arg(long)]
+    pub unit_scale: Option<f64>,
+}
+
+impl EncodingArgs {
+    /// The request's output options.
+    pub fn options(&self) -> OutputOptions {
+        OutputOptions {
+            format: self.format,
+            bvh_form: self.bvh_form,
+            unit_scale: self.unit_scale,
+        }
+    }
 }
 
 /// Where a JSON-producing subcommand writes.
@@ -98,11 +132,15 @@ pub struct InspectArgs {
     /// The BVH file (`-` for stdin).
     pub input: PathBuf,
     /// Write the clip back (the service's lossless writer) instead of the
-    /// JSON summary.
+    /// JSON summary (the same as `--format bvh`).
     #[arg(long)]
     pub bvh: bool,
     #[command(flatten)]
     pub out: JsonOutput,
+    // `--format json` (default) is the summary, `bvh` the clip written
+    // back; an `--output` name ending in `.glb` or `.gltf` picks glTF.
+    #[command(flatten)]
+    pub encoding: EncodingArgs,
     #[command(flatten)]
     pub limits: ParserLimits,
 }

@@ -27,15 +27,15 @@ use serde::Serialize;
 
 pub use args::Operation;
 use args::{
-    AnalyzeArgs, BlendArgs, ClipOutput, ConnectArgs, EmphasizeArgs, EvaluateArgs, ExtractCycleArgs,
-    InspectArgs, JsonOutput, LoopArgs, ScoreArgs,
+    AnalyzeArgs, BlendArgs, ClipOutput, ConnectArgs, EmphasizeArgs, EncodingArgs, EvaluateArgs,
+    ExtractCycleArgs, InspectArgs, JsonOutput, LoopArgs, ScoreArgs,
 };
 
 use crate::domain::bvh::{self, Bvh, BvhLimits};
 use crate::domain::gait::GaitModel;
 use crate::domain::interrupt::Never;
 use crate::ops::analyze::{self, AnalyzeOptions, AnalyzeResponse, MotionInput};
-use crate::ops::answer::ClipAnswer;
+use crate::ops::answer::{ClipAnswer, ClipFormat, Output};
 use crate::ops::cycle::CycleParams;
 use crate::ops::edit::{BlendInput, BlendRequest, ConnectRequest, EvaluateParams, LoopParams};
 use crate::ops::gait::{EmphasizeBody, ScoreBody};
@@ -303,12 +303,48 @@ fn emit_clip<R: Serialize>(
             .ok_or_else(|| internal(Problem::internal("the operation drew no chart")))?;
         emit(Some(path), svg.as_bytes())?;
     }
-    let bytes = if out.json {
-        answer.json().map_err(internal)?
+    let default = if out.json {
+        ClipFormat::Json
     } else {
-        bvh::write(&answer.clip).into_bytes()
+        ClipFormat::Bvh
     };
-    emit(out.output.as_deref(), &bytes)
+    let output = resolve_output(&out.encoding, out.output.as_deref(), default, out.json)?;
+    // A refused encoding (a bad `--unit-scale`) is about no input file.
+    let encoded = answer.encode(&output).map_err(|problem| Failure::Input {
+        problem,
+        file: None,
+    })?;
+    emit(out.output.as_deref(), &encoded.bytes)
+}
+
+/// The output of a subcommand: `--format`, else the `--output` file's
+/// extension (`.glb`, `.gltf`), else `default`; `json_flag` (`--json` or
+/// inspect's `--bvh`) must agree with `--format`.
+fn resolve_output(
+    encoding: &EncodingArgs,
+    path: Option<&Path>,
+    default: ClipFormat,
+    flag: bool,
+) -> Result<Output, Failure> {
+    if flag && encoding.format.is_some_and(|f| f != default) {
+        return Err(Failure::Usage(format!(
+            "`--format` contradicts the flag asking for `{}`",
+            serde_json::to_value(default).map_or_else(|_| String::new(), |v| v.to_string())
+        )));
+    }
+    let by_extension = path
+        .and_then(|p| p.extension())
+        .and_then(|e| e.to_str())
+        .and_then(|e| match e.to_ascii_lowercase().as_str() {
+            "glb" => Some(ClipFormat::Glb),
+            "gltf" => Some(ClipFormat::Gltf),
+            _ => None,
+        });
+    let format = encoding
+        .format
+        .or(if flag { None } else { by_extension })
+        .unwrap_or(default);
+    Ok(encoding.options().resolve(format))
 }
 
 fn emit_json<T: Serialize>(out: &JsonOutput, value: &T) -> Result<(), Failure> {
@@ -325,11 +361,17 @@ fn internal(problem: Problem) -> Failure {
 
 fn inspect(a: InspectArgs) -> Result<(), Failure> {
     let clip = Reader::default().clip(&a.input, &a.limits.limits())?;
-    if a.bvh {
-        emit(a.out.output.as_deref(), bvh::write(&clip).as_bytes())
+    let default = if a.bvh {
+        ClipFormat::Bvh
     } else {
-        emit_json(&a.out, &InspectResponse::from(&clip))
-    }
+        ClipFormat::Json
+    };
+    let output = resolve_output(&a.encoding, a.out.output.as_deref(), default, a.bvh)?;
+    let summary = || serde_json::to_vec(&InspectResponse::from(&clip)).map_err(Problem::internal);
+    let encoded = output
+        .encode_clip(&clip, summary)
+        .map_err(|e| Sources::one(&a.input).failure(e))?;
+    emit(a.out.output.as_deref(), &encoded.bytes)
 }
 
 fn extract_cycle(a: ExtractCycleArgs) -> Result<(), Failure> {
@@ -385,6 +427,7 @@ fn connect(a: ConnectArgs) -> Result<(), Failure> {
         match_heading: a.match_heading,
         plot: a.seam_plot.plot.is_some().then_some(true),
         plot_channel: a.seam_plot.plot_channel.clone(),
+        output: a.out.encoding.options(),
     };
     let sources = Sources::fields(vec![
         ("first".into(), display(&a.first)),
@@ -419,6 +462,7 @@ fn blend(a: BlendArgs) -> Result<(), Failure> {
         motions,
         frames: a.frames,
         rotation: a.rotation,
+        output: a.out.encoding.options(),
     };
     let sources = Sources::motions(&a.inputs);
     let answer = request.blend(&limits).map_err(|e| sources.failure(e))?;
@@ -598,6 +642,7 @@ fn emphasize(a: EmphasizeArgs) -> Result<(), Failure> {
         mode: a.mode,
         cycles: a.cycles,
         cycle: a.cycle,
+        output: a.out.encoding.options(),
     };
     // Errors naming no field are about the request (an unknown attribute,
     // say), not a file.

@@ -7,6 +7,7 @@ pub mod cycle;
 pub mod edit;
 pub mod evaluate;
 pub mod gait;
+pub mod gltf;
 pub mod interrupt;
 pub mod motion;
 pub mod pca;

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::answer::ClipAnswer;
+use super::answer::{ClipAnswer, OutputOptions};
 use super::problem::Problem;
 use crate::domain::bvh::Bvh;
 use crate::domain::cycle::{self, CycleError, CycleOptions, CycleReport};
@@ -128,6 +128,8 @@ pub struct CycleRequest {
     pub bvh: String,
     #[serde(flatten)]
     pub options: CycleParams,
+    #[serde(flatten)]
+    pub output: OutputOptions,
 }
 
 /// What the extraction found.

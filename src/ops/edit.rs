@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::answer::ClipAnswer;
+use super::answer::{ClipAnswer, OutputOptions};
 use super::parse_clip;
 use super::problem::Problem;
 use crate::domain::bvh::{Bvh, BvhLimits};
@@ -238,6 +238,8 @@ pub struct LoopRequest {
     pub bvh: String,
     #[serde(flatten)]
     pub options: LoopParams,
+    #[serde(flatten)]
+    pub output: OutputOptions,
 }
 
 /// What the loop did.
@@ -289,6 +291,8 @@ pub struct ConnectRequest {
     /// default: the rotation channel, off the root, that moves most.
     #[serde(default)]
     pub plot_channel: Option<String>,
+    #[serde(flatten)]
+    pub output: OutputOptions,
 }
 
 impl ConnectRequest {
@@ -386,6 +390,8 @@ pub struct BlendRequest {
     pub frames: Option<usize>,
     #[serde(default)]
     pub rotation: Option<Rotation>,
+    #[serde(flatten)]
+    pub output: OutputOptions,
 }
 
 /// What the blend did.

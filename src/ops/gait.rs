@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::analyze::CycleModeDoc;
-use super::answer::ClipAnswer;
+use super::answer::{ClipAnswer, OutputOptions};
 use super::parse_clip;
 use super::problem::Problem;
 use crate::domain::bvh::BvhLimits;
@@ -80,6 +80,8 @@ pub struct EmphasizeBody {
     #[serde(default)]
     #[schema(value_type = Option<CycleModeDoc>)]
     pub cycle: Option<CycleMode>,
+    #[serde(flatten)]
+    pub output: OutputOptions,
 }
 
 /// Where a clip sits on an attribute axis.

@@ -4,13 +4,17 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use super::answer::OutputOptions;
 use crate::domain::bvh::Bvh;
 
-/// JSON request of the one-clip endpoints that take no options.
+/// JSON request of the one-clip endpoints that take no options but the
+/// output's.
 #[derive(Debug, Deserialize, ToSchema)]
 pub struct BvhRequest {
     /// The clip as BVH text.
     pub bvh: String,
+    #[serde(flatten)]
+    pub output: OutputOptions,
 }
 
 /// Inspect takes no options.

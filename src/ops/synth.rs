@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::{IntoParams, ToSchema};
 
-use super::answer::{ClipAnswer, ClipFormat};
+use super::answer::ClipAnswer;
 use super::problem::Problem;
 use crate::domain::synth::{self, SkeletonKind, SynthError, SynthMotion, WalkerParams};
 
@@ -63,8 +63,6 @@ pub struct SynthQuery {
     pub amplitude_scale: Option<f64>,
     /// Stride phase at the first periodic frame, cycles.
     pub phase: Option<f64>,
-    /// `bvh` (default): the BVH text; `json`: `{bvh, report}`.
-    pub format: Option<ClipFormat>,
 }
 
 /// The parameters the clip was made with.

@@ -16,10 +16,12 @@
 
 mod error;
 mod parse;
+mod portable;
 mod write;
 
 pub use error::{BvhError, BvhErrorKind};
 pub use parse::{BvhLimits, parse, parse_bytes};
+pub use portable::portable;
 pub use write::{write, write_bytes};
 
 use std::fmt;

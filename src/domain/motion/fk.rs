@@ -13,7 +13,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::domain::bvh::{Axis, Bvh, ChannelKind};
+use crate::domain::bvh::{Axis, Bvh, ChannelKind, Joint};
 
 /// World pose of one frame.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,6 +35,20 @@ fn axis_matrix(axis: Axis, degrees: f64) -> Matrix3<f64> {
     }
 }
 
+/// A joint's translation from its parent in one frame (file length unit):
+/// its `OFFSET` with each position channel's value in place of that axis's
+/// component. `values` are the joint's own channel values of the frame, in
+/// `joint.channels` order.
+pub fn local_translation(joint: &Joint, values: &[f64]) -> [f64; 3] {
+    let mut t = joint.offset;
+    for (ch, &v) in joint.channels.iter().zip(values) {
+        if ch.kind == ChannelKind::Position {
+            t[ch.axis.index()] = v;
+        }
+    }
+    t
+}
+
 /// The world pose of frame `frame`; `None` when the frame does not exist.
 pub fn frame_pose(bvh: &Bvh, frame: usize) -> Option<Pose> {
     if frame >= bvh.frames {
@@ -47,16 +61,14 @@ pub fn frame_pose(bvh: &Bvh, frame: usize) -> Option<Pose> {
     let mut orientations: Vec<Matrix3<f64>> = Vec::with_capacity(n);
     let mut end_sites = Vec::with_capacity(n);
     for (j, joint) in bvh.joints.iter().enumerate() {
-        let mut t = joint.offset;
+        let values = &row[offsets[j]..offsets[j] + joint.channels.len()];
         let mut r = Matrix3::identity();
-        for (i, ch) in joint.channels.iter().enumerate() {
-            let v = row[offsets[j] + i];
-            match ch.kind {
-                ChannelKind::Position => t[ch.axis.index()] = v,
-                ChannelKind::Rotation => r *= axis_matrix(ch.axis, v),
+        for (ch, &v) in joint.channels.iter().zip(values) {
+            if ch.kind == ChannelKind::Rotation {
+                r *= axis_matrix(ch.axis, v);
             }
         }
-        let t = Vector3::from(t);
+        let t = Vector3::from(local_translation(joint, values));
         // Parents precede children (a `Bvh` invariant); guard anyway.
         let (p, w) = match joint.parent.filter(|&p| p < j) {
             Some(p) => (

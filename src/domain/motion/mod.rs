@@ -48,5 +48,5 @@ pub use channels::{
     moving_rotation_channels, position_channels, rewrap_columns, root_position_channels,
     root_rotation_channels, rotation_channels, unwrapped_columns,
 };
-pub use fk::{end_site_positions, frame_pose, world_positions};
+pub use fk::{end_site_positions, frame_pose, local_translation, world_positions};
 pub use resample::{resample_cycle_linear, resample_linear};
