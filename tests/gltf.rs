@@ -543,10 +543,17 @@ async fn writes_the_client_check_fixtures_when_asked() {
         let case = format!("{set}-{name}-loop");
         std::fs::write(three.join(format!("{case}.glb")), &glb.body).expect("write");
         std::fs::write(three.join(format!("{case}.bvh")), &portable.body).expect("write");
+        // The control: the lossless form, which three.js misreads on a
+        // skeleton with position channels on every joint (and reads right
+        // on one with them on the root only).
+        let lossless = bvh::write(&clip);
+        std::fs::write(three.join(format!("{case}.lossless.bvh")), lossless).expect("write");
         cases.push(json!({
             "name": case,
             "glb": format!("{case}.glb"),
             "bvh": format!("{case}.bvh"),
+            "lossless_bvh": format!("{case}.lossless.bvh"),
+            "lossless_misread": clip.joints.iter().skip(1).any(|j| j.channels.iter().any(|c| c.is_position())),
             "unit_scale": scale,
             "frames": clip.frames,
             "frame_time": clip.frame_time,
