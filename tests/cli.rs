@@ -310,6 +310,59 @@ async fn blend_and_inspect_bvh_are_byte_identical_to_the_endpoints() {
 }
 
 #[tokio::test]
+async fn glb_gltf_and_portable_output_are_the_endpoints_bytes() {
+    let dir = scratch("gltf");
+    // By flag, to stdout.
+    let cli = ok(&[
+        "loop",
+        "--extract-cycle",
+        "--format",
+        "glb",
+        "--unit-scale",
+        "0.02",
+        WALK,
+    ]);
+    let api = post_raw(
+        &app(),
+        "/v1/loop?extract_cycle=true&format=glb&unit_scale=0.02",
+        walk_text(),
+    )
+    .await;
+    assert_eq!(api.status, StatusCode::OK, "{}", api.text());
+    assert_eq!(cli, api.body);
+    assert_eq!(&cli[..4], b"glTF");
+    // By the output file's extension.
+    let file = dir.join("cycle.gltf");
+    ok(&["extract-cycle", "--output", path_str(&file), WALK]);
+    let api = post_raw(&app(), "/v1/extract-cycle?format=gltf", walk_text()).await;
+    assert_eq!(std::fs::read(&file).unwrap(), api.body);
+    let file = dir.join("walk.glb");
+    ok(&["inspect", "--output", path_str(&file), WALK]);
+    let api = post_raw(&app(), "/v1/inspect?format=glb", walk_text()).await;
+    assert_eq!(std::fs::read(&file).unwrap(), api.body);
+    // The portable BVH.
+    let cli = ok(&["inspect", "--format", "bvh", "--bvh-form", "portable", WALK]);
+    let api = post_raw(
+        &app(),
+        "/v1/inspect?format=bvh&bvh_form=portable",
+        walk_text(),
+    )
+    .await;
+    assert_eq!(cli, api.body);
+    // `--json` and another `--format` contradict each other: a usage error.
+    let out = run(&["loop", "--json", "--format", "glb", WALK]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = run(&["loop", "--format", "glb", "--unit-scale", "0", WALK]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[tokio::test]
 async fn analyze_exports_the_endpoints_model_and_emphasize_matches_the_endpoint() {
     let dir = scratch("gait");
     let boundary = "cli-boundary";

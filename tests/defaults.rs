@@ -14,7 +14,9 @@ use motionsmith::cli::command::Cli;
 use motionsmith::domain::cycle::CycleOptions;
 use motionsmith::domain::edit::{BlendOptions, BlendRotation, ConnectOptions, LoopOptions};
 use motionsmith::domain::gait::{DEFAULT_COMPONENTS, EmphasisRequest, TrainingOptions};
+use motionsmith::domain::gltf::GltfOptions;
 use motionsmith::domain::synth::{SkeletonKind, SynthMotion, WalkerParams};
+use motionsmith::ops::answer::BvhForm;
 use motionsmith::ops::edit::{Method, Rotation};
 use motionsmith::ops::plots::{DEFAULT_IMPORTANCE_COMPONENT, DEFAULT_SCORES_X, DEFAULT_SCORES_Y};
 use serde_json::Value;
@@ -129,8 +131,25 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
             ],
         ),
     ];
+    // The output options of every clip answer (`OutputOptions`, also each
+    // clip endpoint's query parameters and subcommand flags).
+    let output = vec![
+        ("bvh_form", name_of(BvhForm::default())),
+        ("unit_scale", GltfOptions::default().unit_scale.to_string()),
+    ];
+    let clip_answers = [
+        "output",
+        "inspect",
+        "synth",
+        "extract-cycle",
+        "loop",
+        "connect",
+        "blend",
+        "emphasize",
+    ];
     table
         .into_iter()
+        .chain(clip_answers.map(|op| (op, output.clone())))
         .flat_map(|(op, options)| options.into_iter().map(move |(o, v)| ((op, o), v)))
         .collect()
 }
@@ -220,6 +239,8 @@ fn operation_of(name: &str) -> Option<&'static str> {
         ("ScoreBody", "score"),
         ("/v1/score", "score"),
         ("/v1/synth", "synth"),
+        ("/v1/inspect", "inspect"),
+        ("OutputOptions", "output"),
     ];
     if name.starts_with("/v1/models/") && name.contains("/plots/") {
         return Some("plots");

@@ -58,8 +58,8 @@ pub struct CurveParam {
             content(
                 (ClipResponse<CycleReportBody> = "application/json"),
                 (String = "text/plain"),
-                (Object = "model/gltf+json"),
-                (Vec<u8> = "model/gltf-binary"),
+                (crate::ops::answer::GltfDocument = "model/gltf+json"),
+                (crate::ops::answer::GlbFile = "model/gltf-binary"),
             )
         ),
         ClipProblems,

@@ -51,8 +51,8 @@ pub fn router() -> OpenApiRouter<AppState> {
             content(
                 (ClipResponse<LoopReport> = "application/json"),
                 (String = "text/plain"),
-                (Object = "model/gltf+json"),
-                (Vec<u8> = "model/gltf-binary"),
+                (crate::ops::answer::GltfDocument = "model/gltf+json"),
+                (crate::ops::answer::GlbFile = "model/gltf-binary"),
             )
         ),
         ClipProblems,
@@ -92,8 +92,8 @@ async fn loop_clip(
             content(
                 (ClipResponse<ConnectReport> = "application/json"),
                 (String = "text/plain"),
-                (Object = "model/gltf+json"),
-                (Vec<u8> = "model/gltf-binary"),
+                (crate::ops::answer::GltfDocument = "model/gltf+json"),
+                (crate::ops::answer::GlbFile = "model/gltf-binary"),
             )
         ),
         ClipProblems,
@@ -126,8 +126,8 @@ async fn connect(
             content(
                 (ClipResponse<BlendReport> = "application/json"),
                 (String = "text/plain"),
-                (Object = "model/gltf+json"),
-                (Vec<u8> = "model/gltf-binary"),
+                (crate::ops::answer::GltfDocument = "model/gltf+json"),
+                (crate::ops::answer::GlbFile = "model/gltf-binary"),
             )
         ),
         ClipProblems,

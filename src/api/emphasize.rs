@@ -35,8 +35,8 @@ pub fn router() -> OpenApiRouter<AppState> {
             content(
                 (crate::ops::answer::ClipResponse<EmphasizeReport> = "application/json"),
                 (String = "text/plain"),
-                (Object = "model/gltf+json"),
-                (Vec<u8> = "model/gltf-binary"),
+                (crate::ops::answer::GltfDocument = "model/gltf+json"),
+                (crate::ops::answer::GlbFile = "model/gltf-binary"),
             )
         ),
         ModelProblems,

@@ -40,8 +40,8 @@ pub fn router() -> OpenApiRouter<AppState> {
             content(
                 (InspectResponse = "application/json"),
                 (String = "text/plain"),
-                (Object = "model/gltf+json"),
-                (Vec<u8> = "model/gltf-binary"),
+                (crate::ops::answer::GltfDocument = "model/gltf+json"),
+                (crate::ops::answer::GlbFile = "model/gltf-binary"),
             )
         ),
         ClipProblems,

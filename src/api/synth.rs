@@ -34,8 +34,8 @@ pub fn router() -> OpenApiRouter<AppState> {
             content(
                 (String = "text/plain"),
                 (ClipResponse<SynthReport> = "application/json"),
-                (Object = "model/gltf+json"),
-                (Vec<u8> = "model/gltf-binary"),
+                (crate::ops::answer::GltfDocument = "model/gltf+json"),
+                (crate::ops::answer::GlbFile = "model/gltf-binary"),
             )
         ),
         QueryProblems,

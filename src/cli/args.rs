@@ -92,8 +92,10 @@ pub struct ClipOutput {
 /// `bvh_form` and `unit_scale`).
 #[derive(Debug, Clone, PartialEq, Args)]
 pub struct EncodingArgs {
-    /// `bvh` (default: the BVH alone), `json`, `gltf` (glTF JSON, buffer
-    /// embedded) or `glb` (binary glTF), the report in the glTF `extras`.
+    /// `bvh` (the BVH alone, unless `--json` or an `--output` name ending
+    /// in `.glb` or `.gltf` says otherwise), `json`, `gltf` (glTF JSON,
+    /// buffer embedded) or `glb` (binary glTF), the report in the glTF
+    /// `extras`.
     #[arg(long, value_parser = api_value::<ClipFormat>)]
     pub format: Option<ClipFormat>,
     /// `lossless` (default) or `portable` (constant position channels of

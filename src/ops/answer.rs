@@ -83,6 +83,19 @@ pub struct OutputOptions {
     pub unit_scale: Option<f64>,
 }
 
+/// A GLB answer in the OpenAPI document: binary glTF 2.0 bytes.
+#[derive(ToSchema)]
+#[schema(value_type = String, format = Binary)]
+#[allow(dead_code)]
+pub struct GlbFile(Vec<u8>);
+
+/// A glTF answer in the OpenAPI document: a glTF 2.0 JSON document whose
+/// buffer is embedded as a base64 data URI.
+#[derive(ToSchema)]
+#[schema(value_type = Object)]
+#[allow(dead_code)]
+pub struct GltfDocument(serde_json::Value);
+
 /// A resolved output: every option decided.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Output {

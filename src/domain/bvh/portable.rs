@@ -96,3 +96,66 @@ pub fn portable(clip: &Bvh) -> Bvh {
         values,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::bvh::BvhLimits;
+    use crate::domain::motion::world_positions;
+    use crate::domain::synth::{WalkerParams, walker};
+
+    /// What a reader that adds position channels to OFFSET (three.js's
+    /// `BVHLoader`) sees: the replacing reading of the clip with every
+    /// position value raised by its OFFSET component.
+    fn additive_reading(clip: &Bvh) -> Vec<Vec<[f64; 3]>> {
+        let layout = clip.channel_layout();
+        let mut shifted = clip.clone();
+        for f in 0..clip.frames {
+            for (value, &(j, ch)) in shifted.frame_mut(f).iter_mut().zip(&layout) {
+                if ch.is_position() {
+                    *value += clip.joints[j].offset[ch.axis.index()];
+                }
+            }
+        }
+        world_positions(&shifted)
+    }
+
+    #[test]
+    fn the_portable_walker_moves_alike_for_both_readers_and_as_the_lossless_one() {
+        let clip = walker(&WalkerParams::default()).unwrap();
+        let portable = portable(&clip);
+        assert_eq!(world_positions(&portable), world_positions(&clip));
+        assert_eq!(additive_reading(&portable), world_positions(&portable));
+        // The lossless Bandai-like clip is read differently (the control).
+        assert_ne!(additive_reading(&clip), world_positions(&clip));
+        // Root and Hips keep their three position channels, every other
+        // joint only its rotations, and the form round-trips as BVH.
+        let kept: Vec<usize> = portable.joints.iter().map(|j| j.channels.len()).collect();
+        assert_eq!(&kept[..3], &[6, 6, 3]);
+        assert!(kept[2..].iter().all(|&n| n == 3));
+        assert_eq!(portable.joints[1].offset, [0.0; 3]);
+        let text = crate::domain::bvh::write(&portable);
+        assert_eq!(
+            crate::domain::bvh::parse(&text, &BvhLimits::default()).unwrap(),
+            portable
+        );
+    }
+
+    #[test]
+    fn a_moving_joint_with_some_position_axes_gets_all_three_and_a_zero_offset() {
+        let text = "HIERARCHY\nROOT r\n{\n OFFSET 1 2 3\n CHANNELS 3 Zrotation Xrotation Yrotation\n \
+                    JOINT a\n {\n  OFFSET 4 5 6\n  CHANNELS 2 Yposition Zrotation\n  \
+                    End Site\n  {\n   OFFSET 0 1 0\n  }\n }\n}\n\
+                    MOTION\nFrames: 3\nFrame Time: 0.1\n0 0 0 7 10\n5 0 0 8 20\n10 0 0 9 30\n";
+        let clip = crate::domain::bvh::parse(text, &BvhLimits::default()).unwrap();
+        let portable = portable(&clip);
+        let a = &portable.joints[1];
+        assert_eq!(a.offset, [0.0; 3]);
+        assert_eq!(a.channels.len(), 4);
+        assert_eq!(portable.frame(1), &[5.0, 0.0, 0.0, 4.0, 8.0, 6.0, 20.0]);
+        // The root has no position channels: its OFFSET stays.
+        assert_eq!(portable.joints[0].offset, [1.0, 2.0, 3.0]);
+        assert_eq!(world_positions(&portable), world_positions(&clip));
+        assert_eq!(additive_reading(&portable), world_positions(&clip));
+    }
+}
