@@ -13,38 +13,9 @@
 # CHROMIUM (default /usr/bin/chromium), MOTIONSMITH_DATA (real-data unit test).
 set -euo pipefail
 
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-# A relative MOTIONSMITH_DATA (CI: ../shared/data) is relative to where we
-# were called from; the tests run in web/e2e.
-if [ -n "${MOTIONSMITH_DATA:-}" ] && [ -d "$MOTIONSMITH_DATA" ]; then
-  MOTIONSMITH_DATA="$(cd "$MOTIONSMITH_DATA" && pwd)"
-  export MOTIONSMITH_DATA
-fi
-cd "$root"
-
 log() { echo "browser-test: $*"; }
-
-apt_install() {
-  if [ "$(id -u)" != 0 ]; then
-    log "missing $*; install it (apt-get install -y $*) or run as root"
-    exit 1
-  fi
-  if [ -z "${apt_updated:-}" ]; then
-    DEBIAN_FRONTEND=noninteractive apt-get update -q >/dev/null
-    apt_updated=1
-  fi
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -q "$@" >/dev/null
-}
-
-chromium_bin="${CHROMIUM:-/usr/bin/chromium}"
-if [ ! -x "$chromium_bin" ]; then
-  log "installing chromium"
-  apt_install chromium
-fi
-if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
-  log "installing nodejs and npm"
-  apt_install nodejs npm
-fi
+# shellcheck source=scripts/chromium-node.sh
+source "$(dirname "${BASH_SOURCE[0]}")/chromium-node.sh"
 
 log "installing playwright-core (npm ci)"
 (cd web/e2e && npm ci --no-audit --no-fund --loglevel=error)

@@ -123,6 +123,7 @@ function refreshButtons() {
     b.title = ok ? '' : `${b.dataset.endpoint.toUpperCase()} is not available on this server`;
   }
   $('download').disabled = !shown;
+  $('download-glb').disabled = !shown || !endpointAvailable('post /v1/inspect');
 }
 
 // ---------------------------------------------------------------- errors and reports
@@ -647,17 +648,49 @@ function tick(now) {
   requestAnimationFrame(tick);
 }
 
-function download() {
-  const c = currentClip();
-  if (!c) return;
-  const url = URL.createObjectURL(new Blob([c.text], { type: 'text/plain' }));
+function save(blob, filename) {
+  const url = URL.createObjectURL(blob);
   const a = document.createElement('a');
   a.href = url;
-  a.download = `${c.name.replace(/[^\w.-]+/g, '_')}.bvh`;
+  a.download = filename;
   document.body.append(a);
   a.click();
   a.remove();
   setTimeout(() => URL.revokeObjectURL(url), 1000);
+}
+
+function fileStem(c) {
+  return c.name.replace(/[^\w.-]+/g, '_');
+}
+
+function download() {
+  const c = currentClip();
+  if (!c) return;
+  save(new Blob([c.text], { type: 'text/plain' }), `${fileStem(c)}.bvh`);
+}
+
+// The shown clip as binary glTF, written by the service (POST /v1/inspect
+// with format=glb), lengths scaled to metres by the chosen unit.
+async function downloadGlb() {
+  const c = currentClip();
+  if (!c) return;
+  const url = new URL('/v1/inspect', window.location.href);
+  url.searchParams.set('format', 'glb');
+  url.searchParams.set('unit_scale', $('glb-unit').value);
+  const headers = { 'Content-Type': 'application/json', Accept: 'model/gltf-binary' };
+  const token = $('token').value.trim();
+  if (token) headers.Authorization = `Bearer ${token}`;
+  let res;
+  try {
+    res = await fetch(url, { method: 'POST', headers, body: JSON.stringify({ bvh: c.text }) });
+  } catch (e) {
+    throw new ApiProblem(0, 'Network error', `POST /v1/inspect: ${e.message}`);
+  }
+  if (!res.ok) {
+    const doc = await res.json().catch(() => null);
+    throw new ApiProblem(res.status, (doc && doc.title) || `HTTP ${res.status}`, (doc && doc.detail) || '', doc);
+  }
+  save(await res.blob(), `${fileStem(c)}.glb`);
 }
 
 // ---------------------------------------------------------------- wiring
@@ -682,6 +715,7 @@ function init() {
     state.frame = Number($('frame').value);
   });
   $('download').addEventListener('click', download);
+  $('download-glb').addEventListener('click', () => run(downloadGlb));
   renderClips();
   discoverEndpoints();
   requestAnimationFrame(tick);

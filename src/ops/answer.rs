@@ -79,7 +79,8 @@ pub struct OutputOptions {
     /// `bandai` skeleton; the synthetic `cmu` skeleton's unit is about
     /// 0.056444 m, CMU's 1/0.45 inch).
     #[serde(default)]
-    #[param(minimum = 0.0, exclusive_minimum = 0.0)]
+    #[param(exclusive_minimum = 0.0)]
+    #[schema(exclusive_minimum = 0.0)]
     pub unit_scale: Option<f64>,
 }
 

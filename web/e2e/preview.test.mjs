@@ -213,6 +213,18 @@ async function main() {
       assert(download.suggestedFilename() === 'walker.bvh', download.suggestedFilename());
     });
 
+    await check('the shown clip downloads as the GLB the service writes of it', async () => {
+      const [download] = await Promise.all([page.waitForEvent('download'), page.click('#download-glb')]);
+      const got = fs.readFileSync(await download.path());
+      assert(download.suggestedFilename() === 'walker.glb', download.suggestedFilename());
+      assert(got.subarray(0, 4).toString('latin1') === 'glTF', 'no GLB magic');
+      const headers = { 'Content-Type': 'text/plain' };
+      if (TOKEN) headers.Authorization = `Bearer ${TOKEN}`;
+      const res = await fetch(`${BASE}/v1/inspect?format=glb&unit_scale=0.01`, { method: 'POST', headers, body: walker });
+      assert(res.ok, `inspect answered ${res.status}`);
+      assert(Buffer.from(await res.arrayBuffer()).equals(got), 'the download differs from the service answer');
+    });
+
     const PERIOD = 36;
     await check('a synthetic walk can be picked', async () => {
       need(endpoints, 'get /v1/synth');
