@@ -441,6 +441,15 @@ fn expected_poses(clip: &Bvh, scale: f64) -> Value {
         .collect()
 }
 
+/// Clips of one skeleton (name, BVH text), the training request of a model
+/// of them and their metres per length unit.
+struct ClipSet {
+    name: String,
+    clips: Vec<(String, String)>,
+    training: Value,
+    scale: f64,
+}
+
 /// Writes the fixtures of `scripts/gltf-check.sh` into `$GLTF_CHECK_DIR`:
 /// `validate/*.glb|gltf` (every clip endpoint on the synthetic walker at
 /// both skeletons and on every 25th real clip of each folder) and
@@ -458,14 +467,14 @@ async fn writes_the_client_check_fixtures_when_asked() {
     std::fs::create_dir_all(&validate).expect("mkdir");
     std::fs::create_dir_all(&three).expect("mkdir");
     let app = api::router(AppState::new(Config::default()));
-    let mut sets: Vec<(String, Vec<(String, String)>, Value, f64)> = Vec::new();
+    let mut sets = Vec::new();
     for (name, text, other, training, scale) in synthetic_cases() {
-        sets.push((
-            format!("synth-{name}"),
-            vec![(name.to_string(), text), (format!("{name}-other"), other)],
+        sets.push(ClipSet {
+            name: format!("synth-{name}"),
+            clips: vec![(name.to_string(), text), (format!("{name}-other"), other)],
             training,
             scale,
-        ));
+        });
     }
     if let Some(root) = data_dir() {
         let mut real = Vec::new();
@@ -479,11 +488,22 @@ async fn writes_the_client_check_fixtures_when_asked() {
             .iter()
             .map(|(name, text)| json!({"name": format!("{name}.bvh"), "bvh": text}))
             .collect();
-        sets.push(("real".into(), real, json!({"motions": motions}), 0.01));
+        sets.push(ClipSet {
+            name: "real".into(),
+            clips: real,
+            training: json!({"motions": motions}),
+            scale: 0.01,
+        });
     }
     let mut written = 0;
     let mut cases = Vec::new();
-    for (set, clips, training, scale) in &sets {
+    for ClipSet {
+        name: set,
+        clips,
+        training,
+        scale,
+    } in &sets
+    {
         let id = model_id(&app, training).await;
         // Synthetic sets: the clip with its partner; real: each clip with the next.
         let pairs: Vec<usize> = if set.starts_with("synth") {
