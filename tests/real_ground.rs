@@ -282,6 +282,7 @@ fn blended_walks_stay_on_one_floor() {
             frames: None,
             rotation: None,
             ground: Default::default(),
+            output: Default::default(),
         };
         let what = format!("{style} + {}", STYLES[(k + 1) % STYLES.len()]);
         let answer = request

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::answer::ClipAnswer;
+use super::answer::{ClipAnswer, OutputOptions};
 use super::ground::{self, ContactParams, Ground, GroundOut};
 use super::problem::Problem;
 use crate::domain::bvh::Bvh;
@@ -156,6 +156,8 @@ pub struct CycleRequest {
     pub bvh: String,
     #[serde(flatten)]
     pub options: CycleParams,
+    #[serde(flatten)]
+    pub output: OutputOptions,
 }
 
 /// What the extraction found.

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::answer::ClipAnswer;
+use super::answer::{ClipAnswer, OutputOptions};
 use super::ground::{self, ContactParams, Ground, GroundOut, GroundParams};
 use super::parse_clip;
 use super::problem::Problem;
@@ -252,6 +252,8 @@ pub struct LoopRequest {
     pub bvh: String,
     #[serde(flatten)]
     pub options: LoopParams,
+    #[serde(flatten)]
+    pub output: OutputOptions,
 }
 
 /// What the loop did.
@@ -308,6 +310,7 @@ pub struct ConnectRequest {
     pub plot_channel: Option<String>,
     #[serde(flatten)]
     pub ground: GroundParams,
+    pub output: OutputOptions,
 }
 
 impl ConnectRequest {
@@ -420,6 +423,7 @@ pub struct BlendRequest {
     pub rotation: Option<Rotation>,
     #[serde(flatten)]
     pub ground: GroundParams,
+    pub output: OutputOptions,
 }
 
 /// What the blend did.

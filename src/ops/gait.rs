@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::analyze::CycleModeDoc;
-use super::answer::ClipAnswer;
+use super::answer::{ClipAnswer, OutputOptions};
 use super::ground::{self, Ground, GroundOut, GroundParams};
 use super::parse_clip;
 use super::problem::Problem;
@@ -83,6 +83,7 @@ pub struct EmphasizeBody {
     pub cycle: Option<CycleMode>,
     #[serde(flatten)]
     pub ground: GroundParams,
+    pub output: OutputOptions,
 }
 
 /// Where a clip sits on an attribute axis.

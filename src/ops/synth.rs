@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::{IntoParams, ToSchema};
 
-use super::answer::{ClipAnswer, ClipFormat};
+use super::answer::ClipAnswer;
 use super::problem::Problem;
 use crate::domain::synth::{self, FootModel, SkeletonKind, SynthError, SynthMotion, WalkerParams};
 
@@ -77,8 +77,6 @@ pub struct SynthQuery {
     pub phase: Option<f64>,
     /// `planted` (default) or `swinging`.
     pub feet: Option<SynthFeet>,
-    /// `bvh` (default): the BVH text; `json`: `{bvh, report}`.
-    pub format: Option<ClipFormat>,
 }
 
 /// The parameters the clip was made with.
