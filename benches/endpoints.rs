@@ -89,10 +89,23 @@ fn endpoints(c: &mut Criterion) {
             clip.clone(),
         ),
         (
+            "loop (extract_cycle, 3 cycles, without foot lock)",
+            "/v1/loop?extract_cycle=true&cycles=3&foot_lock=false&contacts=false".into(),
+            raw,
+            clip.clone(),
+        ),
+        (
             "connect",
             "/v1/connect".into(),
             "application/json",
             json!({"first": clip, "second": second}).to_string(),
+        ),
+        (
+            "connect (without foot lock)",
+            "/v1/connect".into(),
+            "application/json",
+            json!({"first": clip, "second": second, "foot_lock": false, "contacts": false})
+                .to_string(),
         ),
         ("evaluate", "/v1/evaluate".into(), raw, clip.clone()),
         (

@@ -128,6 +128,14 @@ fn gait(c: &mut Criterion) {
     group.bench_function("emphasize_one_walk_cached_model_via_router", |b| {
         b.iter(|| black_box(send("/v1/emphasize", &emphasize)))
     });
+    // As before ground contact: no foot locking, no contact report.
+    let mut unlocked = emphasize.clone();
+    unlocked["foot_lock"] = serde_json::json!(false);
+    unlocked["contacts"] = serde_json::json!(false);
+    group.bench_function(
+        "emphasize_one_walk_cached_model_via_router_without_foot_lock",
+        |b| b.iter(|| black_box(send("/v1/emphasize", &unlocked))),
+    );
     // The same walk already cut to one cycle: what the model costs without
     // cycle extraction.
     let parsed = bvh::parse(walk, &BvhLimits::default()).expect("walk");

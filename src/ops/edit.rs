@@ -310,6 +310,7 @@ pub struct ConnectRequest {
     pub plot_channel: Option<String>,
     #[serde(flatten)]
     pub ground: GroundParams,
+    #[serde(flatten)]
     pub output: OutputOptions,
 }
 
@@ -423,6 +424,7 @@ pub struct BlendRequest {
     pub rotation: Option<Rotation>,
     #[serde(flatten)]
     pub ground: GroundParams,
+    #[serde(flatten)]
     pub output: OutputOptions,
 }
 

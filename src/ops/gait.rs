@@ -83,6 +83,7 @@ pub struct EmphasizeBody {
     pub cycle: Option<CycleMode>,
     #[serde(flatten)]
     pub ground: GroundParams,
+    #[serde(flatten)]
     pub output: OutputOptions,
 }
 
