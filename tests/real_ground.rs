@@ -96,7 +96,9 @@ impl Tally {
                 after.slide_per_contact_frame
             ));
         }
-        if !(after.slowest_toe_speed_worst_cycle < PLANT_CM_S) {
+        if after.slowest_toe_speed_worst_cycle.is_nan()
+            || after.slowest_toe_speed_worst_cycle >= PLANT_CM_S
+        {
             self.failures.push(format!(
                 "{what}: a toe never slows below {PLANT_CM_S} cm/s in some cycle (slowest {:.2})",
                 after.slowest_toe_speed_worst_cycle

@@ -199,7 +199,6 @@ impl EmphasizeBody {
             mode: self.mode.unwrap_or(d.mode),
             cycles: self.cycles.unwrap_or(d.cycles),
             cycle: self.cycle,
-            ..d
         };
         let out = gait::emphasize(model, input.as_ref(), &req, interrupt)?;
         let floor = match (&input, plan.wants_feet()) {

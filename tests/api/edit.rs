@@ -134,7 +134,8 @@ async fn a_clip_blended_with_itself_comes_back() {
     let clip = walk(40);
     let text = bvh::write(&clip);
     let request =
-        json!({ "motions": [{ "bvh": text, "weight": 1.0 }, { "bvh": text, "weight": 3.0 }] });
+        // Foot locking off: the blend itself must give the clip back.
+        json!({ "motions": [{ "bvh": text, "weight": 1.0 }, { "bvh": text, "weight": 3.0 }], "foot_lock": false });
     let answer = post_json(&app(), "/v1/blend", &request).await;
     assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
     let body: ClipResponse<BlendReport> = answer.json();

@@ -555,7 +555,9 @@ async fn connect_plot_marks_the_seam_between_the_concatenated_clips() {
         "/v1/connect",
         &serde_json::json!({
             "first": first_text, "second": second_text,
-            "plot": true, "plot_channel": "UpperLeg_L.Xrotation"
+            "plot": true, "plot_channel": "UpperLeg_L.Xrotation",
+            // The chart of the connect itself, as the domain draws it.
+            "foot_lock": false
         }),
     )
     .await;
@@ -579,7 +581,7 @@ async fn connect_plot_marks_the_seam_between_the_concatenated_clips() {
     let answer = crate::helpers::post_json(
         &crate::helpers::app(),
         "/v1/connect?plot=true&plot_channel=UpperLeg_L.Xrotation",
-        &serde_json::json!({ "first": first_text, "second": second_text }),
+        &serde_json::json!({ "first": first_text, "second": second_text, "foot_lock": false }),
     )
     .await;
     let body: serde_json::Value = answer.json();

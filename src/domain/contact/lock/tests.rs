@@ -8,7 +8,7 @@ use crate::domain::contact::detect::{detect, foot_tracks, runs};
 use crate::domain::contact::{Contacts, Thresholds, measure};
 use crate::domain::edit::{LoopOptions, loop_clip};
 use crate::domain::motion::{continuous_euler, rotation_channels};
-use crate::domain::synth::{SkeletonKind, StyleShift, WalkerParams, walker};
+use crate::domain::synth::{FootModel, SkeletonKind, StyleShift, WalkerParams, walker};
 
 const CYCLE: f64 = 32.0;
 
@@ -24,6 +24,8 @@ fn sliding_walker() -> WalkerParams {
             StyleShift::new("LowerLeg_L", Axis::Y, 25.0),
             StyleShift::new("LowerLeg_R", Axis::Y, 25.0),
         ],
+        // The swinging legs: their feet drift (the planted walker's do not).
+        feet: FootModel::Swinging,
         ..WalkerParams::default()
     }
 }
@@ -95,7 +97,7 @@ fn a_sliding_walk_is_pinned_where_each_foot_struck() {
     let b = walker(&sliding_walker()).unwrap();
     let o = loose();
     let (out, r) = lock(&b, None, &o);
-    assert!(r.before.contact_frames >= 40, "{:?}", r.before);
+    assert!(r.before.contact_frames >= 30, "{:?}", r.before);
     assert!(r.before.slide_per_contact_frame > 0.1, "{:?}", r.before);
     assert_eq!(r.unreachable_frames, 0);
     assert_eq!(r.pinned_frames, r.before.contact_frames);
