@@ -150,6 +150,7 @@ impl Output {
         clip: &Bvh,
         json: impl FnOnce() -> Result<Vec<u8>, Problem>,
     ) -> Result<Encoded, Problem> {
+        self.check()?;
         let bytes = match self.format {
             ClipFormat::Json => json()?,
             ClipFormat::Bvh => self.bvh_text(clip).into_bytes(),
@@ -157,6 +158,17 @@ impl Output {
             ClipFormat::Glb => gltf::write_glb(clip, &self.gltf, None)?,
         };
         Ok(self.encoded(bytes))
+    }
+
+    /// A `unit_scale` that is no length is refused whatever the format,
+    /// so a request is valid or not by its own options.
+    fn check(&self) -> Result<(), Problem> {
+        let u = self.gltf.unit_scale;
+        if u.is_finite() && u > 0.0 {
+            Ok(())
+        } else {
+            Err(GltfError::InvalidUnitScale { value: u }.into())
+        }
     }
 
     fn encoded(&self, bytes: Vec<u8>) -> Encoded {
@@ -198,6 +210,7 @@ impl<R: Serialize> ClipAnswer<R> {
 
     /// The answer in the asked output (CPU work).
     pub fn encode(&self, output: &Output) -> Result<Encoded, Problem> {
+        output.check()?;
         let bytes = match output.format {
             ClipFormat::Json => {
                 clip_json(output.bvh_text(&self.clip), &self.report, self.plot.clone())?

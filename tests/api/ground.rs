@@ -195,3 +195,17 @@ async fn a_skeleton_without_feet_is_answered_and_says_why() {
             .contains("Nope")
     );
 }
+
+#[tokio::test]
+async fn a_unit_scale_that_is_no_length_is_refused_in_every_format() {
+    for uri in [
+        "/v1/synth?unit_scale=0",
+        "/v1/synth?unit_scale=-1&format=json",
+    ] {
+        let answer = crate::helpers::get(&app(), uri).await;
+        assert_eq!(answer.status, StatusCode::UNPROCESSABLE_ENTITY, "{uri}");
+        assert_eq!(answer.problem().field.as_deref(), Some("unit_scale"));
+    }
+    let answer = post_raw(&app(), "/v1/loop?unit_scale=0", walk(32)).await;
+    assert_eq!(answer.status, StatusCode::UNPROCESSABLE_ENTITY);
+}
