@@ -11,23 +11,11 @@ use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
 use motionsmith::domain::contact::{FeetSpec, Floors, foot_tracks};
 use motionsmith::domain::edit::{BlendOptions, ConnectOptions, blend, connect};
 
-use common::data::data_dir;
+use common::data::{STYLES, data_dir, style_path};
 use common::ground::summary;
 
-const STYLES: [&str; 7] = [
-    "active",
-    "elderly",
-    "exhausted",
-    "feminine",
-    "masculine",
-    "normal",
-    "youthful",
-];
-
 fn clip(dir: &std::path::Path, content: &str, style: &str) -> Bvh {
-    let path = dir
-        .join(content)
-        .join(format!("dataset-2_{content}_{style}_001.bvh"));
+    let path = style_path(dir, content, style);
     let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     bvh::parse_bytes(&bytes, &BvhLimits::default()).expect("parses")
 }

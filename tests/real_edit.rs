@@ -15,7 +15,7 @@ use motionsmith::domain::motion::{
     continuous_euler, motion_root, root_position_channels, rotation_channels,
 };
 
-use common::data::{clips_in, data_dir};
+use common::data::{STYLES, clips_in, data_dir, style_path};
 
 fn load(path: &std::path::Path) -> Bvh {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -24,10 +24,7 @@ fn load(path: &std::path::Path) -> Bvh {
 }
 
 fn clip(dir: &std::path::Path, content: &str, style: &str) -> Bvh {
-    load(
-        &dir.join(content)
-            .join(format!("dataset-2_{content}_{style}_001.bvh")),
-    )
+    load(&style_path(dir, content, style))
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -152,15 +149,7 @@ fn check_connect(first: &Bvh, second: &Bvh, what: &str) {
 #[test]
 fn run_walk_and_wave_clips_connect_without_a_jump() {
     let Some(dir) = data_dir() else { return };
-    for style in [
-        "active",
-        "elderly",
-        "exhausted",
-        "feminine",
-        "masculine",
-        "normal",
-        "youthful",
-    ] {
+    for style in STYLES {
         let walk = clip(&dir, "walk", style);
         let run = clip(&dir, "run", style);
         let wave = clip(&dir, "wave-right-hand", style);

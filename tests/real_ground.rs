@@ -24,7 +24,7 @@ use motionsmith::ops::edit::{BlendInput, BlendRequest, ConnectRequest, LoopParam
 use motionsmith::ops::gait::EmphasizeBody;
 use motionsmith::ops::ground::{GroundOut, MeasuresOut};
 
-use common::data::{clips_in, data_dir, labelled_walks};
+use common::data::{STYLES, clips_in, data_dir, labelled_walks, style_path};
 
 const SLIDE_CAP_CM: f64 = 0.30;
 const SLIDE_RATIO: f64 = 1.5;
@@ -228,22 +228,9 @@ fn looped_walks_keep_their_feet_on_the_ground() {
 }
 
 fn style_clip(root: &Path, content: &str, style: &str) -> (Bvh, String) {
-    let path = root
-        .join(content)
-        .join(format!("dataset-2_{content}_{style}_001.bvh"));
-    let text = std::fs::read_to_string(&path).expect("readable");
+    let text = std::fs::read_to_string(style_path(root, content, style)).expect("readable");
     (parse(&text), text)
 }
-
-const STYLES: [&str; 7] = [
-    "active",
-    "elderly",
-    "exhausted",
-    "feminine",
-    "masculine",
-    "normal",
-    "youthful",
-];
 
 #[test]
 fn connected_clips_stay_on_one_floor() {

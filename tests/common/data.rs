@@ -63,3 +63,21 @@ pub fn labelled_walks(root: &Path) -> Vec<LabelledWalk> {
         })
         .collect()
 }
+
+/// The seven styles of the Bandai Namco data set 2, in name order.
+pub const STYLES: [&str; 7] = [
+    "active",
+    "elderly",
+    "exhausted",
+    "feminine",
+    "masculine",
+    "normal",
+    "youthful",
+];
+
+/// The first clip of `content` (`walk`, `run`, `wave-right-hand`) in
+/// `style`.
+pub fn style_path(root: &Path, content: &str, style: &str) -> PathBuf {
+    root.join(content)
+        .join(format!("dataset-2_{content}_{style}_001.bvh"))
+}
