@@ -294,4 +294,6 @@ pub fn ground_report_of(
 }
 
 #[cfg(test)]
+pub(crate) mod scripted;
+#[cfg(test)]
 mod tests;

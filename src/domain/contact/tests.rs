@@ -3,35 +3,12 @@
 //! positions are sums of translations and the true contacts are known.
 
 use super::*;
-use crate::domain::bvh::{Bvh, Channel, Joint};
-
-const SIX: [Channel; 6] = Channel::POSITION_THEN_ZXY_ROTATION;
-
-fn joint(name: &str, parent: Option<usize>, end_site: bool) -> Joint {
-    Joint {
-        name: name.to_string(),
-        parent,
-        offset: [0.0; 3],
-        channels: SIX.to_vec(),
-        end_site: end_site.then_some([0.0, 0.0, 0.0]),
-    }
-}
+use crate::domain::bvh::Bvh;
 
 /// Hips at 90, hips to knee 40 down, knee to ankle `ankle[f]` (relative to
 /// the knee), a toe 10 ahead of the ankle; `scale` multiplies every length.
 fn clip(fps: f64, ankles: &[[[f64; 3]; 2]], scale: f64) -> Bvh {
-    let names = [
-        ("Hips", None, false),
-        ("UpperLeg_L", Some(0), false),
-        ("LowerLeg_L", Some(1), false),
-        ("Foot_L", Some(2), false),
-        ("Toes_L", Some(3), true),
-        ("UpperLeg_R", Some(0), false),
-        ("LowerLeg_R", Some(5), false),
-        ("Foot_R", Some(6), false),
-        ("Toes_R", Some(7), true),
-    ];
-    let joints: Vec<Joint> = names.iter().map(|&(n, p, e)| joint(n, p, e)).collect();
+    let joints = super::scripted::two_legs();
     let cc = joints.len() * 6;
     let mut values = Vec::with_capacity(ankles.len() * cc);
     for feet in ankles {

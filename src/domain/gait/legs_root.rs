@@ -213,7 +213,6 @@ pub(crate) fn legs_root(input: &Bvh, cycle: &Bvh, spec: &FeetSpec) -> Option<Leg
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::domain::bvh::{Channel, Joint};
 
     /// A treadmill walk scripted by positions (every rotation zero): the
     /// hips stay at (0, 90, 0); each ankle slides back by `stride` over the
@@ -221,27 +220,7 @@ mod tests {
     /// (12 high) over the rest; the right foot half a period later; each
     /// toe 8 below and 10 ahead of its ankle.
     fn treadmill(period: usize, stance: usize, stride: f64) -> Bvh {
-        let names = [
-            ("Hips", None, false),
-            ("UpperLeg_L", Some(0), false),
-            ("LowerLeg_L", Some(1), false),
-            ("Foot_L", Some(2), false),
-            ("Toes_L", Some(3), true),
-            ("UpperLeg_R", Some(0), false),
-            ("LowerLeg_R", Some(5), false),
-            ("Foot_R", Some(6), false),
-            ("Toes_R", Some(7), true),
-        ];
-        let joints: Vec<Joint> = names
-            .iter()
-            .map(|&(name, parent, end)| Joint {
-                name: name.into(),
-                parent,
-                offset: [0.0; 3],
-                channels: Channel::POSITION_THEN_ZXY_ROTATION.to_vec(),
-                end_site: end.then_some([0.0; 3]),
-            })
-            .collect();
+        let joints = crate::domain::contact::scripted::two_legs();
         let cc = joints.len() * 6;
         let mut values = Vec::new();
         for f in 0..period {
