@@ -8,6 +8,7 @@ use super::answer::{ClipAnswer, OutputOptions};
 use super::ground::{self, ContactParams, Ground, GroundOut};
 use super::problem::Problem;
 use crate::domain::bvh::Bvh;
+use crate::domain::contact;
 use crate::domain::cycle::{
     self, ChannelJump, ClosingSearch, CycleError, CycleOptions, CycleReport, OpenSeam,
 };
@@ -134,7 +135,7 @@ impl CycleParams {
         let plan = self.contacts.plan();
         if plan.contacts {
             // The cut cycle's contacts, on the whole input's floor.
-            let floor = ground::common_floor(&[clip], &plan.feet);
+            let floor = contact::common_floor(&[clip], &plan.feet);
             let at = Ground {
                 floors: floor.as_ref(),
                 cycle_frames: Some(cycle.frames as f64),

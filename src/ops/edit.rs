@@ -11,6 +11,7 @@ use super::ground::{self, ContactParams, Ground, GroundOut, GroundParams};
 use super::parse_clip;
 use super::problem::Problem;
 use crate::domain::bvh::{Bvh, BvhLimits};
+use crate::domain::contact;
 use crate::domain::cycle::{CycleOptions, extract_cycle};
 use crate::domain::edit::{
     self, BlendOptions, BlendRotation, ConnectOptions, EditError, LoopOptions, MethodScore,
@@ -210,7 +211,7 @@ impl LoopParams {
         let plan = self.ground.plan();
         let floor = plan
             .wants_feet()
-            .then(|| ground::common_floor(&[&cycle], &plan.feet))
+            .then(|| contact::common_floor(&[&cycle], &plan.feet))
             .flatten();
         let at = Ground {
             floors: floor.as_ref(),
@@ -335,10 +336,12 @@ impl ConnectRequest {
         let first = parse_clip(&self.first, limits).map_err(|e| e.in_field("first"))?;
         let second = parse_clip(&self.second, limits).map_err(|e| e.in_field("second"))?;
         let (out, r) = edit::connect(&first, &second, &o)?;
-        let floor = plan
-            .wants_feet()
-            .then(|| ground::common_floor(&[&first, &second], &plan.feet))
-            .flatten();
+        // With foot locking the connect has found the common floor already.
+        let floor = match &r.floor {
+            Some(f) => Some(f.floors),
+            None if plan.wants_feet() => contact::common_floor(&[&first, &second], &plan.feet),
+            None => None,
+        };
         let (out, ground) = ground::apply(out, &plan, Ground::on(floor.as_ref()))?;
         let svg = self
             .plot
@@ -469,13 +472,15 @@ impl BlendRequest {
             .collect::<Result<Vec<_>, Problem>>()?;
         let refs: Vec<(&Bvh, f64)> = clips.iter().map(|(c, w)| (c, *w)).collect();
         let (out, r) = edit::blend(&refs, &o)?;
-        let floor = plan
-            .wants_feet()
-            .then(|| {
+        // With foot locking the blend has found the common floor already.
+        let floor = match &r.floor {
+            Some(f) => Some(f.floors),
+            None if plan.wants_feet() => {
                 let inputs: Vec<&Bvh> = clips.iter().map(|(c, _)| c).collect();
-                ground::common_floor(&inputs, &plan.feet)
-            })
-            .flatten();
+                contact::common_floor(&inputs, &plan.feet)
+            }
+            None => None,
+        };
         let (out, ground) = ground::apply(out, &plan, Ground::on(floor.as_ref()))?;
         let report = BlendReport {
             frames: r.frames,

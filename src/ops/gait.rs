@@ -15,6 +15,7 @@ use super::ground::{self, Ground, GroundOut, GroundParams};
 use super::parse_clip;
 use super::problem::Problem;
 use crate::domain::bvh::BvhLimits;
+use crate::domain::contact;
 use crate::domain::gait::{
     self, ComponentShift, CycleMode, EmphasisMode, EmphasisRequest, FeatureScore, FeatureShift,
     GaitModel,
@@ -202,7 +203,7 @@ impl EmphasizeBody {
         };
         let out = gait::emphasize(model, input.as_ref(), &req, interrupt)?;
         let floor = match (&input, plan.wants_feet()) {
-            (Some(clip), true) => ground::common_floor(&[clip], &plan.feet),
+            (Some(clip), true) => contact::common_floor(&[clip], &plan.feet),
             _ => None,
         };
         let at = Ground {

@@ -379,21 +379,6 @@ pub fn report(clip: &Bvh, plan: &GroundPlan, at: Ground<'_>) -> Result<Option<Gr
     Ok(Some(out))
 }
 
-/// The floor of several clips of one skeleton together (`None` when their
-/// feet are not found: the edit then reports that).
-pub fn common_floor(clips: &[&Bvh], feet: &FeetSpec) -> Option<Floors> {
-    let tracks: Vec<_> = clips
-        .iter()
-        .map(|c| foot_tracks(c, feet))
-        .collect::<Result<_, _>>()
-        .ok()?;
-    let refs: Vec<_> = tracks.iter().collect();
-    Some(Floors::common(
-        &refs,
-        ContactOptions::default().floor_percentile,
-    ))
-}
-
 /// Runs the plan on an edit's answer `clip`: foot locking, then the
 /// contact report, then `in_place`. Returns the clip to answer and the
 /// report's `ground` (None when the plan does nothing).

@@ -215,6 +215,21 @@ impl Floors {
     }
 }
 
+/// The floor of several clips of one skeleton together (each point's
+/// default percentile over all their frames); `None` when a clip's feet
+/// are not found.
+pub fn common_floor(clips: &[&Bvh], spec: &FeetSpec) -> Option<Floors> {
+    let tracks: Vec<FootTracks> = clips
+        .iter()
+        .map(|c| foot_tracks(c, spec).ok())
+        .collect::<Option<_>>()?;
+    let refs: Vec<&FootTracks> = tracks.iter().collect();
+    Some(Floors::common(
+        &refs,
+        ContactOptions::default().floor_percentile,
+    ))
+}
+
 /// The `p`th percentile (linear between order statistics) of `values`; 0
 /// for none.
 pub(crate) fn percentile_of(mut values: Vec<f64>, p: f64) -> f64 {
