@@ -144,6 +144,7 @@ fn a_turning_walk_gets_its_curved_travel_back_from_the_velocity() {
 fn real_walks_walk_on_the_spot_and_their_velocity_puts_the_travel_back() {
     let Some(dir) = data_dir() else { return };
     let (mut travels, mut errors, mut spreads) = (Vec::new(), Vec::new(), Vec::new());
+    let mut names = Vec::new();
     for path in clips_in(&dir.join("walk")).iter() {
         let text = std::fs::read_to_string(path).expect("readable");
         let keep = bvh::parse(&text, &BvhLimits::default()).expect("parses");
@@ -152,27 +153,20 @@ fn real_walks_walk_on_the_spot_and_their_velocity_puts_the_travel_back() {
         let cycle = v.window_frames.round() as usize;
         let (travel, spread) = treadmill_travel(&treadmill, cycle);
         assert!(error < 1.0, "{}: reconstruction {error}", file_name(path));
-        if travel >= 1.0 {
-            eprintln!("{}: travel {travel:.3}", file_name(path));
-        }
+        names.push(file_name(path));
         travels.push(travel);
         errors.push(error);
         spreads.push(spread);
     }
-    let mut sorted = travels.clone();
-    sorted.sort_by(f64::total_cmp);
-    // Captured walks change speed a little within the clip: the cycle box
-    // leaves a trace of that in the treadmill clip.
-    assert!(
-        sorted[sorted.len() / 2] < 1.0,
-        "median travel {}",
-        sorted[sorted.len() / 2]
-    );
-    assert!(
-        sorted[sorted.len() - 1] < 2.0,
-        "largest travel {}",
-        sorted[sorted.len() - 1]
-    );
+    // Captured walks change speed a little within the clip; the travel
+    // smoothing follows that, so the treadmill clip stays on the spot.
+    let far: Vec<String> = names
+        .iter()
+        .zip(&travels)
+        .filter(|(_, t)| **t >= 1.0)
+        .map(|(n, t)| format!("{n}: travel {t:.3} cm"))
+        .collect();
+    assert!(far.is_empty(), "{}", far.join("\n"));
     for (what, mut v) in [
         ("travel cm", travels),
         ("reconstruction cm", errors),

@@ -4,7 +4,9 @@
 //! Each foot point (ankle, toe) carries a correction: target position minus
 //! the clip's own. While the point is in contact the correction holds it at
 //! its pin, the place the corrected point had at the contact's first frame
-//! (raised to the floor when it was under it), so nothing jumps at a strike.
+//! (raised to the floor when it was under it), so nothing jumps at a strike;
+//! the pin fixes the point's ground position and its lowest height, so a
+//! heel rising before lift-off rises as captured.
 //! A point out of contact while the other point of its foot is pinned
 //! follows that point's correction (the foot moves as one piece); a point
 //! with neither pinned has no correction of its own. Whenever a point's
@@ -12,8 +14,10 @@
 //! corrected path so far and the new rule becomes an offset that fades to
 //! zero over the release time with continuous position and velocity (the
 //! decay curve of the seam inertialization). The foot stays rigid: the
-//! corrected toe keeps the clip's distance from the corrected ankle (the
-//! ankle moves instead while only the toe is pinned). Targets never go under the
+//! corrected toe keeps the clip's distance from the corrected ankle; while
+//! the toe is pinned the ankle moves instead, so a heel rolling off turns
+//! the foot about its pinned toe (the ankle then moves over the ground by
+//! about h^2 / 2L for a heel rise h on a foot of length L). Targets never go under the
 //! floor. Then per frame and leg: the foot turns about the ankle target so
 //! the toe points at its target, the leg's two-bone IK puts the ankle on
 //! its target, and the new hip, knee and ankle rotations are written back
@@ -32,7 +36,7 @@ use crate::domain::motion::rotation::{EulerOrder, joint_rotation_order, quat_to_
 
 use super::detect::{FootTracks, PointContacts, foot_tracks_visiting};
 use super::feet::Leg;
-use super::ik::two_bone_ik;
+use super::ik::{TwoBoneSolution, two_bone_ik};
 use super::measure::GroundMeasures;
 use super::{ContactError, ContactOptions, FeetSpec, Floors, ground_report_of};
 
@@ -199,15 +203,23 @@ fn keep_foot_length(
     }
 }
 
+/// Where one frame's foot really goes: `realize(f, ankle, toe)` takes
+/// the frame's wanted ankle and toe (world, clip units) and gives the
+/// positions the leg reaches (floors, foot rigidity, the leg's reach).
+type Realize<'a> = dyn FnMut(usize, Vector3<f64>, Vector3<f64>) -> [Vector3<f64>; 2] + 'a;
+
 /// The corrections (clip units, per frame) of one foot's ankle and toe
 /// (`points[0]`, `points[1]`) with contacts `on`, pins raised to `floor`
 /// (ankle's, toe's), released over `release_frames`; and the point-frames
-/// pinned.
+/// pinned. Each frame's corrections are those of the positions `realize`
+/// gives, so a rule change fades from where the foot really was (a
+/// stretched leg's ankle short of its pin), not from where it was wanted.
 fn corrections(
     points: &[Vec<[f64; 3]>; 2],
     on: &PointContacts,
     floor: [f64; 2],
     release_frames: f64,
+    realize: &mut Realize<'_>,
 ) -> ([Vec<Vector3<f64>>; 2], usize) {
     let n = points[0].len();
     let orig = |p: usize, f: usize| Vector3::from(points[p][f]);
@@ -227,49 +239,40 @@ fn corrections(
             (false, true) => Rule::Follow,
             (false, false) => Rule::Free,
         });
-        // A point that follows, or followed until now, reads the other
-        // point's correction of this frame: that point goes first.
-        let order = if rules[0] == Rule::Follow || state[0].rule == Rule::Follow {
+        // A point that follows reads the other point's correction of this
+        // frame: that point goes first.
+        let order = if rules[0] == Rule::Follow {
             [1, 0]
         } else {
             [0, 1]
         };
-        for (k, p) in order.into_iter().enumerate() {
+        for p in order {
             let other = 1 - p;
             let rule = rules[p];
             // The rule's own correction at frame `g` (<= f).
             let wanted = |c: &[Vec<Vector3<f64>>; 2], pin: &Vector3<f64>, g: usize| match rule {
-                Rule::Pinned => pin - orig(p, g),
+                // The pin holds the point's ground position and keeps it
+                // from sinking; a point rising in contact (the heel
+                // rolling off) keeps its own height, so lift-off does not
+                // have to catch it up.
+                Rule::Pinned => {
+                    let mut w = pin - orig(p, g);
+                    w.y = w.y.max(0.0);
+                    w
+                }
                 Rule::Follow => c[other][g],
                 Rule::Free => Vector3::zeros(),
             };
             if f == 0 || rule != state[p].rule {
+                // Where the realized path was heading: its last correction
+                // and velocity carried one frame on.
                 let last = f.checked_sub(1).map_or_else(Vector3::zeros, |g| c[p][g]);
                 let velocity = if f >= 2 {
                     c[p][f - 1] - c[p][f - 2]
                 } else {
                     Vector3::zeros()
                 };
-                // Where the old rule puts the point in this frame; when it
-                // would need the other point's correction not made yet (both
-                // change rules at once), where the corrected path was heading.
-                let s = &state[p];
-                let old = match s.rule {
-                    Rule::Pinned => Some(s.pin - orig(p, f)),
-                    Rule::Follow => (k == 1).then(|| c[other][f]),
-                    Rule::Free => Some(Vector3::zeros()),
-                };
-                let heading = match old {
-                    Some(v) if f > 0 => {
-                        v + fading(
-                            &s.offset,
-                            &s.offset_velocity,
-                            (f - s.since) as f64,
-                            release_frames,
-                        )
-                    }
-                    _ => last + velocity,
-                };
+                let heading = last + velocity;
                 let s = &mut state[p];
                 s.rule = rule;
                 s.since = f;
@@ -298,15 +301,60 @@ fn corrections(
                 pinned += 1;
             }
         }
-        keep_foot_length(
-            &mut c,
-            f,
-            orig(0, f),
-            orig(1, f),
-            rules[1] == Rule::Pinned && rules[0] != Rule::Pinned,
-        );
+        // A pinned toe anchors the foot.
+        keep_foot_length(&mut c, f, orig(0, f), orig(1, f), rules[1] == Rule::Pinned);
+        let (ankle0, toe0) = (orig(0, f), orig(1, f));
+        let [ankle, toe] = realize(f, ankle0 + c[0][f], toe0 + c[1][f]);
+        c[0][f] = ankle - ankle0;
+        c[1][f] = toe - toe0;
     }
     (c, pinned)
+}
+
+/// What the IK makes of one leg-frame: the leg's rotations and the foot's
+/// turn about the ankle.
+struct LegSolution {
+    ik: TwoBoneSolution,
+    foot_turn: UnitQuaternion<f64>,
+}
+
+/// The positions one leg-frame's foot reaches for a wanted `ankle` and
+/// `toe` (world, clip units): both kept over their floors, the foot turned
+/// about the ankle toward the toe (lifted whole when the toe would still
+/// be under its floor), the ankle where the leg's IK puts it, the toe
+/// rigidly after it. `None` when the wanted positions are the clip's own
+/// (the leg is left as it is).
+fn solve_leg(
+    lp: &LegPose,
+    ankle0: Vector3<f64>,
+    toe0: Vector3<f64>,
+    mut ankle: Vector3<f64>,
+    mut toe: Vector3<f64>,
+    floor: [f64; 2],
+) -> Option<(LegSolution, [Vector3<f64>; 2])> {
+    ankle.y = ankle.y.max(floor[0]);
+    toe.y = toe.y.max(floor[1]);
+    if ankle == ankle0 && toe == toe0 {
+        return None;
+    }
+    let foot = toe0 - ankle0;
+    let foot_turn = UnitQuaternion::rotation_between(&foot, &(toe - ankle))
+        .unwrap_or_else(UnitQuaternion::identity);
+    // A toe still under its floor (the foot cannot reach its target's
+    // height by turning) lifts the whole foot.
+    let toe_end = ankle + foot_turn * foot;
+    if toe_end.y < floor[1] {
+        ankle.y += floor[1] - toe_end.y;
+    }
+    let ik = two_bone_ik(
+        lp.hip_at,
+        lp.knee_at,
+        lp.ankle_at,
+        ankle,
+        lp.knee * Vector3::x(),
+    );
+    let reached = [ik.ankle, ik.ankle + foot_turn * foot];
+    Some((LegSolution { ik, foot_turn }, reached))
 }
 
 /// `bvh` with its stance feet pinned. Contacts are detected against
@@ -349,39 +397,33 @@ pub fn foot_lock(
             [leg.hip, leg.knee, leg.ankle].map(|j| euler_slot(bvh, &offsets, j));
         let (hip_slot, knee_slot, ankle_slot) = (hip_slot?, knee_slot?, ankle_slot?);
         let floor = [floors.ankle[s], floors.toe[s]];
+        let mut solved: Vec<Option<LegSolution>> = Vec::with_capacity(poses[s].len());
+        let mut realize = |f: usize, ankle: Vector3<f64>, toe: Vector3<f64>| {
+            let ankle0 = Vector3::from(tracks.points[s][0][f]);
+            let toe0 = Vector3::from(tracks.points[s][1][f]);
+            match solve_leg(&poses[s][f], ankle0, toe0, ankle, toe, floor) {
+                Some((solution, reached)) => {
+                    solved.push(Some(solution));
+                    reached
+                }
+                None => {
+                    solved.push(None);
+                    [ankle0, toe0]
+                }
+            }
+        };
         let (c, pinned) = corrections(
             &tracks.points[s],
             &before.contacts.feet[s],
             floor,
             release_frames,
+            &mut realize,
         );
         pinned_frames += pinned;
-        for (f, lp) in poses[s].iter().enumerate() {
-            let ankle0 = Vector3::from(tracks.points[s][0][f]);
-            let toe0 = Vector3::from(tracks.points[s][1][f]);
-            let mut ankle = ankle0 + c[0][f];
-            ankle.y = ankle.y.max(floor[0]);
-            let mut toe = toe0 + c[1][f];
-            toe.y = toe.y.max(floor[1]);
-            if ankle == ankle0 && toe == toe0 {
+        for (f, (lp, solution)) in poses[s].iter().zip(&solved).enumerate() {
+            let Some(LegSolution { ik, foot_turn }) = solution else {
                 continue;
-            }
-            let foot = toe0 - ankle0;
-            let turn = UnitQuaternion::rotation_between(&foot, &(toe - ankle))
-                .unwrap_or_else(UnitQuaternion::identity);
-            // A toe still under its floor (the foot cannot reach its
-            // target's height by turning) lifts the whole foot.
-            let toe_end = ankle + turn * foot;
-            if toe_end.y < floor[1] {
-                ankle.y += floor[1] - toe_end.y;
-            }
-            let ik = two_bone_ik(
-                lp.hip_at,
-                lp.knee_at,
-                lp.ankle_at,
-                ankle,
-                lp.knee * Vector3::x(),
-            );
+            };
             if !ik.reached {
                 unreachable_frames += 1;
             }
@@ -390,14 +432,16 @@ pub fn foot_lock(
                 .to_rotation_matrix()
                 .into_inner()
                 * lp.knee;
-            let ankle_w = turn.to_rotation_matrix().into_inner() * lp.ankle;
+            let ankle_w = foot_turn.to_rotation_matrix().into_inner() * lp.ankle;
             let row = out.frame_mut(f);
             write_rotation(row, hip_slot, lp.parent.transpose() * hip_w);
             write_rotation(row, knee_slot, hip_w.transpose() * knee_w);
             write_rotation(row, ankle_slot, knee_w.transpose() * ankle_w);
-            let toe_out = ik.ankle + turn * foot;
-            after.points[s][0][f] = [ik.ankle.x, ik.ankle.y, ik.ankle.z];
-            after.points[s][1][f] = [toe_out.x, toe_out.y, toe_out.z];
+            let ankle0 = Vector3::from(tracks.points[s][0][f]);
+            for (p, point) in after.points[s].iter_mut().enumerate() {
+                let at = Vector3::from(tracks.points[s][p][f]) + c[p][f];
+                point[f] = [at.x, at.y, at.z];
+            }
             largest_correction = largest_correction.max((ik.ankle - ankle0).norm());
         }
     }
