@@ -201,9 +201,11 @@ fn emphasised_walks_keep_their_feet_on_the_ground() {
             tally.add(&what, input, &after, &before);
         }
     }
-    // 15 of 1050: walks whose input barely slides (0.05 - 0.10 cm per
-    // contact frame) and, toward old or male, slide 1.5 - 3.8 times as
-    // much after locking; one of them 0.34 cm.
+    // 15 of 1050: walks whose input barely slides (0.05 - 0.08 cm per
+    // contact frame) and, toward old, male or low energy, slide 1.5 - 3.0
+    // times as much after locking (at most 0.21 cm, under the 0.30 cap):
+    // their emphasised heels bob while the toe is down, and the foot
+    // turned about its pinned toe moves the ankle.
     tally.report("emphasize", 15);
 }
 
