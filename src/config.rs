@@ -28,6 +28,14 @@ pub const DEFAULT_CLIP_BODY_LIMIT: usize = 32 * 1024 * 1024;
 /// Default cap on the estimated memory of a model sent inline: 32 MiB.
 pub const DEFAULT_MAX_MODEL_BYTES: usize = 32 * 1024 * 1024;
 
+/// Default memory budget without a known memory limit: 1 GiB.
+pub const DEFAULT_MEMORY_BUDGET: u64 = 1 << 30;
+/// Share of the memory limit the default budget takes, percent: the rest is
+/// the process's own (binary, runtime, allocator slack, answers being sent).
+pub const MEMORY_BUDGET_PERCENT: u64 = 60;
+/// Default longest wait for room in the memory budget, seconds.
+pub const DEFAULT_MEMORY_WAIT_SECS: f64 = 5.0;
+
 /// How log lines are written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum LogFormat {
@@ -152,6 +160,24 @@ pub struct Config {
     /// Log line format.
     #[arg(long, env = "MOTIONSMITH_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
+
+    /// Memory the `/v1/*` requests in flight and the model cache may use
+    /// together, in bytes (`1073741824`, or with a binary suffix: `1GiB`,
+    /// `512MiB`); 0 turns the budget off. Default: 60% of the memory limit
+    /// (`--memory-limit`, else the cgroup's), else 1 GiB.
+    #[arg(long, env = "MOTIONSMITH_MEMORY_BUDGET", value_parser = parse_bytes)]
+    pub memory_budget: Option<u64>,
+
+    /// The process's memory limit, in bytes (suffixes as for
+    /// `--memory-budget`), from which the default budget is taken; default:
+    /// the cgroup's `memory.max` (v2) or `memory.limit_in_bytes` (v1).
+    #[arg(long, env = "MOTIONSMITH_MEMORY_LIMIT", value_parser = parse_bytes)]
+    pub memory_limit: Option<u64>,
+
+    /// Longest a request waits for room in the memory budget before it is
+    /// answered 503 with Retry-After, in seconds (fractions allowed).
+    #[arg(long, env = "MOTIONSMITH_MEMORY_WAIT_SECS", default_value_t = DEFAULT_MEMORY_WAIT_SECS)]
+    pub memory_wait_secs: f64,
 }
 
 impl Default for Config {
@@ -173,6 +199,9 @@ impl Default for Config {
             shutdown_grace_secs: 30,
             log_format: LogFormat::Text,
             preload: None,
+            memory_budget: None,
+            memory_limit: None,
+            memory_wait_secs: DEFAULT_MEMORY_WAIT_SECS,
         }
     }
 }
@@ -215,5 +244,253 @@ impl Config {
     /// The shutdown grace period as a [`Duration`].
     pub fn shutdown_grace(&self) -> Duration {
         Duration::from_secs(self.shutdown_grace_secs)
+    }
+
+    /// The longest wait for room in the memory budget (zero when the
+    /// setting is negative or not a number).
+    pub fn memory_wait(&self) -> Duration {
+        Duration::try_from_secs_f64(self.memory_wait_secs).unwrap_or(Duration::ZERO)
+    }
+
+    /// The memory budget and where it came from, reading the cgroup's
+    /// limit when neither `--memory-budget` nor `--memory-limit` is given.
+    pub fn memory_budget(&self) -> MemoryBudgetSetting {
+        let cgroup = if self.memory_budget.is_none() && self.memory_limit.is_none() {
+            read_cgroup_memory_limit()
+        } else {
+            None
+        };
+        resolve_memory_budget(self.memory_budget, self.memory_limit, cgroup)
+    }
+}
+
+/// The memory budget in bytes (0: none) and what it was taken from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct MemoryBudgetSetting {
+    pub bytes: u64,
+    pub origin: BudgetOrigin,
+}
+
+/// Where the memory budget came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BudgetOrigin {
+    /// `--memory-budget`.
+    Flag,
+    /// [`MEMORY_BUDGET_PERCENT`] of `--memory-limit` (bytes).
+    LimitFlag(u64),
+    /// [`MEMORY_BUDGET_PERCENT`] of the cgroup's memory limit (bytes).
+    Cgroup(u64),
+    /// [`DEFAULT_MEMORY_BUDGET`]: no memory limit known.
+    Default,
+}
+
+impl std::fmt::Display for BudgetOrigin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            BudgetOrigin::Flag => f.write_str("--memory-budget"),
+            BudgetOrigin::LimitFlag(l) => {
+                write!(f, "{MEMORY_BUDGET_PERCENT}% of --memory-limit {l}")
+            }
+            BudgetOrigin::Cgroup(l) => {
+                write!(f, "{MEMORY_BUDGET_PERCENT}% of the cgroup memory limit {l}")
+            }
+            BudgetOrigin::Default => f.write_str("default: no memory limit found"),
+        }
+    }
+}
+
+/// The budget from the explicit budget, else a share of the explicit
+/// limit, else a share of the cgroup's limit, else the 1 GiB default.
+pub fn resolve_memory_budget(
+    budget: Option<u64>,
+    limit: Option<u64>,
+    cgroup_limit: Option<u64>,
+) -> MemoryBudgetSetting {
+    let share = |limit: u64| (u128::from(limit) * u128::from(MEMORY_BUDGET_PERCENT) / 100) as u64;
+    let (bytes, origin) = match (budget, limit, cgroup_limit) {
+        (Some(b), _, _) => (b, BudgetOrigin::Flag),
+        (None, Some(l), _) => (share(l), BudgetOrigin::LimitFlag(l)),
+        (None, None, Some(l)) => (share(l), BudgetOrigin::Cgroup(l)),
+        (None, None, None) => (DEFAULT_MEMORY_BUDGET, BudgetOrigin::Default),
+    };
+    MemoryBudgetSetting { bytes, origin }
+}
+
+/// A byte count: plain digits, or digits with a binary suffix `KiB`, `MiB`,
+/// `GiB` or `TiB` (case-insensitive, a space allowed before it).
+pub fn parse_bytes(text: &str) -> Result<u64, String> {
+    let text = text.trim();
+    let digits_end = text
+        .find(|c: char| !c.is_ascii_digit())
+        .unwrap_or(text.len());
+    let (digits, suffix) = text.split_at(digits_end);
+    let number: u64 = digits.parse().map_err(|_| {
+        format!("`{text}` is not a byte count (digits, optionally KiB/MiB/GiB/TiB)")
+    })?;
+    let shift = match suffix.trim().to_ascii_lowercase().as_str() {
+        "" | "b" => 0,
+        "kib" => 10,
+        "mib" => 20,
+        "gib" => 30,
+        "tib" => 40,
+        other => {
+            return Err(format!(
+                "unknown byte suffix `{other}`: use KiB, MiB, GiB or TiB"
+            ));
+        }
+    };
+    number
+        .checked_mul(1 << shift)
+        .ok_or_else(|| format!("`{text}` is more bytes than fit in 64 bits"))
+}
+
+/// Limits at or above this are "no limit": cgroup v1 writes the largest
+/// page-aligned i64 (9223372036854771712) when none is set.
+const UNLIMITED_FROM: u64 = 1 << 62;
+
+/// The limit in a cgroup memory file's contents (v2 `memory.max`: bytes or
+/// `max`; v1 `memory.limit_in_bytes`: bytes, a huge value for none).
+/// `None` for no limit and for anything unreadable.
+pub fn parse_cgroup_memory_limit(contents: &str) -> Option<u64> {
+    let value = contents.trim();
+    if value == "max" {
+        return None;
+    }
+    value
+        .parse::<u64>()
+        .ok()
+        .filter(|&v| v > 0 && v < UNLIMITED_FROM)
+}
+
+/// The process's cgroup paths in `/proc/self/cgroup`'s contents: the v2
+/// path (the `0::` line) and the v1 memory controller's path.
+pub fn cgroup_paths(proc_self_cgroup: &str) -> (Option<&str>, Option<&str>) {
+    let mut v2 = None;
+    let mut v1 = None;
+    for line in proc_self_cgroup.lines() {
+        let mut parts = line.splitn(3, ':');
+        let (Some(_id), Some(controllers), Some(path)) = (parts.next(), parts.next(), parts.next())
+        else {
+            continue;
+        };
+        if controllers.is_empty() {
+            v2 = Some(path);
+        } else if controllers.split(',').any(|c| c == "memory") {
+            v1 = Some(path);
+        }
+    }
+    (v2, v1)
+}
+
+/// The memory limit of this process's cgroup (I/O: reads
+/// `/proc/self/cgroup` and the cgroup files). The process's own cgroup is
+/// tried first, then the mount's root (what a container with its own cgroup
+/// namespace sees as its cgroup); v2 before v1.
+pub fn read_cgroup_memory_limit() -> Option<u64> {
+    let own = std::fs::read_to_string("/proc/self/cgroup").unwrap_or_default();
+    let (v2, v1) = cgroup_paths(&own);
+    let read = |file: String| std::fs::read_to_string(file).ok();
+    let mut candidates = Vec::new();
+    if let Some(path) = v2 {
+        candidates.push(format!(
+            "/sys/fs/cgroup{}/memory.max",
+            path.trim_end_matches('/')
+        ));
+    }
+    candidates.push("/sys/fs/cgroup/memory.max".to_string());
+    if let Some(path) = v1 {
+        candidates.push(format!(
+            "/sys/fs/cgroup/memory{}/memory.limit_in_bytes",
+            path.trim_end_matches('/')
+        ));
+    }
+    candidates.push("/sys/fs/cgroup/memory/memory.limit_in_bytes".to_string());
+    candidates
+        .into_iter()
+        .filter_map(read)
+        .find_map(|contents| parse_cgroup_memory_limit(&contents))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cgroup_v2_files_give_their_limit_and_max_means_none() {
+        assert_eq!(
+            parse_cgroup_memory_limit("1610612736\n"),
+            Some(1_610_612_736)
+        );
+        assert_eq!(parse_cgroup_memory_limit("max\n"), None);
+    }
+
+    #[test]
+    fn cgroup_v1_files_give_their_limit_and_the_huge_default_means_none() {
+        assert_eq!(parse_cgroup_memory_limit("536870912\n"), Some(536_870_912));
+        assert_eq!(parse_cgroup_memory_limit("9223372036854771712\n"), None);
+    }
+
+    #[test]
+    fn garbage_in_a_cgroup_file_is_no_limit() {
+        for garbage in ["", "\n", "-1", "0", "12 MB", "unlimited", "1e9"] {
+            assert_eq!(parse_cgroup_memory_limit(garbage), None, "{garbage:?}");
+        }
+    }
+
+    #[test]
+    fn proc_self_cgroup_names_the_v2_and_the_v1_memory_paths() {
+        let hybrid = "12:cpu,cpuacct:/\n4:memory:/process_api/17a\n0::/user.slice/app\n";
+        assert_eq!(
+            cgroup_paths(hybrid),
+            (Some("/user.slice/app"), Some("/process_api/17a"))
+        );
+        assert_eq!(cgroup_paths("0::/\n"), (Some("/"), None));
+        assert_eq!(
+            cgroup_paths("3:memory,hugetlb:/k8s/pod1\n"),
+            (None, Some("/k8s/pod1"))
+        );
+        assert_eq!(cgroup_paths("garbage\n::\n"), (Some(""), None));
+    }
+
+    #[test]
+    fn the_budget_is_the_flag_else_sixty_percent_of_a_limit_else_one_gib() {
+        let gib = 1u64 << 30;
+        assert_eq!(
+            resolve_memory_budget(Some(5), Some(gib), Some(gib)),
+            MemoryBudgetSetting {
+                bytes: 5,
+                origin: BudgetOrigin::Flag
+            }
+        );
+        let from_flag = resolve_memory_budget(None, Some(1000), Some(gib));
+        assert_eq!(
+            from_flag,
+            MemoryBudgetSetting {
+                bytes: 600,
+                origin: BudgetOrigin::LimitFlag(1000)
+            }
+        );
+        let pod = 1536 * (1u64 << 20);
+        let from_cgroup = resolve_memory_budget(None, None, Some(pod));
+        assert_eq!(from_cgroup.bytes, 966_367_641);
+        assert_eq!(from_cgroup.origin, BudgetOrigin::Cgroup(pod));
+        assert_eq!(resolve_memory_budget(None, None, None).bytes, gib);
+        assert_eq!(
+            resolve_memory_budget(None, Some(u64::MAX), None).bytes,
+            u64::MAX / 100 * 60 + 9
+        );
+    }
+
+    #[test]
+    fn byte_counts_take_plain_digits_and_binary_suffixes() {
+        assert_eq!(parse_bytes("1073741824"), Ok(1 << 30));
+        assert_eq!(parse_bytes("1GiB"), Ok(1 << 30));
+        assert_eq!(parse_bytes("512 mib"), Ok(512 << 20));
+        assert_eq!(parse_bytes("64KiB"), Ok(64 << 10));
+        assert_eq!(parse_bytes("2TiB"), Ok(2 << 40));
+        assert_eq!(parse_bytes("0"), Ok(0));
+        for bad in ["", "GiB", "1.5GiB", "1GB", "-1", "1 G", "99999999999TiB"] {
+            assert!(parse_bytes(bad).is_err(), "{bad:?}");
+        }
     }
 }

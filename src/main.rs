@@ -47,6 +47,11 @@ async fn serve(config: Config) -> ExitCode {
     let addr = listener.local_addr().unwrap_or(config.addr);
     tracing::info!(addr = %addr, "motionsmith listening");
     let state = AppState::new(config);
+    tracing::info!(
+        bytes = state.memory.total(),
+        origin = %state.memory_origin,
+        "memory budget"
+    );
     match api::server::serve(listener, state, api::server::shutdown_signal()).await {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -4,6 +4,9 @@
 
 use std::sync::Arc;
 
+use std::time::Duration;
+
+use axum::body::HttpBody;
 use axum::extract::{Request, State};
 use axum::http::{HeaderValue, header};
 use axum::middleware::Next;
@@ -40,11 +43,7 @@ pub async fn limit_concurrency(
     match guard.permits.clone().try_acquire_owned() {
         Ok(_permit) => next.run(req).await,
         Err(_) => {
-            // Read and drop the body (a bounded amount, for a bounded time)
-            // before answering: closing a socket with unread data makes the
-            // kernel reset it, and the client then never sees the 503.
-            let drain = axum::body::to_bytes(req.into_body(), DRAIN_BYTES);
-            let _ = tokio::time::timeout(DRAIN_TIME, drain).await;
+            drain(req).await;
             Problem::unavailable(
                 "too many requests in flight; retry shortly",
                 RETRY_AFTER_SECS,
@@ -55,10 +54,45 @@ pub async fn limit_concurrency(
     }
 }
 
-/// Most body bytes a shed request is read for: a few real clips.
-const DRAIN_BYTES: usize = 4 * 1024 * 1024;
-/// Longest a shed request is read for.
-const DRAIN_TIME: std::time::Duration = std::time::Duration::from_secs(2);
+/// Most body bytes a refused request is read for before its answer.
+pub const DRAIN_BYTES: u64 = 512 * 1024 * 1024;
+/// Longest a refused request is read for before its answer.
+pub const DRAIN_TIME: Duration = Duration::from_secs(30);
+/// Longest pause in a refused request's body before it is answered
+/// anyway (a client that declared a body but waits before sending it).
+pub const DRAIN_IDLE: Duration = Duration::from_secs(1);
+
+/// Reads and discards the body of a request about to be refused (a 413 or
+/// a 503), at most [`DRAIN_BYTES`] for at most [`DRAIN_TIME`] (and no
+/// longer than [`DRAIN_IDLE`] without a byte), keeping
+/// none of it in memory. Closing a socket with unread data makes the kernel
+/// reset the connection, and a client still sending (Python's urllib,
+/// `requests`) then sees a connection error instead of the answer. A client
+/// that sent `Expect: 100-continue` is waiting to be told to send: it is
+/// answered at once and its body never comes.
+pub async fn drain(req: Request) {
+    let expects_continue = req
+        .headers()
+        .get(header::EXPECT)
+        .is_some_and(|v| v.as_bytes().eq_ignore_ascii_case(b"100-continue"));
+    if expects_continue {
+        return;
+    }
+    let mut body = req.into_body();
+    let read = async {
+        let mut seen: u64 = 0;
+        while seen <= DRAIN_BYTES {
+            let frame = std::future::poll_fn(|cx| std::pin::Pin::new(&mut body).poll_frame(cx));
+            match tokio::time::timeout(DRAIN_IDLE, frame).await {
+                Ok(Some(Ok(frame))) => {
+                    seen += frame.data_ref().map_or(0, |d| d.len() as u64);
+                }
+                Ok(Some(Err(_)) | None) | Err(_) => break,
+            }
+        }
+    };
+    let _ = tokio::time::timeout(DRAIN_TIME, read).await;
+}
 
 /// The configured API token.
 #[derive(Clone)]

@@ -62,7 +62,8 @@ pub fn body_too_large(limit: usize) -> Problem {
 }
 
 /// Applies [`Config::body_limit_for`] to the request's route: a declared
-/// `Content-Length` over it is refused before the body is read, and the
+/// `Content-Length` over it is refused without buffering the body (it is
+/// read and discarded first, see [`guard::drain`]), and the
 /// body extractors stop reading at it (they answer 413).
 pub async fn limit_body(State(config): State<Arc<Config>>, req: Request, next: Next) -> Response {
     let limit = config.body_limit_for(req.uri().path());
@@ -72,6 +73,8 @@ pub async fn limit_body(State(config): State<Arc<Config>>, req: Request, next: N
         .and_then(|v| v.to_str().ok())
         .and_then(|v| v.parse::<u64>().ok());
     if declared.is_some_and(|n| n > limit as u64) {
+        // Read first, so that a client still sending sees the 413.
+        guard::drain(req).await;
         return body_too_large(limit).into_response();
     }
     let mut req = req;

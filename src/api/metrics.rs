@@ -1,6 +1,7 @@
 //! `GET /metrics`: Prometheus text exposition of request counts, latency
-//! histograms and in-flight requests per route, and the model cache's
-//! size, hits, misses and evictions.
+//! histograms and in-flight requests per route, the model cache's
+//! size, hits, misses and evictions, and the memory budget's reserved and
+//! available bytes, waits and refusals.
 //!
 //! Each [`crate::api::router`] owns one [`HttpMetrics`] (a recorder of the
 //! `metrics` crate used directly, never installed as the process-global
@@ -132,6 +133,63 @@ impl HttpMetrics {
     }
 }
 
+impl HttpMetrics {
+    /// Sets the memory budget's figures, read now, for the next render.
+    pub fn record_memory(&self, memory: &super::budget::MemoryBudget) {
+        let gauge = |name: &'static str, v: u64| {
+            self.recorder
+                .register_gauge(&Key::from_name(name), &METADATA)
+                .set(v as f64);
+        };
+        gauge("motionsmith_memory_budget_bytes", memory.total());
+        gauge("motionsmith_memory_reserved_bytes", memory.reserved());
+        gauge("motionsmith_memory_available_bytes", memory.available());
+        let stats = memory.stats();
+        let counter = |name: &'static str, v: u64| {
+            self.recorder
+                .register_counter(&Key::from_name(name), &METADATA)
+                .absolute(v);
+        };
+        counter("motionsmith_memory_waits_total", stats.waits);
+        counter("motionsmith_memory_overloaded_total", stats.overloaded);
+        counter("motionsmith_memory_too_large_total", stats.too_large);
+    }
+}
+
+fn describe_memory(d: impl Fn(&'static str, Option<::metrics::Unit>, &'static str)) {
+    use ::metrics::Unit;
+    d(
+        "motionsmith_memory_budget_bytes",
+        Some(Unit::Bytes),
+        "Memory budget of requests in flight and the model cache (0: none).",
+    );
+    d(
+        "motionsmith_memory_reserved_bytes",
+        Some(Unit::Bytes),
+        "Memory reserved by requests in flight.",
+    );
+    d(
+        "motionsmith_memory_available_bytes",
+        Some(Unit::Bytes),
+        "Memory budget neither reserved nor held by the model cache.",
+    );
+    d(
+        "motionsmith_memory_waits_total",
+        None,
+        "Requests that waited for room in the memory budget.",
+    );
+    d(
+        "motionsmith_memory_overloaded_total",
+        None,
+        "Requests answered 503 after waiting for the memory budget.",
+    );
+    d(
+        "motionsmith_memory_too_large_total",
+        None,
+        "Requests answered 413: estimated larger than the whole memory budget.",
+    );
+}
+
 fn describe(r: &PrometheusRecorder) {
     use ::metrics::Unit;
     let d = |name: &'static str, unit: Option<Unit>, text: &'static str| {
@@ -180,6 +238,7 @@ fn describe(r: &PrometheusRecorder) {
         None,
         "Models evicted to make room.",
     );
+    describe_memory(d);
 }
 
 fn method_label(m: &Method) -> &'static str {
@@ -229,6 +288,7 @@ pub fn router(metrics: Arc<HttpMetrics>) -> Router<AppState> {
         get(move |State(state): State<AppState>| {
             let metrics = metrics.clone();
             async move {
+                metrics.record_memory(&state.memory);
                 (
                     [(header::CONTENT_TYPE, CONTENT_TYPE)],
                     metrics.render(&state.models),

@@ -14,6 +14,7 @@
 //! errors with [`problems::ClipProblems`].
 
 pub mod analyze;
+pub mod budget;
 pub mod cycle;
 pub mod docs;
 pub mod edit;
@@ -72,13 +73,25 @@ pub struct AppState {
     pub models: Arc<crate::cache::ModelCache>,
     /// Heavy computations running and stopped (see [`input::Budget`]).
     pub computations: Arc<input::Computations>,
+    /// The memory budget of `/v1/*`, shared with the model cache.
+    pub memory: Arc<budget::MemoryBudget>,
+    /// Where the memory budget's size came from (logged at start).
+    pub memory_origin: crate::config::BudgetOrigin,
 }
 
 impl AppState {
     pub fn new(config: Config) -> Self {
+        let models = Arc::new(models::cache_from_config(&config));
+        let setting = config.memory_budget();
         AppState {
             limits: Arc::new(config.bvh_limits()),
-            models: Arc::new(models::cache_from_config(&config)),
+            memory: Arc::new(budget::MemoryBudget::new(
+                setting.bytes,
+                config.memory_wait(),
+                models.clone(),
+            )),
+            memory_origin: setting.origin,
+            models,
             config: Arc::new(config),
             shutting_down: Arc::new(AtomicBool::new(false)),
             computations: Arc::default(),
@@ -141,6 +154,11 @@ pub fn router(state: AppState) -> Router {
     let config = state.config.clone();
     let http_metrics = Arc::new(metrics::HttpMetrics::new());
     let (mut v1, health) = documented_routes();
+    // Innermost: only admitted, authorised requests reserve memory.
+    v1 = v1.layer(axum::middleware::from_fn_with_state(
+        state.memory.clone(),
+        budget::reserve_memory,
+    ));
     if let Some(token) = config.api_token.as_deref().filter(|t| !t.is_empty()) {
         v1 = v1.layer(axum::middleware::from_fn_with_state(
             guard::BearerToken(token.into()),
