@@ -66,6 +66,15 @@ spec:
               value: "268435456"
             - name: MOTIONSMITH_BODY_LIMIT
               value: "67108864"
+            # The memory budget is 60% of this limit (requests in flight
+            # plus the model cache); taken from the container's own limit
+            # below, so the two cannot drift apart.
+            - name: MOTIONSMITH_MEMORY_LIMIT
+              valueFrom:
+                resourceFieldRef:
+                  containerName: motionsmith
+                  resource: limits.memory
+                  divisor: "1"
             # Optional bearer token for /v1/*: create the Secret first
             # (kubectl create secret generic motionsmith --from-literal=api-token=...).
             - name: MOTIONSMITH_API_TOKEN

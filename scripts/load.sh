@@ -8,6 +8,15 @@
 # other than 200 and 503, on more than 1% 503, on socket errors, or on a peak
 # RSS of 1 GiB or more.
 #
+# Then the heavy case: $LOAD_HEAVY_CLIENTS (32) clients at once each send a
+# 30 MB clip (the 20,000-frame synthetic walk) to `POST /v1/loop?cycles=2`.
+# Prints the 200s, 503s (each must carry Retry-After), wall time and the
+# server's peak RSS against its memory budget (from /metrics). Fails on any
+# other status, on a connection error, on a 503 without Retry-After, or on a
+# peak RSS of 1.5 times the budget or more.
+#
+#   LOAD_CASES=heavy scripts/load.sh                       # only the heavy case
+#
 #   MOTIONSMITH_DATA=../shared/data scripts/load.sh
 #   LOAD_SECONDS=10 LOAD_CONNECTIONS=4 scripts/load.sh     # a quick look
 #   scripts/load.sh --concurrency-limit 32                 # extra server flags
@@ -18,6 +27,8 @@ cd "$(dirname "$0")/.."
 SECONDS_PER_RUN="${LOAD_SECONDS:-30}"
 CONNECTIONS="${LOAD_CONNECTIONS:-16}"   # per endpoint
 WALK_COUNT="${LOAD_WALKS:-8}"
+CASES="${LOAD_CASES:-light heavy}"
+HEAVY_CLIENTS="${LOAD_HEAVY_CLIENTS:-32}"
 TARGET="${CARGO_TARGET_DIR:-target}"
 WORK="$TARGET/load"
 DATA="${MOTIONSMITH_DATA:-../shared/data}/bandai-namco-2"
@@ -71,6 +82,8 @@ done
 if [[ -z "$MODEL_ID" ]]; then echo "error: no preloaded model" >&2; exit 1; fi
 RSS_BEFORE=$(awk '/VmHWM/ {print $2}' "/proc/$SERVER_PID/status")
 
+status=0
+if [[ " $CASES " == *" light "* ]]; then
 # --- request bodies from real walks (spread over the sorted folder)
 curl -sf "$BASE/v1/models/$MODEL_ID" >"$WORK/model.json"
 "$PYTHON" - "$DATA/walk" "$WALK_COUNT" "$MODEL_ID" "$WORK" <<'EOF'
@@ -118,7 +131,6 @@ for spec in "inspect /v1/inspect text/plain" "extract-cycle /v1/extract-cycle te
         >"$WORK/$name.wrk" 2>&1 &
     WRK_PIDS+=($!)
 done
-status=0
 for pid in "${WRK_PIDS[@]}"; do wait "$pid" || status=1; done
 WRK_PIDS=()
 RSS_PEAK=$(awk '/VmHWM/ {print $2}' "/proc/$SERVER_PID/status")
@@ -169,6 +181,66 @@ if rss_peak >= 1024 * 1024:
     ok = False
 sys.exit(0 if ok else 1)
 EOF
+fi
+
+# --- the heavy case: big bodies against the memory budget
+if [[ " $CASES " == *" heavy "* ]]; then
+echo "--- heavy: $HEAVY_CLIENTS clients at once, each a 30 MB clip to /v1/loop?cycles=2"
+"$PYTHON" - "$BASE" "$SERVER_PID" "$HEAVY_CLIENTS" <<'EOF' || status=1
+import http.client, sys, threading, time, urllib.parse
+base, pid, clients = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+host = urllib.parse.urlsplit(base)
+def proc(field):
+    for line in open(f"/proc/{pid}/status"):
+        if line.startswith(field):
+            return int(line.split()[1]) * 1024
+def call(method, path, body=None):
+    conn = http.client.HTTPConnection(host.hostname, host.port, timeout=300)
+    conn.request(method, path, body=body, headers={"Content-Type": "text/plain"})
+    answer = conn.getresponse()
+    data = answer.read()
+    conn.close()
+    return answer, data
+_, clip = call("GET", "/v1/synth?frames=20000")
+results = []
+def client():
+    try:
+        answer, _ = call("POST", "/v1/loop?cycles=2", clip)
+        results.append((answer.status, answer.getheader("Retry-After")))
+    except OSError as e:
+        results.append(("error", repr(e)))
+before = proc("VmHWM:")
+started = time.time()
+threads = [threading.Thread(target=client) for _ in range(clients)]
+for t in threads: t.start()
+for t in threads: t.join()
+seconds = time.time() - started
+peak, now = proc("VmHWM:"), proc("VmRSS:")
+_, metrics = call("GET", "/metrics")
+budget = None
+for line in metrics.decode().splitlines():
+    if line.startswith("motionsmith_memory_budget_bytes "):
+        budget = float(line.split()[1])
+served = sum(1 for s, _ in results if s == 200)
+shed = [r for s, r in results if s == 503]
+other = [(s, r) for s, r in results if s not in (200, 503)]
+mib = lambda b: f"{b / 2**20:.0f} MiB"
+print(f"{len(clip) / 1e6:.1f} MB clip: {served} x 200, {len(shed)} x 503, {len(other)} other in {seconds:.1f} s")
+against = f"{peak / budget:.2f} x the budget of {mib(budget)}" if budget else "no memory budget reported"
+print(f"server RSS: peak (VmHWM) {mib(peak)} (before the case {mib(before)}), {mib(now)} at the end; {against}")
+ok = True
+if other:
+    print(f"error: statuses other than 200 and 503, or connection errors: {other[:5]}", file=sys.stderr)
+    ok = False
+if any(r is None for r in shed):
+    print("error: a 503 without Retry-After", file=sys.stderr)
+    ok = False
+if budget and peak >= 1.5 * budget:
+    print("error: peak RSS is 1.5 times the memory budget or more", file=sys.stderr)
+    ok = False
+sys.exit(0 if ok else 1)
+EOF
+fi
 if grep -q panicked "$WORK/server.log"; then
     echo "error: the server panicked" >&2
     status=1
