@@ -52,28 +52,21 @@ def request(port, method, path, body=b"", content_type="text/plain"):
 
 
 class Server:
-    def __init__(self, preload=False):
+    def __init__(self):
         self.port = free_port()
         args = [BIN, "--addr", f"127.0.0.1:{self.port}", "--body-limit", LIMIT,
                 "--clip-body-limit", LIMIT, "--max-model-bytes", LIMIT,
                 "--request-timeout-secs", "600", "--cpu-budget-secs", "0"]
         if "--memory-budget" in subprocess.run([BIN, "--help"], capture_output=True, text=True).stdout:
             args += ["--memory-budget", str(1 << 40)]
-        if preload:
-            args += ["--preload", DATA]
         env = dict(os.environ, RUST_LOG="warn")
         self.proc = subprocess.Popen(args, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         deadline = time.time() + 300
         while time.time() < deadline:
             try:
-                if preload:
-                    status, data = request(self.port, "GET", "/v1/models")
-                    if status == 200 and json.loads(data)["models"]:
-                        return
-                else:
-                    status, _ = request(self.port, "GET", "/healthz")
-                    if status == 200:
-                        return
+                status, _ = request(self.port, "GET", "/healthz")
+                if status == 200:
+                    return
             except OSError:
                 pass
             time.sleep(0.2)
@@ -177,17 +170,21 @@ def main():
                 row("analyze", name, len(case[2]), *measure(server, warm, case))
             finally:
                 server.stop()
+    # A model trained here on 8 real walks (a small peak of its own, unlike
+    # the preload's training, whose freed memory would hide the growth).
+    training = json.dumps({"motions": labelled_walks()[::21][:8]}).encode()
     for op in ["emphasize", "score", "import"]:
         if ONLY and op not in ONLY:
             continue
         inputs = [(biggest[0], biggest[1])] + ([] if op == "import" else [("synthetic 20,000 frames", synth)])
         for name, clip in inputs:
-            server = Server(preload=True)
+            server = Server()
             try:
-                _, listing = request(server.port, "GET", "/v1/models")
-                model_id = json.loads(listing)["models"][0]["model_id"]
-                _, summary = request(server.port, "GET", f"/v1/models/{model_id}")
-                features = json.loads(summary)["features"]
+                status, trained = request(server.port, "POST", "/v1/analyze", training, "application/json")
+                if status != 200:
+                    raise RuntimeError(f"analyze answered {status}")
+                model_id = json.loads(trained)["model_id"]
+                features = json.loads(trained)["features"]
                 attribute = sorted(features)[0]
                 toward = features[attribute]["toward"]
                 _, export = request(server.port, "GET", f"/v1/models/{model_id}/export")
@@ -197,7 +194,6 @@ def main():
                     *measure(server, warm, case))
             finally:
                 server.stop()
-
 
 if __name__ == "__main__":
     main()

@@ -19,7 +19,7 @@
 //! use motionsmith::api::budget::{BASE_BYTES, estimate};
 //! // A 30 MB clip to loop: about 10 bytes of memory per body byte at the peak.
 //! let bytes = estimate("/v1/loop", 30_000_000);
-//! assert_eq!(bytes, BASE_BYTES + 300_000_000);
+//! assert_eq!(bytes, BASE_BYTES + 315_000_000);
 //! assert_eq!(estimate("/v1/models", 0), BASE_BYTES);
 //! ```
 
@@ -51,17 +51,17 @@ pub const FACTORS: [(&str, f64); 10] = [
     ("/v1/inspect", 2.0),
     ("/v1/evaluate", 2.0),
     ("/v1/extract-cycle", 3.5),
-    ("/v1/loop", 10.0),
+    ("/v1/loop", 10.5),
     ("/v1/connect", 6.0),
     ("/v1/blend", 5.0),
     ("/v1/analyze", 3.5),
     ("/v1/emphasize", 4.0),
-    ("/v1/score", 3.5),
-    ("/v1/models/import", 4.0),
+    ("/v1/score", 4.0),
+    ("/v1/models/import", 2.5),
 ];
 
 /// Factor of a route missing from [`FACTORS`]: the largest measured.
-pub const DEFAULT_FACTOR: f64 = 10.0;
+pub const DEFAULT_FACTOR: f64 = 10.5;
 
 /// What any request reserves besides its body's share, bytes: the growth
 /// measured for the smallest requests (buffers, a blocking thread's stack).
@@ -376,7 +376,7 @@ mod tests {
         assert_eq!(estimate("/v1/inspect", 1000), BASE_BYTES + 2000);
         assert_eq!(estimate("/v1/extract-cycle", 3), BASE_BYTES + 11);
         assert_eq!(estimate("/v1/synth", 0), BASE_BYTES);
-        assert_eq!(estimate("/v1/unknown", 10), BASE_BYTES + 100);
+        assert_eq!(estimate("/v1/unknown", 10), BASE_BYTES + 105);
         assert_eq!(estimate("/v1/loop", u64::MAX), u64::MAX);
         for (route, f) in FACTORS {
             assert!((1.0..=DEFAULT_FACTOR).contains(&f), "{route}");
