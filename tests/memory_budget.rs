@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 use motionsmith::api::AppState;
 use motionsmith::config::Config;
 
-use common::http::{Reply, inspect_request, request, request_head};
+use common::http::{Reply, inspect_request, problem, request, request_head};
 use common::server::{Binary, InProcess};
 
 /// A synthetic walk of `frames` frames as BVH text (30 MB at 20,000).
@@ -54,16 +54,19 @@ fn try_exchange(addr: SocketAddr, bytes: &[u8]) -> Result<Reply, String> {
     Reply::parse(&raw).ok_or_else(|| "no complete answer".to_string())
 }
 
-/// The problem document of `reply`, checked for its status and media type.
-fn problem(reply: &Reply, status: u16) -> serde_json::Value {
-    assert_eq!(reply.status, status, "{}", reply.text());
-    assert_eq!(
-        reply.header("content-type"),
-        Some("application/problem+json")
-    );
-    let problem = reply.json();
-    assert_eq!(problem["status"], status);
-    problem
+/// The answers to `clients` copies of `request`, sent at once from as many
+/// threads; a connection error fails the test.
+fn all_at_once(clients: usize, addr: SocketAddr, request: Arc<Vec<u8>>) -> Vec<Reply> {
+    let threads: Vec<_> = (0..clients)
+        .map(|_| {
+            let request = request.clone();
+            std::thread::spawn(move || try_exchange(addr, &request))
+        })
+        .collect();
+    threads
+        .into_iter()
+        .map(|t| t.join().expect("client thread").expect("an answer"))
+        .collect()
 }
 
 /// The value of a metric line `name value` in `/metrics`.
@@ -89,16 +92,8 @@ fn thirty_two_heavy_loops_on_a_one_gib_budget_get_200_or_503_and_stay_under_one_
     ));
     assert!(body.len() > 29_000_000, "{} bytes", body.len());
     let started = Instant::now();
-    let clients: Vec<_> = (0..32)
-        .map(|_| {
-            let body = body.clone();
-            let addr = server.addr;
-            std::thread::spawn(move || try_exchange(addr, &body))
-        })
-        .collect();
     let (mut served, mut shed) = (0, 0);
-    for client in clients {
-        let reply = client.join().expect("client thread").expect("an answer");
+    for reply in all_at_once(32, server.addr, body) {
         match reply.status {
             200 => {
                 assert!(reply.body.len() > 50_000_000, "two cycles of the walk");
@@ -133,15 +128,7 @@ fn thirty_two_heavy_loops_on_a_one_gib_budget_get_200_or_503_and_stay_under_one_
 
     // Small requests right after are all served.
     let small = Arc::new(inspect_request(&walk(300)));
-    let inspects: Vec<_> = (0..32)
-        .map(|_| {
-            let small = small.clone();
-            let addr = server.addr;
-            std::thread::spawn(move || try_exchange(addr, &small))
-        })
-        .collect();
-    for inspect in inspects {
-        let reply = inspect.join().expect("client thread").expect("an answer");
+    for reply in all_at_once(32, server.addr, small) {
         assert_eq!(reply.status, 200, "{}", reply.text());
         assert_eq!(reply.json()["frames"], 300);
     }

@@ -13,7 +13,7 @@ use tokio::io::AsyncWriteExt;
 use tokio::net::{TcpListener, TcpStream};
 
 use common::http::{
-    Reply, exchange_async as exchange, inspect_request, json_request,
+    Reply, exchange_async as exchange, inspect_request, json_request, problem,
     read_reply_async as read_reply, request_head,
 };
 use common::server::InProcess;
@@ -176,19 +176,6 @@ async fn a_request_over_the_timeout_gets_a_503_problem_with_retry_after() {
     let reply = read_reply(stalled).await;
     assert_eq!(reply.header("retry-after"), Some("1"));
     assert_eq!(problem(&reply, 503)["type"], "/problems/timeout");
-}
-
-/// The problem document of `reply`, checked for its status (in the
-/// answer and in the document) and its media type.
-fn problem(reply: &Reply, status: u16) -> serde_json::Value {
-    assert_eq!(reply.status, status, "{}", reply.text());
-    assert_eq!(
-        reply.header("content-type"),
-        Some("application/problem+json")
-    );
-    let problem = reply.json();
-    assert_eq!(problem["status"], status);
-    problem
 }
 
 /// A request shed by the concurrency limit: a 503 `overloaded` problem

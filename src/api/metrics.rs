@@ -112,20 +112,12 @@ impl HttpMetrics {
     pub fn render(&self, cache: &crate::cache::ModelCache) -> String {
         let (models, bytes) = cache.usage();
         let stats = cache.stats();
-        let gauge = |name: &'static str, v: usize| {
-            self.recorder
-                .register_gauge(&Key::from_name(name), &METADATA)
-                .set(v as f64);
-        };
+        let gauge = |name: &'static str, v: usize| self.gauge(name, v as f64);
         gauge("motionsmith_cache_models", models);
         gauge("motionsmith_cache_bytes", bytes);
         gauge("motionsmith_cache_max_models", cache.max_models());
         gauge("motionsmith_cache_max_bytes", cache.max_bytes());
-        let counter = |name: &'static str, v: u64| {
-            self.recorder
-                .register_counter(&Key::from_name(name), &METADATA)
-                .absolute(v);
-        };
+        let counter = |name: &'static str, v: u64| self.counter(name, v);
         counter("motionsmith_cache_hits_total", stats.hits);
         counter("motionsmith_cache_misses_total", stats.misses);
         counter("motionsmith_cache_evictions_total", stats.evictions);
@@ -136,23 +128,28 @@ impl HttpMetrics {
 impl HttpMetrics {
     /// Sets the memory budget's figures, read now, for the next render.
     pub fn record_memory(&self, memory: &super::budget::MemoryBudget) {
-        let gauge = |name: &'static str, v: u64| {
-            self.recorder
-                .register_gauge(&Key::from_name(name), &METADATA)
-                .set(v as f64);
-        };
+        let gauge = |name: &'static str, v: u64| self.gauge(name, v as f64);
         gauge("motionsmith_memory_budget_bytes", memory.total());
         gauge("motionsmith_memory_reserved_bytes", memory.reserved());
         gauge("motionsmith_memory_available_bytes", memory.available());
         let stats = memory.stats();
-        let counter = |name: &'static str, v: u64| {
-            self.recorder
-                .register_counter(&Key::from_name(name), &METADATA)
-                .absolute(v);
-        };
-        counter("motionsmith_memory_waits_total", stats.waits);
-        counter("motionsmith_memory_overloaded_total", stats.overloaded);
-        counter("motionsmith_memory_too_large_total", stats.too_large);
+        self.counter("motionsmith_memory_waits_total", stats.waits);
+        self.counter("motionsmith_memory_overloaded_total", stats.overloaded);
+        self.counter("motionsmith_memory_too_large_total", stats.too_large);
+    }
+
+    /// Sets gauge `name` to `v`.
+    fn gauge(&self, name: &'static str, v: f64) {
+        self.recorder
+            .register_gauge(&Key::from_name(name), &METADATA)
+            .set(v);
+    }
+
+    /// Sets counter `name` to the count `v` kept elsewhere.
+    fn counter(&self, name: &'static str, v: u64) {
+        self.recorder
+            .register_counter(&Key::from_name(name), &METADATA)
+            .absolute(v);
     }
 }
 

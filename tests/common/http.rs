@@ -117,3 +117,16 @@ pub async fn exchange_async(addr: SocketAddr, bytes: &[u8]) -> Reply {
     stream.write_all(bytes).await.expect("send the request");
     read_reply_async(stream).await
 }
+
+/// The problem document of `reply`, checked for its status (in the
+/// answer and in the document) and its media type.
+pub fn problem(reply: &Reply, status: u16) -> serde_json::Value {
+    assert_eq!(reply.status, status, "{}", reply.text());
+    assert_eq!(
+        reply.header("content-type"),
+        Some("application/problem+json")
+    );
+    let problem = reply.json();
+    assert_eq!(problem["status"], status);
+    problem
+}
