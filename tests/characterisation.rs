@@ -198,14 +198,16 @@ async fn clip_operations(r: &mut Recorder, names: &[String], clips: &[String]) {
         r.post_json(
             &format!("{name}/blend"),
             "/v1/blend",
-            &json!({"motions": [{"bvh": a, "weight": 1.0}, {"bvh": b, "weight": 3.0}]}),
+            // Recorded before blends aligned phases: alignment off keeps them.
+            &json!({"motions": [{"bvh": a, "weight": 1.0}, {"bvh": b, "weight": 3.0}],
+                    "align": "off"}),
         )
         .await;
         r.post_json(
             &format!("{name}/blend-average"),
             "/v1/blend",
             &json!({"motions": [{"bvh": a, "weight": 1.0}, {"bvh": b, "weight": 1.0}],
-                    "rotation": "average", "frames": 40}),
+                    "rotation": "average", "frames": 40, "align": "off"}),
         )
         .await;
     }

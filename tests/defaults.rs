@@ -12,12 +12,14 @@ use std::collections::BTreeMap;
 use clap::CommandFactory;
 use motionsmith::cli::command::Cli;
 use motionsmith::domain::cycle::CycleOptions;
-use motionsmith::domain::edit::{BlendOptions, BlendRotation, ConnectOptions, LoopOptions};
+use motionsmith::domain::edit::{
+    BlendAlign, BlendOptions, BlendRotation, ConnectOptions, LoopOptions,
+};
 use motionsmith::domain::gait::{DEFAULT_COMPONENTS, EmphasisRequest, TrainingOptions};
 use motionsmith::domain::gltf::GltfOptions;
 use motionsmith::domain::synth::{FootModel, SkeletonKind, SynthMotion, WalkerParams};
 use motionsmith::ops::answer::BvhForm;
-use motionsmith::ops::edit::{Method, Rotation};
+use motionsmith::ops::edit::{Align, Method, Rotation};
 use motionsmith::ops::ground::{DEFAULT_CONTACTS, DEFAULT_FOOT_LOCK, RootMotionParam};
 use motionsmith::ops::plots::{DEFAULT_IMPORTANCE_COMPONENT, DEFAULT_SCORES_X, DEFAULT_SCORES_Y};
 use serde_json::Value;
@@ -45,6 +47,12 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
     let rotation = match BlendOptions::default().rotation {
         BlendRotation::Slerp => Rotation::Slerp,
         _ => Rotation::Average,
+    };
+    let align = match BlendOptions::default().align {
+        BlendAlign::Auto => Align::Auto,
+        BlendAlign::Phase => Align::Phase,
+        BlendAlign::Dtw => Align::Dtw,
+        _ => Align::Off,
     };
     let skeleton = match walker.skeleton {
         SkeletonKind::Bandai => "bandai",
@@ -119,6 +127,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
             "blend",
             vec![
                 ("rotation", name_of(rotation)),
+                ("align", name_of(align)),
                 contacts.clone(),
                 foot_lock.clone(),
                 root_motion.clone(),
@@ -135,6 +144,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
                 ("components", DEFAULT_COMPONENTS.to_string()),
                 ("cycle", name_of(training.cycle)),
                 ("representation", name_of(training.representation)),
+                ("mirror", false.to_string()),
             ],
         ),
         (
@@ -184,6 +194,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
         "connect",
         "blend",
         "emphasize",
+        "mirror",
     ];
     table
         .into_iter()
@@ -270,6 +281,9 @@ fn operation_of(name: &str) -> Option<&'static str> {
         ("EvaluateRequest", "evaluate"),
         ("/v1/evaluate", "evaluate"),
         ("AnalyzeOptions", "analyze"),
+        ("MirrorParams", "mirror"),
+        ("MirrorRequest", "mirror"),
+        ("/v1/mirror", "mirror"),
         ("AnalyzeRequest", "analyze"),
         ("/v1/analyze", "analyze"),
         ("EmphasizeBody", "emphasize"),

@@ -279,6 +279,7 @@ fn blended_walks_stay_on_one_floor() {
             ],
             frames: None,
             rotation: None,
+            align: None,
             ground: Default::default(),
             output: Default::default(),
         };
@@ -290,7 +291,10 @@ fn blended_walks_stay_on_one_floor() {
         tally.add(&what, input_slide(&[&a.0, &b.0]), &after, &before);
     }
     // 3 of 7: two walks of different styles blended out of phase shuffle
-    // (a toe never slows below 5 cm/s): phase-aligned blending is issue 16.
+    // (a toe never slows below 5 cm/s). These are whole clips, not cycles,
+    // so blend's phase alignment does not apply, and `align: dtw` leaves the
+    // same 3 (measured); cut to cycles and phase-aligned, the same three
+    // style pairs still do not plant (tests/real_mirror.rs).
     tally.report("blend", 3);
 }
 

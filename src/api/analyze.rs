@@ -115,12 +115,13 @@ async fn analyze(
             "analyze takes application/json or multipart/form-data",
         ));
     };
+    let mirror = options.mirror.unwrap_or(false);
     let options = options.training()?;
     let limits = state.limits.clone();
     let cache = state.models.clone();
     budget
         .run(move |stop| {
-            let (id, model) = train_model(motions, &options, &limits, Some(&cache), stop)?;
+            let (id, model) = train_model(motions, &options, mirror, &limits, Some(&cache), stop)?;
             Ok::<_, Problem>(Json(AnalyzeResponse::from_model(&id, &model)).into_response())
         })
         .await

@@ -25,6 +25,7 @@ pub mod input;
 pub mod inspect;
 pub mod layers;
 pub mod metrics;
+pub mod mirror;
 pub mod models;
 pub mod output;
 pub mod page;
@@ -120,6 +121,7 @@ fn v1_routes() -> OpenApiRouter<AppState> {
         .merge(plots::router())
         .merge(emphasize::router())
         .merge(edit::router())
+        .merge(mirror::router())
 }
 
 /// Every documented route, with the OpenAPI document they describe.

@@ -13,9 +13,10 @@ use crate::config::ParserLimits;
 use crate::domain::gait::{CycleMode, EmphasisMode, Representation};
 use crate::domain::pca::Centering;
 use crate::ops::answer::{BvhForm, ClipFormat, OutputOptions};
-use crate::ops::edit::{Method, Rotation};
+use crate::ops::edit::{Align, Method, Rotation};
 use crate::ops::gait::{ComponentShiftIn, FeatureShiftIn};
 use crate::ops::ground::{ContactParams, GroundParams, RootMotionParam};
+use crate::ops::mirror::MirrorAxis;
 
 /// The operations the binary runs without a server.
 #[derive(Debug, Subcommand)]
@@ -41,6 +42,8 @@ pub enum Operation {
     Emphasize(EmphasizeArgs),
     /// A clip's scores in an exported model as JSON (POST /v1/score).
     Score(ScoreArgs),
+    /// Mirror a clip left for right (POST /v1/mirror).
+    Mirror(MirrorArgs),
 }
 
 /// Parses a flag value as the JSON string the endpoint takes, so the CLI
@@ -355,6 +358,10 @@ pub struct BlendArgs {
     /// Rotation mixing: slerp (default) or average.
     #[arg(long, value_parser = api_value::<Rotation>)]
     pub rotation: Option<Rotation>,
+    /// auto (default: phase alignment when every clip is one cycle),
+    /// phase, dtw or off.
+    #[arg(long, value_parser = api_value::<Align>)]
+    pub align: Option<Align>,
     #[command(flatten)]
     pub out: ClipOutput,
     #[command(flatten)]
@@ -414,6 +421,10 @@ pub struct AnalyzeArgs {
     /// rotvec (default) or euler.
     #[arg(long, value_parser = api_value::<Representation>)]
     pub representation: Option<Representation>,
+    /// Also train on each clip's mirror (left for right), its labels copied
+    /// (default false).
+    #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    pub mirror: Option<bool>,
     /// Also write the analysis (the JSON answer of POST /v1/analyze) to
     /// this file.
     #[arg(long, value_name = "FILE")]
@@ -552,4 +563,36 @@ mod tests {
         let e = api_value::<Rotation>("lerp").unwrap_err();
         assert!(e.contains("slerp") && e.contains("average"), "{e}");
     }
+}
+
+/// `LEFT:RIGHT`, e.g. `Shoulder_L:Shoulder_R`.
+fn joint_pair(text: &str) -> Result<[String; 2], String> {
+    match text.split_once(':') {
+        Some((l, r)) if !l.is_empty() && !r.is_empty() && !r.contains(':') => {
+            Ok([l.to_string(), r.to_string()])
+        }
+        _ => Err(format!(
+            "`{text}`: expected LEFT:RIGHT joint names, e.g. Shoulder_L:Shoulder_R"
+        )),
+    }
+}
+
+/// `motionsmith mirror`.
+#[derive(Debug, Clone, Args)]
+pub struct MirrorArgs {
+    /// The BVH file (`-` for stdin).
+    pub input: PathBuf,
+    /// A left/right pair as `LEFT:RIGHT` (repeat the flag, or separate by
+    /// commas); given pairs are the only ones swapped (default: found by
+    /// name).
+    #[arg(long, value_delimiter = ',', value_parser = joint_pair)]
+    pub pairs: Vec<[String; 2]>,
+    /// The world axis the reflection negates: x, y or z (default: the
+    /// horizontal axis nearest the pairs' left-to-right direction).
+    #[arg(long, value_parser = api_value::<MirrorAxis>)]
+    pub axis: Option<MirrorAxis>,
+    #[command(flatten)]
+    pub out: ClipOutput,
+    #[command(flatten)]
+    pub limits: ParserLimits,
 }

@@ -28,7 +28,7 @@ use serde::Serialize;
 pub use args::Operation;
 use args::{
     AnalyzeArgs, BlendArgs, ClipOutput, ConnectArgs, EmphasizeArgs, EncodingArgs, EvaluateArgs,
-    ExtractCycleArgs, InspectArgs, JsonOutput, LoopArgs, ScoreArgs,
+    ExtractCycleArgs, InspectArgs, JsonOutput, LoopArgs, MirrorArgs, ScoreArgs,
 };
 
 use crate::domain::bvh::{self, Bvh, BvhLimits};
@@ -41,6 +41,7 @@ use crate::ops::edit::{BlendInput, BlendRequest, ConnectRequest, EvaluateParams,
 use crate::ops::gait::{EmphasizeBody, ScoreBody};
 use crate::ops::inspect::InspectResponse;
 use crate::ops::labels::{self, LabelTable};
+use crate::ops::mirror::MirrorParams;
 use crate::ops::models;
 use crate::ops::problem::Problem;
 
@@ -65,6 +66,7 @@ pub fn run(operation: Operation) -> ExitCode {
         Operation::Analyze(a) => analyze(a),
         Operation::Emphasize(a) => emphasize(a),
         Operation::Score(a) => score(a),
+        Operation::Mirror(a) => mirror(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -471,6 +473,7 @@ fn blend(a: BlendArgs) -> Result<(), Failure> {
         motions,
         frames: a.frames,
         rotation: a.rotation,
+        align: a.align,
         ground: a.ground.params(),
         output: a.out.encoding.options(),
     };
@@ -490,6 +493,19 @@ fn evaluate(a: EvaluateArgs) -> Result<(), Failure> {
         .evaluate(&clip)
         .map_err(|e| Sources::one(&a.input).failure(e))?;
     emit_json(&a.out, &answer)
+}
+
+fn mirror(a: MirrorArgs) -> Result<(), Failure> {
+    let limits = a.limits.limits();
+    let clip = Reader::default().clip(&a.input, &limits)?;
+    let params = MirrorParams {
+        pairs: (!a.pairs.is_empty()).then(|| a.pairs.clone()),
+        axis: a.axis,
+    };
+    let answer = params
+        .mirror(&clip)
+        .map_err(|e| Sources::one(&a.input).failure(e))?;
+    emit_clip(&a.out, &answer, None)
 }
 
 /// One training clip of `analyze` and the labels table that labels it.
@@ -610,12 +626,20 @@ fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
         joints: a.joints.clone(),
         cycle: a.cycle,
         representation: a.representation,
+        mirror: a.mirror,
     };
     let paths: Vec<PathBuf> = found.files.iter().map(|f| f.path.clone()).collect();
     let sources = Sources::motions(&paths);
     let training = options.training().map_err(|e| sources.failure(e))?;
-    let (id, model) = analyze::train_model(motions, &training, &limits, None, &Never)
-        .map_err(|e| sources.failure(e))?;
+    let (id, model) = analyze::train_model(
+        motions,
+        &training,
+        options.mirror.unwrap_or(false),
+        &limits,
+        None,
+        &Never,
+    )
+    .map_err(|e| sources.failure(e))?;
     let analysis = AnalyzeResponse::from_model(&id, &model);
     for warning in &analysis.warnings {
         warn(warning);

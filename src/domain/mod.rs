@@ -10,6 +10,7 @@ pub mod evaluate;
 pub mod gait;
 pub mod gltf;
 pub mod interrupt;
+pub mod mirror;
 pub mod motion;
 pub mod pca;
 pub mod plot;

@@ -14,6 +14,7 @@ use crate::domain::gait::{
     self, CycleMode, FeatureParams, GaitModel, Representation, TrainingClip, TrainingOptions,
 };
 use crate::domain::interrupt::Interrupt;
+use crate::domain::mirror::{MirrorOptions, mirror};
 use crate::domain::pca::Centering;
 
 /// Most clips in one training request.
@@ -97,6 +98,10 @@ pub struct AnalyzeOptions {
     #[param(value_type = Option<RepresentationDoc>)]
     #[schema(value_type = Option<RepresentationDoc>)]
     pub representation: Option<Representation>,
+    /// Also train on each clip's mirror (left for right, `POST /v1/mirror`
+    /// with its defaults), named `NAME (mirrored)` with the clip's labels.
+    /// Default false.
+    pub mirror: Option<bool>,
 }
 
 /// Accepts a JSON list or a comma separated string.
@@ -129,6 +134,7 @@ impl AnalyzeOptions {
             joints: self.joints.or(fallback.joints),
             cycle: self.cycle.or(fallback.cycle),
             representation: self.representation.or(fallback.representation),
+            mirror: self.mirror.or(fallback.mirror),
         }
     }
 
@@ -374,11 +380,15 @@ pub fn model_warnings(m: &GaitModel) -> Vec<String> {
 pub fn train_model(
     motions: Vec<MotionInput>,
     options: &TrainingOptions,
+    mirror: bool,
     limits: &BvhLimits,
     cache: Option<&ModelCache>,
     stop: &dyn Interrupt,
 ) -> Result<(String, Arc<GaitModel>), Problem> {
-    let clips = parse_motions(motions, limits)?;
+    let mut clips = parse_motions(motions, limits)?;
+    if mirror {
+        clips = with_mirrors(clips)?;
+    }
     let id = gait::model_id(&clips, options);
     if let Some(model) = cache.and_then(|c| c.get(&id)) {
         return Ok((id, model));
@@ -393,6 +403,25 @@ pub fn train_model(
         cache.insert(&id, model.clone())?;
     }
     Ok((id, model))
+}
+
+/// The clips followed by their mirrors (labels copied). The mirrored
+/// clips enter the model id like any clip, so a model with mirrors has
+/// its own id.
+pub fn with_mirrors(clips: Vec<TrainingClip>) -> Result<Vec<TrainingClip>, Problem> {
+    let mut mirrored = Vec::with_capacity(clips.len());
+    for (i, clip) in clips.iter().enumerate() {
+        let (bvh, _) = mirror(&clip.bvh, &MirrorOptions::default())
+            .map_err(|e| Problem::from(e).in_field(&format!("motions[{i}].bvh")))?;
+        mirrored.push(TrainingClip {
+            name: format!("{} (mirrored)", clip.name),
+            bvh,
+            labels: clip.labels.clone(),
+        });
+    }
+    let mut all = clips;
+    all.extend(mirrored);
+    Ok(all)
 }
 
 /// Parses the clips of a request (on the blocking pool).

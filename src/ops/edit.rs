@@ -14,8 +14,8 @@ use crate::domain::bvh::{Bvh, BvhLimits};
 use crate::domain::contact;
 use crate::domain::cycle::{CycleOptions, extract_cycle};
 use crate::domain::edit::{
-    self, BlendOptions, BlendRotation, ConnectOptions, EditError, LoopOptions, MethodScore,
-    SeamMethod, SeamScores,
+    self, BlendAlign, BlendOptions, BlendRotation, ClipAlignment, ConnectOptions, EditError,
+    LoopOptions, MethodScore, SeamMethod, SeamScores,
 };
 use crate::domain::evaluate::{self, EvaluateError, EvaluateOptions};
 use crate::domain::interrupt::Interrupt;
@@ -414,6 +414,96 @@ pub enum Rotation {
     Average,
 }
 
+/// Time alignment of a blend's clips before mixing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Align {
+    /// Phase alignment when every clip is one cycle (it closes as a loop),
+    /// none otherwise.
+    #[default]
+    Auto,
+    /// Each clip shifted along its cycle to the first clip's phase (every
+    /// clip must be one cycle).
+    Phase,
+    /// Dynamic time warping onto the first clip's timeline (band: a tenth
+    /// of the frames).
+    Dtw,
+    /// Linear time normalisation only.
+    Off,
+}
+
+impl From<Align> for BlendAlign {
+    fn from(a: Align) -> Self {
+        match a {
+            Align::Auto => BlendAlign::Auto,
+            Align::Phase => BlendAlign::Phase,
+            Align::Dtw => BlendAlign::Dtw,
+            Align::Off => BlendAlign::Off,
+        }
+    }
+}
+
+/// How one clip of a blend was moved in time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ClipAlignmentOut {
+    /// Phase alignment: the clip starts later along its cycle by this
+    /// fraction of it (0 for the first clip).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase_fraction: Option<f64>,
+    /// The same shift in the clip's own frames.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase_frames: Option<f64>,
+    /// What the phase was found from: `strikes` (the feet's strikes) or
+    /// `correlation` (of the rotation channels, for clips without strikes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase_from: Option<String>,
+    /// Time warping: mean distance (frames of the blend) between a frame
+    /// and the clip frame matched to it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warp_mean_frames: Option<f64>,
+    /// Time warping: the largest such distance.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warp_max_frames: Option<f64>,
+    /// Time warping: half width of the band searched, frames.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warp_band_frames: Option<usize>,
+}
+
+impl From<&ClipAlignment> for ClipAlignmentOut {
+    fn from(a: &ClipAlignment) -> Self {
+        let mut out = ClipAlignmentOut {
+            phase_fraction: None,
+            phase_frames: None,
+            phase_from: None,
+            warp_mean_frames: None,
+            warp_max_frames: None,
+            warp_band_frames: None,
+        };
+        match *a {
+            ClipAlignment::None => {}
+            ClipAlignment::Phase {
+                fraction,
+                frames,
+                by_strikes,
+            } => {
+                out.phase_fraction = Some(fraction);
+                out.phase_frames = Some(frames);
+                out.phase_from = Some(if by_strikes { "strikes" } else { "correlation" }.into());
+            }
+            ClipAlignment::Warp {
+                mean_shift_frames,
+                max_shift_frames,
+                band_frames,
+            } => {
+                out.warp_mean_frames = Some(mean_shift_frames);
+                out.warp_max_frames = Some(max_shift_frames);
+                out.warp_band_frames = Some(band_frames);
+            }
+        }
+        out
+    }
+}
+
 /// JSON request of `POST /v1/blend`.
 #[derive(Debug, Deserialize, ToSchema)]
 pub struct BlendRequest {
@@ -425,6 +515,10 @@ pub struct BlendRequest {
     pub frames: Option<usize>,
     #[serde(default)]
     pub rotation: Option<Rotation>,
+    /// `auto` (default: phase alignment when every clip is one cycle),
+    /// `phase`, `dtw` or `off`.
+    #[serde(default)]
+    pub align: Option<Align>,
     #[serde(flatten)]
     pub ground: GroundParams,
     #[serde(flatten)]
@@ -440,6 +534,13 @@ pub struct BlendReport {
     /// Frames of each input.
     pub source_frames: Vec<usize>,
     pub rotation: Rotation,
+    /// The alignment made (`phase` or `dtw`; left out when none was).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub align: Option<Align>,
+    /// How each clip was moved in time, in input order (left out when
+    /// none was).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub alignment: Vec<ClipAlignmentOut>,
     /// Foot contacts, measures and foot locking (on one floor of all clips).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ground: Option<GroundOut>,
@@ -459,6 +560,7 @@ impl BlendRequest {
             },
             max_frames: limits.max_frames,
             keep_floor: plan.foot_lock.then(|| plan.feet.clone()),
+            align: self.align.unwrap_or_default().into(),
         };
         let clips = self
             .motions
@@ -487,6 +589,17 @@ impl BlendRequest {
             weights: r.weights,
             source_frames: r.source_frames,
             rotation,
+            align: match r.align {
+                BlendAlign::Phase => Some(Align::Phase),
+                BlendAlign::Dtw => Some(Align::Dtw),
+                _ => None,
+            },
+            alignment: match r.align {
+                BlendAlign::Phase | BlendAlign::Dtw => {
+                    r.alignment.iter().map(ClipAlignmentOut::from).collect()
+                }
+                _ => Vec::new(),
+            },
             ground,
         };
         Ok(ClipAnswer {

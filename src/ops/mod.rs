@@ -19,6 +19,7 @@ pub mod gait;
 pub mod ground;
 pub mod inspect;
 pub mod labels;
+pub mod mirror;
 pub mod models;
 pub mod plots;
 pub mod problem;

@@ -47,7 +47,7 @@
 mod autocorr;
 mod channels;
 mod savgol;
-mod seam;
+pub(crate) mod seam;
 mod search;
 
 use crate::domain::bvh::Bvh;

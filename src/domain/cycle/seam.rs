@@ -40,7 +40,7 @@ pub(super) fn median_steps(cols: &[Vec<f64>], start: usize, end: usize) -> Vec<f
 /// from the last frame back to the first over the channel's median step in
 /// the cycle, then the median over channels. Channels that do not move in
 /// the cycle are left out; 0 when none moves.
-pub(super) fn seam_ratio(cols: &[Vec<f64>], start: usize, len: usize) -> f64 {
+pub(crate) fn seam_ratio(cols: &[Vec<f64>], start: usize, len: usize) -> f64 {
     let mut ratios: Vec<f64> = channel_seams(cols, start, len)
         .into_iter()
         .flatten()

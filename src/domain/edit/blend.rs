@@ -4,7 +4,10 @@
 //! quaternions (slerp, or a normalised weighted average, after aligning
 //! every quaternion to the first clip's hemisphere), everything else as a
 //! weighted mean. Euler triples are written back on the first clip's
-//! branch, so a clip blended with itself is that clip.
+//! branch, so a clip blended with itself is that clip. Before the time
+//! normalisation the clips can be aligned in time ([`super::align`]):
+//! cycles by phase (the default for clips that are each one cycle), open
+//! clips by dynamic time warping.
 
 use nalgebra::{Quaternion, UnitQuaternion};
 
@@ -15,6 +18,10 @@ use crate::domain::motion::{
     clip_from_columns, continuous_euler, resample_linear, unwrapped_columns,
 };
 
+use super::align::{
+    BlendAlign, ClipAlignment, DTW_BAND, DTW_MAX_CELLS, is_cycle, phase_offset, pose_channels,
+    sample_at, shift_cycle, strike_offset, strike_phases, warp_times,
+};
 use super::connect::check_same_skeleton;
 use super::floor::{FloorReport, inputs_floor, lift_onto_floor};
 use super::{DEFAULT_MAX_FRAMES, EditError};
@@ -42,6 +49,8 @@ pub struct BlendOptions {
     /// names): the root is lifted where the blend's feet go deeper under it
     /// than the inputs' own feet go. Default off.
     pub keep_floor: Option<FeetSpec>,
+    /// Time alignment before mixing (default [`BlendAlign::Auto`]).
+    pub align: BlendAlign,
 }
 
 impl Default for BlendOptions {
@@ -51,6 +60,7 @@ impl Default for BlendOptions {
             rotation: BlendRotation::Slerp,
             max_frames: DEFAULT_MAX_FRAMES,
             keep_floor: None,
+            align: BlendAlign::Auto,
         }
     }
 }
@@ -68,6 +78,11 @@ pub struct BlendReport {
     /// How the blend was kept on the inputs' floor, when asked and the
     /// clips have legs.
     pub floor: Option<FloorReport>,
+    /// The alignment made: [`BlendAlign::Phase`], [`BlendAlign::Dtw`] or
+    /// [`BlendAlign::Off`].
+    pub align: BlendAlign,
+    /// How each clip was moved in time (the first never is).
+    pub alignment: Vec<ClipAlignment>,
 }
 
 fn mix(qs: &[UnitQuaternion<f64>], w: &[f64], how: BlendRotation) -> UnitQuaternion<f64> {
@@ -100,6 +115,33 @@ fn mix(qs: &[UnitQuaternion<f64>], w: &[f64], how: BlendRotation) -> UnitQuatern
             UnitQuaternion::try_new(sum, 1e-12).unwrap_or(q0)
         }
     }
+}
+
+/// The alignment `asked` comes to for these clips (their continuous
+/// columns): `Auto` is phase alignment when every clip is one cycle.
+fn resolve_align(
+    asked: BlendAlign,
+    conts: &[Vec<Vec<f64>>],
+    channels: &[usize],
+) -> Result<BlendAlign, EditError> {
+    let cyclic = |k: usize| is_cycle(&conts[k], channels);
+    Ok(match asked {
+        BlendAlign::Auto if (0..conts.len()).all(cyclic) => BlendAlign::Phase,
+        BlendAlign::Auto => BlendAlign::Off,
+        BlendAlign::Phase => match (0..conts.len()).find(|&k| !cyclic(k)) {
+            Some(k) => {
+                return Err(EditError::InvalidOption {
+                    field: "align",
+                    reason: format!(
+                        "clip {k} is not one cycle (it does not close as a loop): \
+                         extract a cycle first, or use `dtw` or `off`"
+                    ),
+                });
+            }
+            None => BlendAlign::Phase,
+        },
+        other => other,
+    })
 }
 
 /// Blends clips with weights; returns the blend and the report.
@@ -149,15 +191,57 @@ pub fn blend(clips: &[(&Bvh, f64)], o: &BlendOptions) -> Result<(Bvh, BlendRepor
             limit: o.max_frames,
         });
     }
-    let sources: Vec<Vec<Vec<f64>>> = bvhs
+    let pose = pose_channels(bvhs[0]);
+    let mut conts: Vec<Vec<Vec<f64>>> = bvhs.iter().map(|b| continuous_euler(b)).collect();
+    let align = resolve_align(o.align, &conts, &pose)?;
+    let mut alignment = vec![ClipAlignment::None; bvhs.len()];
+    if align == BlendAlign::Phase {
+        let feet = o.keep_floor.clone().unwrap_or_default();
+        let first_strikes = strike_phases(bvhs[0], &feet);
+        for k in 1..bvhs.len() {
+            let by_strikes =
+                first_strikes.and_then(|a| strike_offset(a, strike_phases(bvhs[k], &feet)?));
+            let fraction = by_strikes.unwrap_or_else(|| phase_offset(&conts[0], &conts[k], &pose));
+            // An exact match (a clip with itself) is left untouched.
+            if fraction != 0.0 {
+                conts[k] = shift_cycle(bvhs[k], &conts[k], fraction);
+            }
+            alignment[k] = ClipAlignment::Phase {
+                fraction,
+                frames: fraction * bvhs[k].frames as f64,
+                by_strikes: by_strikes.is_some(),
+            };
+        }
+    }
+    let mut sources: Vec<Vec<Vec<f64>>> = conts
         .iter()
-        .map(|b| {
-            continuous_euler(b)
-                .iter()
-                .map(|c| resample_linear(c, frames))
-                .collect()
-        })
+        .map(|cols| cols.iter().map(|c| resample_linear(c, frames)).collect())
         .collect();
+    if align == BlendAlign::Dtw {
+        let band = ((DTW_BAND * frames as f64).ceil() as usize).max(1);
+        for k in 1..bvhs.len() {
+            let times = warp_times(&sources[0], &sources[k], &pose, band).ok_or_else(|| {
+                EditError::InvalidOption {
+                    field: "align",
+                    reason: format!(
+                        "dtw over {frames} frames would fill more than {DTW_MAX_CELLS} cells; \
+                         ask for fewer `frames`"
+                    ),
+                }
+            })?;
+            let shifts: Vec<f64> = times
+                .iter()
+                .enumerate()
+                .map(|(i, t)| (t - i as f64).abs())
+                .collect();
+            alignment[k] = ClipAlignment::Warp {
+                mean_shift_frames: shifts.iter().sum::<f64>() / frames as f64,
+                max_shift_frames: shifts.iter().copied().fold(0.0, f64::max),
+                band_frames: band,
+            };
+            sources[k] = sources[k].iter().map(|c| sample_at(c, &times)).collect();
+        }
+    }
     let layout = bvhs[0];
     // Output triples follow the first clip's own representation (its file
     // triples, only unwrapped), so that blending a clip with itself gives the
@@ -207,6 +291,8 @@ pub fn blend(clips: &[(&Bvh, f64)], o: &BlendOptions) -> Result<(Bvh, BlendRepor
         source_frames: bvhs.iter().map(|b| b.frames).collect(),
         rotation: o.rotation,
         floor,
+        align,
+        alignment,
     };
     Ok((clip_from_columns(layout, out), report))
 }

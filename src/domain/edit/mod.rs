@@ -16,6 +16,7 @@
 //! assert_ne!(report.method, SeamMethod::Auto);
 //! ```
 
+mod align;
 mod blend;
 mod connect;
 mod floor;
@@ -26,6 +27,7 @@ mod seam;
 #[cfg(test)]
 mod tests;
 
+pub use align::{BlendAlign, CYCLIC_SEAM_RATIO, ClipAlignment, DTW_BAND, DTW_MAX_CELLS};
 pub use blend::{BlendOptions, BlendReport, BlendRotation, blend};
 pub use connect::{ConnectOptions, ConnectReport, connect};
 pub use floor::{FloorReport, LIFT_HALF_WIDTH_S};
