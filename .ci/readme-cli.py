@@ -16,7 +16,7 @@ import sys
 import tempfile
 
 SUBCOMMANDS = ["inspect", "extract-cycle", "loop", "connect", "blend",
-               "evaluate", "analyze", "emphasize", "score"]
+               "evaluate", "analyze", "emphasize", "score", "mirror"]
 
 
 def main():

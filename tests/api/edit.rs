@@ -6,6 +6,7 @@ use motionsmith::domain::evaluate::{EvaluateOptions, evaluate};
 use motionsmith::domain::synth::{SynthMotion, WalkerParams, walker};
 use motionsmith::ops::answer::ClipResponse;
 use motionsmith::ops::edit::{BlendReport, ConnectReport, EvaluateResponse, LoopReport, Method};
+use motionsmith::ops::mirror::{MirrorAxis, MirrorReport};
 use serde_json::json;
 
 use crate::helpers::{app, post_json, post_raw};
@@ -180,4 +181,97 @@ async fn evaluate_answers_the_domain_scores_and_checks_the_range() {
     )
     .await;
     assert_eq!(bad.status, StatusCode::UNPROCESSABLE_ENTITY);
+}
+
+#[tokio::test]
+async fn mirror_swaps_the_sides_and_mirroring_twice_gives_the_bytes_back() {
+    // The CMU-like skeleton mirrors by sign flips alone: bit for bit back.
+    let cmu = bvh::write(
+        &walker(&WalkerParams {
+            frames: 150,
+            ..WalkerParams::cmu()
+        })
+        .unwrap(),
+    );
+    let once = post_raw(&app(), "/v1/mirror?format=bvh", cmu.clone()).await;
+    assert_eq!(once.status, StatusCode::OK, "{}", once.text());
+    assert_ne!(once.text(), cmu);
+    let twice = post_raw(&app(), "/v1/mirror?format=bvh", once.text()).await;
+    assert_eq!(twice.text(), cmu);
+    // The Bandai-like one needs half turns: back to rounding.
+    let walk40 = walk(40);
+    let text = bvh::write(&walk40);
+    let once = post_raw(&app(), "/v1/mirror?format=bvh", text.clone()).await;
+    let twice = post_raw(&app(), "/v1/mirror?format=bvh", once.text()).await;
+    let back = parse(&twice.text());
+    let worst = back
+        .values
+        .iter()
+        .zip(&walk40.values)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "{worst}");
+    let answer = post_json(&app(), "/v1/mirror", &json!({ "bvh": text })).await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    let body: ClipResponse<MirrorReport> = answer.json();
+    assert_eq!(body.report.pairs.len(), 8);
+    assert!(
+        body.report
+            .pairs
+            .contains(&["Hand_L".to_string(), "Hand_R".to_string()])
+    );
+    assert_eq!(body.report.axis, MirrorAxis::X);
+    assert!(body.report.unmatched.is_empty());
+    // Given pairs and axis: only those are swapped.
+    let given = post_json(
+        &app(),
+        "/v1/mirror",
+        &json!({ "bvh": text, "pairs": [["UpperLeg_L", "UpperLeg_R"]], "axis": "z" }),
+    )
+    .await;
+    let body: ClipResponse<MirrorReport> = given.json();
+    assert_eq!(body.report.pairs.len(), 1);
+    assert_eq!(body.report.axis, MirrorAxis::Z);
+    assert_eq!(body.report.sideways, None);
+    let unknown = post_json(
+        &app(),
+        "/v1/mirror",
+        &json!({ "bvh": text, "pairs": [["Hand_L", "Paw_R"]] }),
+    )
+    .await;
+    assert_eq!(unknown.status, StatusCode::UNPROCESSABLE_ENTITY);
+    assert!(unknown.text().contains("Paw_R"), "{}", unknown.text());
+    let bad_axis = post_raw(&app(), "/v1/mirror?axis=w", text).await;
+    assert!(bad_axis.status.is_client_error());
+}
+
+#[tokio::test]
+async fn blend_reports_the_phase_it_aligned_and_off_leaves_the_report_as_before() {
+    let cycle = |phase: f64| {
+        bvh::write(
+            &walker(&WalkerParams {
+                frames: 32,
+                phase,
+                ..WalkerParams::default()
+            })
+            .unwrap(),
+        )
+    };
+    let motions = json!([{"bvh": cycle(0.0), "weight": 1}, {"bvh": cycle(0.5), "weight": 1}]);
+    let answer = post_json(&app(), "/v1/blend", &json!({ "motions": motions })).await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    let report: serde_json::Value = answer.json::<serde_json::Value>()["report"].clone();
+    assert_eq!(report["align"], "phase");
+    assert_eq!(report["alignment"][0], json!({}));
+    assert!(report["alignment"][1]["phase_from"].is_string());
+    let fraction = report["alignment"][1]["phase_fraction"].as_f64().unwrap();
+    assert!((fraction - 0.5).abs() < 1e-9, "{fraction}");
+    let off = post_json(
+        &app(),
+        "/v1/blend",
+        &json!({ "motions": motions, "align": "off" }),
+    )
+    .await;
+    let report: serde_json::Value = off.json::<serde_json::Value>()["report"].clone();
+    assert!(report.get("align").is_none() && report.get("alignment").is_none());
 }

@@ -355,3 +355,22 @@ async fn a_preloaded_folder_is_listed_as_a_pinned_model_from_the_first_request()
         StatusCode::UNPROCESSABLE_ENTITY
     );
 }
+
+#[tokio::test]
+async fn analyze_with_mirror_trains_on_every_clip_and_its_mirror() {
+    let mut body = analyze_body(6);
+    let plain = post_json(&app(), "/v1/analyze", &body).await;
+    body["mirror"] = json!(true);
+    let answer = post_json(&app(), "/v1/analyze", &body).await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    let (plain, mirrored): (Value, Value) = (plain.json(), answer.json());
+    assert_eq!(mirrored["motions"], 12);
+    assert_ne!(mirrored["model_id"], plain["model_id"]);
+    let names: Vec<&str> = mirrored["scores"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names[6], "w0.bvh (mirrored)");
+}

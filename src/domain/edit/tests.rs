@@ -376,8 +376,11 @@ fn an_even_blend_of_opposite_style_shifts_is_the_unshifted_walk() {
 fn blend_time_normalises_to_the_requested_length_and_checks_weights() {
     let a = walk(64, 32.0);
     let b = walk(40, 20.0);
+    // Linear time normalisation alone (both clips are whole cycles, which
+    // would otherwise be phase-aligned first).
     let o = BlendOptions {
         frames: Some(50),
+        align: BlendAlign::Off,
         ..BlendOptions::default()
     };
     let (out, _) = blend(&[(&a, 1.0), (&b, 1.0)], &o).unwrap();
@@ -408,5 +411,88 @@ fn blend_time_normalises_to_the_requested_length_and_checks_weights() {
     assert!(matches!(
         blend(&[(&a, 0.0), (&b, 0.0)], &o),
         Err(EditError::BadWeight { .. })
+    ));
+}
+
+#[test]
+fn blend_shifts_a_cycle_to_the_first_clips_phase_before_mixing() {
+    let cycle = |phase: f64| {
+        walker(&WalkerParams {
+            frames: 32,
+            phase,
+            ..WalkerParams::default()
+        })
+        .unwrap()
+    };
+    let (a, b) = (cycle(0.0), cycle(0.25));
+    let (out, report) = blend(&[(&a, 1.0), (&b, 1.0)], &BlendOptions::default()).unwrap();
+    assert_eq!(report.align, BlendAlign::Phase);
+    let ClipAlignment::Phase {
+        fraction, frames, ..
+    } = report.alignment[1]
+    else {
+        panic!("{:?}", report.alignment);
+    };
+    // b starts a quarter stride in: three quarters more bring it to a's start.
+    assert!((fraction - 0.75).abs() < 1e-9, "{fraction}");
+    assert!((frames - 24.0).abs() < 1e-6);
+    // Aligned, b is a again: every rotation off the root is a's.
+    let root = crate::domain::motion::motion_root(&a);
+    for (c, (j, ch)) in a.channel_layout().into_iter().enumerate() {
+        if j == root || !ch.is_rotation() {
+            continue;
+        }
+        for f in 0..32 {
+            assert!(
+                (out.value(f, c) - a.value(f, c)).abs() < 1e-6,
+                "channel {c} frame {f}"
+            );
+        }
+    }
+    // Unaligned, the quarter-stride offset shows.
+    let (off, r) = blend(
+        &[(&a, 1.0), (&b, 1.0)],
+        &BlendOptions {
+            align: BlendAlign::Off,
+            ..BlendOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(r.alignment.iter().all(|x| *x == ClipAlignment::None));
+    let worst = (0..off.values.len())
+        .map(|i| (off.values[i] - out.values[i]).abs())
+        .fold(0.0, f64::max);
+    assert!(worst > 1.0, "{worst}");
+}
+
+#[test]
+fn dtw_leaves_a_clip_blended_with_itself_unwarped_and_open_clips_refuse_phase() {
+    let a = walk(100, 32.0).slice_frames(3, 90);
+    let (out, report) = blend(
+        &[(&a, 1.0), (&a, 1.0)],
+        &BlendOptions {
+            align: BlendAlign::Dtw,
+            ..BlendOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(report.align, BlendAlign::Dtw);
+    assert!(matches!(
+        report.alignment[1],
+        ClipAlignment::Warp { max_shift_frames, band_frames: 9, .. } if max_shift_frames == 0.0
+    ));
+    assert_eq!(out.values.len(), a.values.len());
+    // 87 frames of a 32-frame stride do not close: no phase to align.
+    let (_, auto) = blend(&[(&a, 1.0), (&a, 1.0)], &BlendOptions::default()).unwrap();
+    assert_eq!(auto.align, BlendAlign::Off);
+    assert!(matches!(
+        blend(
+            &[(&a, 1.0), (&a, 1.0)],
+            &BlendOptions {
+                align: BlendAlign::Phase,
+                ..BlendOptions::default()
+            }
+        ),
+        Err(EditError::InvalidOption { field: "align", .. })
     ));
 }
