@@ -63,3 +63,35 @@ fn real_walks_keep_names_offsets_and_frame_time() {
     assert_eq!(clip.value(0, 6), -1.878460);
     assert!(clip.joints[5].end_site.is_some());
 }
+
+#[test]
+fn every_number_of_every_real_clip_reads_as_the_standard_library_reads_it() {
+    let Some(root) = data_dir() else { return };
+    let (mut numbers, mut fast) = (0usize, 0usize);
+    for path in all_clips(&root) {
+        let text = std::fs::read_to_string(&path).expect("clip is readable");
+        for token in text.split_ascii_whitespace() {
+            let Ok(std) = token.parse::<f64>() else {
+                continue;
+            };
+            numbers += 1;
+            if let Some((v, n)) = bvh::number::fixed_point(token.as_bytes()) {
+                fast += 1;
+                assert_eq!(n, token.len(), "{token:?} in {}", path.display());
+                assert_eq!(
+                    v.to_bits(),
+                    std.to_bits(),
+                    "{token:?} in {}",
+                    path.display()
+                );
+            }
+        }
+    }
+    // The fast path is the path: nearly every value of a capture takes it.
+    assert!(numbers > 1_000_000, "{numbers} numbers");
+    assert!(
+        fast as f64 >= 0.99 * numbers as f64,
+        "{fast} of {numbers} took the fast path"
+    );
+    eprintln!("{fast} of {numbers} numbers took the fast path");
+}

@@ -15,6 +15,7 @@
 //! ```
 
 mod error;
+pub mod number;
 mod parse;
 mod portable;
 mod write;

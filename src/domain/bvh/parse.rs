@@ -1,11 +1,12 @@
 //! The BVH parser. The hierarchy is read with an explicit stack (no
 //! recursion, so nesting depth cannot overflow the stack); the motion section
-//! is read in one pass over the bytes, numbers by `fast-float2`. Declared
+//! is read in one pass over the bytes, plain fixed-point numbers by the exact
+//! fast path of [`super::number`] and the rest by `fast-float2`. Declared
 //! counts never size an allocation on their own: capacity is capped by what
 //! the remaining bytes could hold.
 
 use super::error::{BvhError, BvhErrorKind};
-use super::{Bvh, Channel, Joint};
+use super::{Bvh, Channel, Joint, number};
 
 /// Limits the parser enforces; exceeding one is an error, never a panic or
 /// an unbounded allocation.
@@ -119,7 +120,7 @@ fn quote(s: &str) -> String {
     }
 }
 
-fn is_ws(b: u8) -> bool {
+pub(super) fn is_ws(b: u8) -> bool {
     matches!(b, b' ' | b'\t' | b'\r' | b'\n' | b'\x0c' | b'\x0b')
 }
 
@@ -542,6 +543,16 @@ impl<'a> Parser<'a> {
                 }
                 if pos >= len || bytes[pos] == b'\n' || bytes[pos] == b'\r' {
                     break;
+                }
+                // Nearly every motion value is plain fixed-point: read it
+                // exactly without the general parser.
+                if let Some((v, n)) = number::fixed_point(&bytes[pos..])
+                    && n <= max_token
+                {
+                    values.push(v);
+                    count += 1;
+                    pos += n;
+                    continue;
                 }
                 match fast_float2::parse_partial::<f64, _>(&bytes[pos..]) {
                     Ok((v, n)) => {
