@@ -152,6 +152,23 @@ pub struct Config {
     /// Log line format.
     #[arg(long, env = "MOTIONSMITH_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
+
+    /// Shared model store, `redis://host:port[/db]`: analyze and import
+    /// write models there, and a model id this replica has not cached is
+    /// looked up there before it is a 404. None by default (the in-memory
+    /// cache alone).
+    #[arg(long, env = "MOTIONSMITH_MODEL_STORE", value_parser = crate::store::check_url)]
+    pub model_store: Option<String>,
+
+    /// Bound on one call to the model store, in milliseconds; a store that
+    /// does not answer in time is treated as a miss.
+    #[arg(long, env = "MOTIONSMITH_MODEL_STORE_TIMEOUT_MS", default_value_t = crate::store::DEFAULT_TIMEOUT_MS)]
+    pub model_store_timeout_ms: u64,
+
+    /// Lifetime of models written to the model store, in seconds; 0 keeps
+    /// them until deleted.
+    #[arg(long, env = "MOTIONSMITH_MODEL_STORE_TTL_SECS", default_value_t = 0)]
+    pub model_store_ttl_secs: u64,
 }
 
 impl Default for Config {
@@ -173,6 +190,9 @@ impl Default for Config {
             shutdown_grace_secs: 30,
             log_format: LogFormat::Text,
             preload: None,
+            model_store: None,
+            model_store_timeout_ms: crate::store::DEFAULT_TIMEOUT_MS,
+            model_store_ttl_secs: 0,
         }
     }
 }
@@ -210,6 +230,16 @@ impl Config {
         Duration::try_from_secs_f64(self.cpu_budget_secs)
             .ok()
             .filter(|d| !d.is_zero())
+    }
+
+    /// The bound on one model store call.
+    pub fn model_store_timeout(&self) -> Duration {
+        Duration::from_millis(self.model_store_timeout_ms)
+    }
+
+    /// The lifetime of stored models; `None` when they do not expire.
+    pub fn model_store_ttl(&self) -> Option<Duration> {
+        Some(Duration::from_secs(self.model_store_ttl_secs)).filter(|d| !d.is_zero())
     }
 
     /// The shutdown grace period as a [`Duration`].

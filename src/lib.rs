@@ -13,7 +13,8 @@
 //!   files and printing.
 //!
 //! [`config`] holds the server's settings and [`cache`] the trained models
-//! kept between requests; neither knows the front ends.
+//! kept between requests, [`store`] the optional shared model store behind
+//! the cache; none of them knows the front ends.
 
 pub mod api;
 pub mod cache;
@@ -21,3 +22,4 @@ pub mod cli;
 pub mod config;
 pub mod domain;
 pub mod ops;
+pub mod store;

@@ -118,10 +118,14 @@ async fn analyze(
     let options = options.training()?;
     let limits = state.limits.clone();
     let cache = state.models.clone();
-    budget
+    let (id, model, answer) = budget
         .run(move |stop| {
             let (id, model) = train_model(motions, &options, &limits, Some(&cache), stop)?;
-            Ok::<_, Problem>(Json(AnalyzeResponse::from_model(&id, &model)).into_response())
+            let answer = Json(AnalyzeResponse::from_model(&id, &model)).into_response();
+            Ok::<_, Problem>((id, model, answer))
         })
-        .await
+        .await?;
+    // Stored before answering, so the id works on every replica at once.
+    super::models::share(&state, &id, &model).await;
+    Ok(answer)
 }

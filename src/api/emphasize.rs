@@ -48,7 +48,7 @@ async fn emphasize(
     format: OutputFormat,
     JsonBody(mut body): JsonBody<EmphasizeBody>,
 ) -> Result<Response, Problem> {
-    let model = resolve(&state, body.model_id.as_deref(), body.model.take())?;
+    let model = resolve(&state, body.model_id.as_deref(), body.model.take()).await?;
     let output = format.with_body(&body.output);
     budget
         .run(move |stop| body.emphasize(&model, &state.limits, stop)?.render(&output))
@@ -68,7 +68,7 @@ async fn score(
     budget: Budget,
     JsonBody(mut body): JsonBody<ScoreBody>,
 ) -> Result<Response, Problem> {
-    let model = resolve(&state, body.model_id.as_deref(), body.model.take())?;
+    let model = resolve(&state, body.model_id.as_deref(), body.model.take()).await?;
     budget
         .run(move |stop| {
             let answer = body.score(&model, &state.limits, stop)?;

@@ -1,6 +1,7 @@
 //! `GET /metrics`: Prometheus text exposition of request counts, latency
-//! histograms and in-flight requests per route, and the model cache's
-//! size, hits, misses and evictions.
+//! histograms and in-flight requests per route, the model cache's size,
+//! hits, misses and evictions, and (with `--model-store`) the shared
+//! store's hits, misses and errors.
 //!
 //! Each [`crate::api::router`] owns one [`HttpMetrics`] (a recorder of the
 //! `metrics` crate used directly, never installed as the process-global
@@ -132,6 +133,21 @@ impl HttpMetrics {
     }
 }
 
+impl HttpMetrics {
+    /// Sets the shared model store's counters (only a service with
+    /// `--model-store` has them).
+    pub fn record_store(&self, stats: crate::store::StoreStats) {
+        let counter = |name: &'static str, v: u64| {
+            self.recorder
+                .register_counter(&Key::from_name(name), &METADATA)
+                .absolute(v);
+        };
+        counter("motionsmith_model_store_hits_total", stats.hits);
+        counter("motionsmith_model_store_misses_total", stats.misses);
+        counter("motionsmith_model_store_errors_total", stats.errors);
+    }
+}
+
 fn describe(r: &PrometheusRecorder) {
     use ::metrics::Unit;
     let d = |name: &'static str, unit: Option<Unit>, text: &'static str| {
@@ -179,6 +195,21 @@ fn describe(r: &PrometheusRecorder) {
         "motionsmith_cache_evictions_total",
         None,
         "Models evicted to make room.",
+    );
+    d(
+        "motionsmith_model_store_hits_total",
+        None,
+        "Model store lookups that found the model.",
+    );
+    d(
+        "motionsmith_model_store_misses_total",
+        None,
+        "Model store lookups that did not.",
+    );
+    d(
+        "motionsmith_model_store_errors_total",
+        None,
+        "Model store calls that failed or timed out (served without the store).",
     );
 }
 
@@ -229,10 +260,12 @@ pub fn router(metrics: Arc<HttpMetrics>) -> Router<AppState> {
         get(move |State(state): State<AppState>| {
             let metrics = metrics.clone();
             async move {
-                (
-                    [(header::CONTENT_TYPE, CONTENT_TYPE)],
-                    metrics.render(&state.models),
-                )
+                ([(header::CONTENT_TYPE, CONTENT_TYPE)], {
+                    if let Some(store) = &state.store {
+                        metrics.record_store(store.stats());
+                    }
+                    metrics.render(&state.models)
+                })
                     .into_response()
             }
         }),

@@ -72,6 +72,8 @@ pub struct AppState {
     pub models: Arc<crate::cache::ModelCache>,
     /// Heavy computations running and stopped (see [`input::Budget`]).
     pub computations: Arc<input::Computations>,
+    /// The shared model store of `config.model_store`, if any.
+    pub store: Option<Arc<crate::store::ModelStore>>,
 }
 
 impl AppState {
@@ -79,6 +81,7 @@ impl AppState {
         AppState {
             limits: Arc::new(config.bvh_limits()),
             models: Arc::new(models::cache_from_config(&config)),
+            store: models::store_from_config(&config).map(Arc::new),
             config: Arc::new(config),
             shutting_down: Arc::new(AtomicBool::new(false)),
             computations: Arc::default(),

@@ -1,9 +1,16 @@
 //! `/v1/models`: the cache of trained gait models. List, summary, delete,
 //! export as JSON and import (any replica can then serve the model), plus
 //! the model endpoints' shared pieces: their problem list, resolving the
-//! model a request names in this replica's cache, and the cache built at
-//! start-up with the `--preload` model ([`crate::ops::models`] does the
-//! work).
+//! model a request names in this replica's cache (or, with
+//! `--model-store`, in the shared store), and the cache built at start-up
+//! with the `--preload` model ([`crate::ops::models`] does the work).
+//!
+//! With a store, a model id this replica has not cached is looked up in the
+//! store (and cached) before it is a 404; analyze and import write their
+//! model to it. `DELETE` removes the model from this replica's cache and
+//! from the store, so no replica finds it there again; other replicas keep
+//! a copy they already cached until they evict it. The listing shows this
+//! replica's cache only.
 
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -31,6 +38,7 @@ use crate::ops::models::{
     ImportResponse, ModelList, decode_exported, export_bytes, imported_id, list, preload, unknown,
 };
 use crate::ops::problem::Problem;
+use crate::store::ModelStore;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
@@ -71,13 +79,79 @@ pub fn cache_from_config(config: &Config) -> ModelCache {
     cache
 }
 
-/// The model a request names in this replica: a cached `model_id`, or an
-/// inline exported `model` within `--max-model-bytes`.
-pub fn resolve(
+/// The shared store `config.model_store` names, connected lazily; `None`
+/// without one (or, logged, when it cannot be opened).
+pub fn store_from_config(config: &Config) -> Option<ModelStore> {
+    let url = config.model_store.as_deref()?;
+    if tokio::runtime::Handle::try_current().is_err() {
+        tracing::error!("the model store needs the tokio runtime; serving without it");
+        return None;
+    }
+    match ModelStore::open(url, config.model_store_timeout(), config.model_store_ttl()) {
+        Ok(store) => {
+            tracing::info!(store = %store.address(), "shared model store");
+            Some(store)
+        }
+        Err(e) => {
+            tracing::error!(error = %e, "cannot open the model store; serving without it");
+            None
+        }
+    }
+}
+
+/// The model cached under `id`, or else the one the shared store holds
+/// (then cached here); `None` when neither has it or the store cannot
+/// answer (a store's model that does not decode is logged and skipped).
+pub async fn find(state: &AppState, id: &str) -> Option<Arc<GaitModel>> {
+    if let Some(model) = state.models.get(id) {
+        return Some(model);
+    }
+    let bytes = state.store.as_ref()?.get(id).await?;
+    let model = match blocking(move || decode_exported(&bytes)).await {
+        Ok(model) => Arc::new(model),
+        Err(e) => {
+            tracing::warn!(model_id = %id, error = %e.detail, "the store's model does not decode");
+            return None;
+        }
+    };
+    if let Err(e) = state.models.insert(id, model.clone()) {
+        // Still answer with it: the cache's budget is about keeping models.
+        tracing::warn!(model_id = %id, error = %e, "a model from the store is not cached");
+    }
+    Some(model)
+}
+
+/// Writes a model to the shared store (when there is one) under `id`;
+/// failures are logged and counted by the store.
+pub async fn share(state: &AppState, id: &str, model: &Arc<GaitModel>) {
+    let Some(store) = state.store.as_ref() else {
+        return;
+    };
+    let model = model.clone();
+    match blocking(move || export_bytes(&model)).await {
+        Ok(bytes) => {
+            store.put(id, &bytes).await;
+        }
+        Err(e) => tracing::error!(model_id = %id, error = %e.detail, "cannot export a model"),
+    }
+}
+
+/// The model a request names in this replica: a `model_id` cached here or
+/// held by the shared store, or an inline exported `model` within
+/// `--max-model-bytes`.
+pub async fn resolve(
     state: &AppState,
     model_id: Option<&str>,
     inline: Option<GaitModel>,
 ) -> Result<Arc<GaitModel>, Problem> {
+    if inline.is_none()
+        && let Some(id) = model_id
+        && state.store.is_some()
+        && !state.models.contains(id)
+    {
+        // Fetched into the cache, where the lookup below finds it.
+        find(state, id).await;
+    }
     crate::ops::models::resolve(
         &state.models,
         state.config.max_model_bytes,
@@ -109,14 +183,17 @@ async fn get_model(
     State(state): State<AppState>,
     UrlPath(id): UrlPath<String>,
 ) -> Result<Response, Problem> {
-    let model = state.models.get(&id).ok_or_else(|| unknown(&id))?;
+    let model = find(&state, &id).await.ok_or_else(|| unknown(&id))?;
     blocking(move || {
         Ok::<_, Problem>(Json(AnalyzeResponse::from_model(&id, &model)).into_response())
     })
     .await
 }
 
-/// Remove a model from this replica's cache.
+/// Remove a model from this replica's cache and from the shared store.
+///
+/// With `--model-store`, 204 when either held it; other replicas keep a
+/// copy they already cached until they evict it.
 #[utoipa::path(
     delete,
     path = "/v1/models/{id}",
@@ -128,7 +205,12 @@ async fn delete_model(
     State(state): State<AppState>,
     UrlPath(id): UrlPath<String>,
 ) -> Result<StatusCode, Problem> {
-    if state.models.remove(&id)? {
+    let cached = state.models.remove(&id)?;
+    let stored = match &state.store {
+        Some(store) => store.delete(&id).await == Some(true),
+        None => false,
+    };
+    if cached || stored {
         Ok(StatusCode::NO_CONTENT)
     } else {
         Err(unknown(&id))
@@ -148,7 +230,7 @@ async fn export_model(
     State(state): State<AppState>,
     UrlPath(id): UrlPath<String>,
 ) -> Result<Response, Problem> {
-    let model = state.models.get(&id).ok_or_else(|| unknown(&id))?;
+    let model = find(&state, &id).await.ok_or_else(|| unknown(&id))?;
     blocking(move || export_bytes(&model).map(super::output::json_bytes)).await
 }
 
@@ -180,6 +262,8 @@ async fn import_model(
         Ok::<_, Problem>((id, model))
     })
     .await?;
-    state.models.insert(&id, Arc::new(model))?;
+    let model = Arc::new(model);
+    state.models.insert(&id, model.clone())?;
+    share(&state, &id, &model).await;
     Ok(Json(ImportResponse { model_id: id }))
 }

@@ -124,7 +124,7 @@ async fn scree(
     State(state): State<AppState>,
     Path(ModelPath { id }): Path<ModelPath>,
 ) -> Result<Response, Problem> {
-    let model = resolve(&state, Some(&id), None)?;
+    let model = resolve(&state, Some(&id), None).await?;
     render(model, |m| Ok(plots::scree(m))).await
 }
 
@@ -151,7 +151,7 @@ async fn scores(
     Path(ModelPath { id }): Path<ModelPath>,
     query: Result<Query<ScoresQuery>, QueryRejection>,
 ) -> Result<Response, Problem> {
-    let model = resolve(&state, Some(&id), None)?;
+    let model = resolve(&state, Some(&id), None).await?;
     let Query(q) = query?;
     render(model, move |m| plots::scores(m, &q)).await
 }
@@ -176,7 +176,7 @@ async fn importance(
     Path(ModelPath { id }): Path<ModelPath>,
     query: Result<Query<ImportanceQuery>, QueryRejection>,
 ) -> Result<Response, Problem> {
-    let model = resolve(&state, Some(&id), None)?;
+    let model = resolve(&state, Some(&id), None).await?;
     let Query(q) = query?;
     render(model, move |m| plots::importance(m, &q)).await
 }
@@ -202,7 +202,7 @@ async fn group_means(
     Path(ModelPath { id }): Path<ModelPath>,
     query: Result<Query<GroupMeansQuery>, QueryRejection>,
 ) -> Result<Response, Problem> {
-    let model = resolve(&state, Some(&id), None)?;
+    let model = resolve(&state, Some(&id), None).await?;
     let Query(q) = query?;
     render(model, move |m| plots::group_means(m, &q)).await
 }
