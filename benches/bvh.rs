@@ -1,6 +1,7 @@
 //! Parse and write throughput of `domain::bvh` against the `bvh_anim` crate
 //! on the same in-memory files: the 175 real walks (when `MOTIONSMITH_DATA`
-//! is set) and a 50 MB synthetic capture-like clip.
+//! is set) and a 50 MB synthetic capture-like clip, and the number readers
+//! alone on the walks' motion values.
 //!
 //! `cargo bench --bench bvh`
 
@@ -126,9 +127,57 @@ fn bench_write(c: &mut Criterion, name: &str, files: &[String]) {
     group.finish();
 }
 
+/// The number readers alone over the motion values of the files, as
+/// whitespace-separated tokens: the exact fixed-point fast path (falling
+/// back to fast-float2 as the parser does), fast-float2 and `str::parse`.
+fn bench_numbers(c: &mut Criterion, name: &str, files: &[String]) {
+    let motion: Vec<&str> = files
+        .iter()
+        .map(|f| f.find("Frame Time:").map_or("", |i| &f[i..]))
+        .map(|m| m.split_once('\n').map_or("", |(_, rows)| rows))
+        .collect();
+    let bytes: usize = motion.iter().map(|m| m.len()).sum();
+    let tokens: Vec<&str> = motion
+        .iter()
+        .flat_map(|m| m.split_ascii_whitespace())
+        .collect();
+    let mut group = c.benchmark_group(format!("numbers/{name}"));
+    group.throughput(Throughput::Bytes(bytes as u64));
+    group.sample_size(10);
+    group.bench_function("fixed-point-fast-path", |b| {
+        b.iter(|| {
+            let mut sum = 0.0;
+            for t in &tokens {
+                sum += match bvh::number::fixed_point(t.as_bytes()) {
+                    Some((v, _)) => v,
+                    None => fast_float2::parse::<f64, _>(t).unwrap_or(0.0),
+                };
+            }
+            black_box(sum)
+        })
+    });
+    group.bench_function("fast-float2", |b| {
+        b.iter(|| {
+            let sum: f64 = tokens
+                .iter()
+                .map(|t| fast_float2::parse::<f64, _>(t).unwrap_or(0.0))
+                .sum();
+            black_box(sum)
+        })
+    });
+    group.bench_function("str-parse", |b| {
+        b.iter(|| {
+            let sum: f64 = tokens.iter().map(|t| t.parse::<f64>().unwrap_or(0.0)).sum();
+            black_box(sum)
+        })
+    });
+    group.finish();
+}
+
 fn codec(c: &mut Criterion) {
     let walks = real_walks();
     if !walks.is_empty() {
+        bench_numbers(c, "real-walks", &walks);
         bench_parse(c, "real-walks", &walks);
         bench_write(c, "real-walks", &walks);
     }

@@ -75,7 +75,10 @@ fn every_number_of_every_real_clip_reads_as_the_standard_library_reads_it() {
                 continue;
             };
             numbers += 1;
-            if let Some((v, n)) = bvh::number::fixed_point(token.as_bytes()) {
+            // Read in place, with the rest of the file after it, as the
+            // parser reads it (the reader takes eight bytes at a time).
+            let offset = token.as_ptr() as usize - text.as_ptr() as usize;
+            if let Some((v, n)) = bvh::number::fixed_point(&text.as_bytes()[offset..]) {
                 fast += 1;
                 assert_eq!(n, token.len(), "{token:?} in {}", path.display());
                 assert_eq!(

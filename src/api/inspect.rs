@@ -9,6 +9,7 @@ use super::AppState;
 use super::input::{ClipInput, blocking};
 use super::output::{FormatParam, OutputFormat, encoded};
 use super::problems::ClipProblems;
+use crate::ops::answer::ClipFormat;
 use crate::ops::inspect::{BvhRequest, InspectResponse, NoOptions};
 use crate::ops::problem::Problem;
 
@@ -52,10 +53,17 @@ async fn inspect(
     ClipInput { bvh, output, .. }: ClipInput<NoOptions>,
 ) -> Result<Response, Problem> {
     let output = format.with_body(&output);
-    blocking(move || {
+    let answer = move || {
         let summary =
             || serde_json::to_vec(&InspectResponse::from(&bvh)).map_err(Problem::internal);
         output.encode_clip(&bvh, summary).map(encoded)
-    })
-    .await
+    };
+    // The summary is a few microseconds of work (one entry per joint): a
+    // second hop to the blocking pool would cost more than it. Writing the
+    // clip (BVH, glTF) is work in proportion to the frames and goes there.
+    if output.format == ClipFormat::Json {
+        answer()
+    } else {
+        blocking(answer).await
+    }
 }

@@ -38,39 +38,115 @@ const MAX_EXACT_MANTISSA: u64 = 1 << 53;
 #[inline]
 pub fn fixed_point(bytes: &[u8]) -> Option<(f64, usize)> {
     let negative = bytes.first() == Some(&b'-');
-    let mut pos = usize::from(negative);
-    let mut mantissa: u64 = 0;
-    let mut digits = 0usize;
-    let mut significant = 0usize;
-    let mut decimals = 0usize;
-    let mut seen_dot = false;
-    while let Some(&b) = bytes.get(pos) {
-        if b.is_ascii_digit() {
-            // Leading zeros add nothing to the mantissa: only significant
-            // digits count against the u64.
-            if mantissa != 0 || b != b'0' {
-                if significant == MAX_DIGITS {
-                    return None;
-                }
-                significant += 1;
-            }
-            mantissa = mantissa * 10 + u64::from(b - b'0');
-            digits += 1;
-            decimals += usize::from(seen_dot);
-        } else if b == b'.' && !seen_dot {
-            seen_dot = true;
-        } else if is_ws(b) {
-            break;
-        } else {
-            return None;
-        }
-        pos += 1;
+    let start = usize::from(negative);
+    let (mantissa, mut pos) = digits_from(bytes, start, 0);
+    let int_digits = pos - start;
+    let mut decimals = 0;
+    let mut mantissa = mantissa;
+    if bytes.get(pos) == Some(&b'.') {
+        let (m, end) = digits_from(bytes, pos + 1, mantissa);
+        decimals = end - (pos + 1);
+        mantissa = m;
+        pos = end;
     }
-    if digits == 0 || mantissa >= MAX_EXACT_MANTISSA || decimals > MAX_DECIMALS {
+    if bytes.get(pos).is_some_and(|&b| !is_ws(b)) {
+        return None;
+    }
+    let digits = int_digits + decimals;
+    // Up to 19 digits cannot overflow; past that the wrapped mantissa is
+    // right only if leading zeros make up the excess (rare: check then).
+    if digits == 0
+        || (digits > MAX_DIGITS && significant_digits(&bytes[start..pos]) > MAX_DIGITS)
+        || mantissa >= MAX_EXACT_MANTISSA
+        || decimals > MAX_DECIMALS
+    {
         return None;
     }
     let magnitude = mantissa as f64 / POW10[decimals];
     Some((if negative { -magnitude } else { magnitude }, pos))
+}
+
+/// `10^n` for `n` in `0..=8`, as integers.
+const POW10_U64: [u64; 9] = [
+    1,
+    10,
+    100,
+    1_000,
+    10_000,
+    100_000,
+    1_000_000,
+    10_000_000,
+    100_000_000,
+];
+
+/// Reads ASCII digits from `pos` into `mantissa` (wrapping on overflow,
+/// which the caller rules out); returns the mantissa and where the digits
+/// end. Eight bytes at a time while eight remain (a capture's numbers
+/// have runs of 1 to 8 digits), then byte by byte.
+#[inline(always)]
+fn digits_from(bytes: &[u8], mut pos: usize, mut mantissa: u64) -> (u64, usize) {
+    while let Some(chunk) = bytes.get(pos..pos + 8) {
+        let mut word = [0u8; 8];
+        word.copy_from_slice(chunk);
+        let (value, n) = leading_digits(u64::from_le_bytes(word));
+        mantissa = mantissa.wrapping_mul(POW10_U64[n]).wrapping_add(value);
+        pos += n;
+        if n < 8 {
+            return (mantissa, pos);
+        }
+    }
+    while let Some(&b) = bytes.get(pos) {
+        let digit = b.wrapping_sub(b'0');
+        if digit > 9 {
+            break;
+        }
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(digit));
+        pos += 1;
+    }
+    (mantissa, pos)
+}
+
+/// The value and count of the ASCII digits that start the eight bytes of
+/// `word` (first byte lowest), in a few word operations.
+#[inline(always)]
+fn leading_digits(word: u64) -> (u64, usize) {
+    const ONES: u64 = 0x0101_0101_0101_0101;
+    const HIGH_BITS: u64 = 0x8080_8080_8080_8080;
+    // Per byte: b - '0' is 0..=9 for a digit. Below '0' it borrows (high
+    // bit set); above '9', adding 0x76 sets the high bit. Borrows and
+    // carries only reach bytes after the first non-digit, which are
+    // ignored.
+    let less = word.wrapping_sub(ONES * u64::from(b'0'));
+    let not_digit = (less | less.wrapping_add(ONES * 0x76)) & HIGH_BITS;
+    let n = (not_digit.trailing_zeros() / 8) as usize;
+    if n == 0 {
+        return (0, 0);
+    }
+    // The n digit values moved to the top bytes; the zero bytes below act
+    // as leading zeros of an eight-digit number.
+    let mut v = less << (8 * (8 - n));
+    // Pairs: byte 2i becomes 10 * d(2i) + d(2i+1).
+    v = v.wrapping_mul(10).wrapping_add(v >> 8);
+    // Pairs 0 and 2 times 10^6 and 10^2, pairs 1 and 3 times 10^4 and 1,
+    // summed in the upper half.
+    const PAIRS: u64 = 0x0000_00FF_0000_00FF;
+    const SCALE_EVEN: u64 = 100 + (1_000_000 << 32);
+    const SCALE_ODD: u64 = 1 + (10_000 << 32);
+    let value = (v & PAIRS)
+        .wrapping_mul(SCALE_EVEN)
+        .wrapping_add(((v >> 16) & PAIRS).wrapping_mul(SCALE_ODD))
+        >> 32;
+    (value, n)
+}
+
+/// Digits of a number without its leading zeros (and without the dot).
+#[cold]
+fn significant_digits(number: &[u8]) -> usize {
+    number
+        .iter()
+        .filter(|b| b.is_ascii_digit())
+        .skip_while(|&&b| b == b'0')
+        .count()
 }
 
 #[cfg(test)]
@@ -146,6 +222,35 @@ mod tests {
     }
 
     #[test]
+    fn eight_bytes_at_a_time_read_every_run_length() {
+        for text in [
+            "x",
+            "7 ",
+            "12.",
+            "0123456-",
+            "98765432",
+            "00000009",
+            "9999999 ",
+            "3\n456789",
+        ] {
+            let mut word = [b' '; 8];
+            word[..text.len()].copy_from_slice(text.as_bytes());
+            let n = text.bytes().take_while(u8::is_ascii_digit).count();
+            let value = text[..n].parse::<u64>().unwrap_or(0);
+            assert_eq!(
+                leading_digits(u64::from_le_bytes(word)),
+                (value, n),
+                "{text:?}"
+            );
+        }
+        // Bytes far from the digits, below and above.
+        for b in [0u8, b'/', b':', 0x7f, 0x80, 0xff] {
+            let word = u64::from_le_bytes([b'4', b'2', b, b'1', b'1', b'1', b'1', b'1']);
+            assert_eq!(leading_digits(word), (42, 2), "{b:#x}");
+        }
+    }
+
+    #[test]
     fn the_number_ends_where_the_caller_says() {
         assert_eq!(fixed_point(b"1.25 7"), Some((1.25, 4)));
         assert_eq!(fixed_point(b"-3\n"), Some((-3.0, 2)));
@@ -200,6 +305,9 @@ mod tests {
                 let general = fast_float2::parse_partial::<f64, _>(text.as_bytes());
                 prop_assert_eq!(general.map(|(g, m)| (g.to_bits(), m)).ok(), Some((v.to_bits(), n)));
             }
+            // Followed by more text, as in a file: the same answer.
+            let in_file = format!("{text} 12345678.25\n");
+            prop_assert_eq!(fixed_point(in_file.as_bytes()), fast);
             // Short numbers with digits must not fall back needlessly.
             if (1..=15).contains(&digits) {
                 prop_assert!(fast.is_some(), "{} fell back", text);
@@ -208,10 +316,13 @@ mod tests {
 
         #[test]
         fn long_significands_are_exact_or_fall_back(text in long_significand()) {
-            if let Some((v, _)) = fixed_point(text.as_bytes()) {
+            let fast = fixed_point(text.as_bytes());
+            if let Some((v, _)) = fast {
                 let std: f64 = text.parse().expect("parses");
                 prop_assert_eq!(v.to_bits(), std.to_bits(), "{}", text);
             }
+            let in_file = format!("{text}\t-0.5 ");
+            prop_assert_eq!(fixed_point(in_file.as_bytes()), fast);
         }
     }
 }
