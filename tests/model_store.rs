@@ -15,12 +15,11 @@ use std::net::{SocketAddr, TcpListener, TcpStream};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use motionsmith::domain::synth::{LabelledWalkers, PlantedAttribute};
-use serde_json::{Value, json};
+use serde_json::Value;
 
 use common::http::{self, Reply};
 use common::server::Binary;
-use common::walkers::{analyze_body, walker_texts};
+use common::walkers::{analyze_body, emphasize_female, gender_walkers};
 
 /// A `redis-server` on a free loopback port in a temporary folder, killed
 /// (and its folder removed) when dropped.
@@ -74,15 +73,8 @@ fn replica(store: &str) -> Binary {
     Binary::start(&["--cpu-budget-secs", "120", "--model-store", store])
 }
 
-/// One exchange with an optional JSON body.
 fn request(addr: SocketAddr, method: &str, path: &str, json: Option<&Value>) -> (u16, Vec<u8>) {
-    let body = json
-        .map(|v| serde_json::to_vec(v).expect("json"))
-        .unwrap_or_default();
-    let Reply { status, body, .. } = http::exchange(
-        addr,
-        &http::request(method, path, "application/json", &body),
-    );
+    let Reply { status, body, .. } = http::json_exchange(addr, method, path, json);
     (status, body)
 }
 
@@ -108,21 +100,8 @@ fn a_model_trained_on_one_replica_is_served_by_id_on_another_across_restarts_and
         return;
     };
     let url = redis.url();
-    let mut spec = LabelledWalkers {
-        attributes: vec![PlantedAttribute::gender(8.0)],
-        ..LabelledWalkers::default()
-    };
-    spec.base.frames = 100;
-    let set = walker_texts(11, &spec);
-    let emphasize = |model: (&str, Value)| {
-        let mut body = json!({
-            "bvh": set[10].0,
-            "features": [{"attribute": "gender", "toward": "female", "amount": 2.5}],
-            "cycles": 2,
-        });
-        body[model.0] = model.1;
-        body
-    };
+    let set = gender_walkers(11);
+    let emphasize = |model: (&str, Value)| emphasize_female(&set[10].0, model);
 
     // Trained on A, used by id on B, which has never seen it.
     let (a, b) = (replica(&url), replica(&url));

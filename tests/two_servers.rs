@@ -8,12 +8,11 @@ mod common;
 
 use std::net::SocketAddr;
 
-use motionsmith::domain::synth::{LabelledWalkers, PlantedAttribute};
-use serde_json::{Value, json};
+use serde_json::Value;
 
 use common::http::{self, Reply};
 use common::server::Binary;
-use common::walkers::{analyze_body, walker_texts};
+use common::walkers::{analyze_body, emphasize_female, gender_walkers};
 
 fn spawn() -> Binary {
     Binary::start(&["--cpu-budget-secs", "120"])
@@ -21,13 +20,7 @@ fn spawn() -> Binary {
 
 /// One exchange with an optional JSON body; answers carry a content length.
 fn request(addr: SocketAddr, method: &str, path: &str, json: Option<&Value>) -> (u16, Vec<u8>) {
-    let body = json
-        .map(|v| serde_json::to_vec(v).expect("json"))
-        .unwrap_or_default();
-    let Reply { status, head, body } = http::exchange(
-        addr,
-        &http::request(method, path, "application/json", &body),
-    );
+    let Reply { status, head, body } = http::json_exchange(addr, method, path, json);
     assert!(
         !head
             .to_ascii_lowercase()
@@ -37,21 +30,10 @@ fn request(addr: SocketAddr, method: &str, path: &str, json: Option<&Value>) -> 
     (status, body)
 }
 
-/// Walkers of the default set labelled with gender only (female on even
-/// i, arms out), 100 frames each.
-fn walkers(n: usize) -> Vec<(String, Value)> {
-    let mut spec = LabelledWalkers {
-        attributes: vec![PlantedAttribute::gender(8.0)],
-        ..LabelledWalkers::default()
-    };
-    spec.base.frames = 100;
-    walker_texts(n, &spec)
-}
-
 #[test]
 fn a_model_exported_from_one_replica_gives_the_same_emphasize_answer_on_another() {
     let (a, b) = (spawn(), spawn());
-    let set = walkers(22);
+    let set = gender_walkers(22);
     let (status, body) = request(
         a.addr,
         "POST",
@@ -66,15 +48,7 @@ fn a_model_exported_from_one_replica_gives_the_same_emphasize_answer_on_another(
     assert_eq!(status, 200);
     let model: Value = serde_json::from_slice(&exported).expect("an exported model");
 
-    let emphasize = |model: (&str, Value)| {
-        let mut body = json!({
-            "bvh": set[21].0,
-            "features": [{"attribute": "gender", "toward": "female", "amount": 2.5}],
-            "cycles": 2,
-        });
-        body[model.0] = model.1;
-        body
-    };
+    let emphasize = |model: (&str, Value)| emphasize_female(&set[21].0, model);
     // Replica B has never seen the model: by id it does not know it.
     let (status, _) = request(
         b.addr,

@@ -66,6 +66,19 @@ pub fn request(method: &str, path: &str, content_type: &str, body: &[u8]) -> Vec
     bytes
 }
 
+/// One exchange with an optional JSON body: the status and the body.
+pub fn json_exchange(
+    addr: SocketAddr,
+    method: &str,
+    path: &str,
+    json: Option<&serde_json::Value>,
+) -> Reply {
+    let body = json
+        .map(|v| serde_json::to_vec(v).expect("json"))
+        .unwrap_or_default();
+    exchange(addr, &request(method, path, "application/json", &body))
+}
+
 /// A `POST /v1/inspect` of BVH text.
 pub fn inspect_request(bvh: &str) -> Vec<u8> {
     request("POST", "/v1/inspect", "text/plain", bvh.as_bytes())

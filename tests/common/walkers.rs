@@ -1,7 +1,7 @@
 //! Analyze requests of synthetic walkers ([`synth::labelled_walkers`]).
 
 use motionsmith::domain::bvh;
-use motionsmith::domain::synth::{self, LabelledWalkers};
+use motionsmith::domain::synth::{self, LabelledWalkers, PlantedAttribute};
 use serde_json::{Value, json};
 
 /// `count` walkers of `spec` as BVH text with their labels.
@@ -47,4 +47,27 @@ pub fn unlabelled(frames: usize, seed: u64) -> LabelledWalkers {
             ..Default::default()
         },
     }
+}
+
+/// `count` walkers of the default set labelled with gender only (female on
+/// even i, arms out), 100 frames each, as BVH text with their labels.
+pub fn gender_walkers(count: usize) -> Vec<(String, Value)> {
+    let mut spec = LabelledWalkers {
+        attributes: vec![PlantedAttribute::gender(8.0)],
+        ..LabelledWalkers::default()
+    };
+    spec.base.frames = 100;
+    walker_texts(count, &spec)
+}
+
+/// An emphasize body moving `bvh` toward female (2.5 SD, 2 cycles), naming
+/// the model by `model.0` (`model_id` or `model`) = `model.1`.
+pub fn emphasize_female(bvh: &str, model: (&str, Value)) -> Value {
+    let mut body = json!({
+        "bvh": bvh,
+        "features": [{"attribute": "gender", "toward": "female", "amount": 2.5}],
+        "cycles": 2,
+    });
+    body[model.0] = model.1;
+    body
 }
