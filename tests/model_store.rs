@@ -105,15 +105,7 @@ fn a_model_trained_on_one_replica_is_served_by_id_on_another_across_restarts_and
 
     // Trained on A, used by id on B, which has never seen it.
     let (a, b) = (replica(&url), replica(&url));
-    let (status, body) = request(
-        a.addr,
-        "POST",
-        "/v1/analyze",
-        Some(&analyze_body(&set[..10])),
-    );
-    assert_eq!(status, 200, "{}", String::from_utf8_lossy(&body));
-    let analyzed: Value = serde_json::from_slice(&body).expect("json");
-    let id = analyzed["model_id"].as_str().expect("model id").to_string();
+    let id = http::trained_model_id(a.addr, &analyze_body(&set[..10]));
     let by_id = emphasize(("model_id", Value::String(id.clone())));
     let (status, on_a) = request(a.addr, "POST", "/v1/emphasize", Some(&by_id));
     assert_eq!(status, 200, "{}", String::from_utf8_lossy(&on_a));

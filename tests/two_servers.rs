@@ -34,15 +34,7 @@ fn request(addr: SocketAddr, method: &str, path: &str, json: Option<&Value>) -> 
 fn a_model_exported_from_one_replica_gives_the_same_emphasize_answer_on_another() {
     let (a, b) = (spawn(), spawn());
     let set = gender_walkers(22);
-    let (status, body) = request(
-        a.addr,
-        "POST",
-        "/v1/analyze",
-        Some(&analyze_body(&set[..10])),
-    );
-    assert_eq!(status, 200, "{}", String::from_utf8_lossy(&body));
-    let analyzed: Value = serde_json::from_slice(&body).expect("json");
-    let id = analyzed["model_id"].as_str().expect("model id").to_string();
+    let id = http::trained_model_id(a.addr, &analyze_body(&set[..10]));
 
     let (status, exported) = request(a.addr, "GET", &format!("/v1/models/{id}/export"), None);
     assert_eq!(status, 200);

@@ -79,6 +79,14 @@ pub fn json_exchange(
     exchange(addr, &request(method, path, "application/json", &body))
 }
 
+/// The `model_id` of a `POST /v1/analyze` of `body` (which must succeed).
+pub fn trained_model_id(addr: SocketAddr, body: &serde_json::Value) -> String {
+    let reply = json_exchange(addr, "POST", "/v1/analyze", Some(body));
+    assert_eq!(reply.status, 200, "{}", reply.text());
+    let analyzed = reply.json();
+    analyzed["model_id"].as_str().expect("model id").to_string()
+}
+
 /// A `POST /v1/inspect` of BVH text.
 pub fn inspect_request(bvh: &str) -> Vec<u8> {
     request("POST", "/v1/inspect", "text/plain", bvh.as_bytes())
