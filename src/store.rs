@@ -178,6 +178,20 @@ mod tests {
     }
 
     #[tokio::test]
+    async fn a_store_that_never_answers_is_a_counted_miss_after_the_timeout() {
+        // Accepts connections (the kernel's backlog) and never says a word.
+        let silent = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
+        let url = format!("redis://{}", silent.local_addr().expect("addr"));
+        let store = ModelStore::open(&url, Duration::from_millis(200), None).expect("url");
+        let started = std::time::Instant::now();
+        assert_eq!(store.get("abc").await, None);
+        let waited = started.elapsed();
+        assert!(waited >= Duration::from_millis(150), "{waited:?}");
+        assert!(waited < Duration::from_secs(2), "{waited:?}");
+        assert_eq!(store.stats().errors, 1);
+    }
+
+    #[tokio::test]
     async fn a_store_nobody_listens_on_is_a_counted_miss_within_the_timeout() {
         // Port 9 (discard) on loopback: nothing listens, the connect is refused.
         let store =
