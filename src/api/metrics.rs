@@ -1,7 +1,8 @@
 //! `GET /metrics`: Prometheus text exposition of request counts, latency
 //! histograms and in-flight requests per route, the model cache's
-//! size, hits, misses and evictions, and the memory budget's reserved and
-//! available bytes, waits and refusals.
+//! size, hits, misses and evictions, the memory budget's reserved and
+//! available bytes, waits and refusals, and (with `--model-store`) the
+//! shared store's hits, misses and errors.
 //!
 //! Each [`crate::api::router`] owns one [`HttpMetrics`] (a recorder of the
 //! `metrics` crate used directly, never installed as the process-global
@@ -151,6 +152,14 @@ impl HttpMetrics {
             .register_counter(&Key::from_name(name), &METADATA)
             .absolute(v);
     }
+
+    /// Sets the shared model store's counters (only a service with
+    /// `--model-store` has them).
+    pub fn record_store(&self, stats: crate::store::StoreStats) {
+        self.counter("motionsmith_model_store_hits_total", stats.hits);
+        self.counter("motionsmith_model_store_misses_total", stats.misses);
+        self.counter("motionsmith_model_store_errors_total", stats.errors);
+    }
 }
 
 fn describe_memory(d: impl Fn(&'static str, Option<::metrics::Unit>, &'static str)) {
@@ -236,6 +245,21 @@ fn describe(r: &PrometheusRecorder) {
         "Models evicted to make room.",
     );
     describe_memory(d);
+    d(
+        "motionsmith_model_store_hits_total",
+        None,
+        "Model store lookups that found the model.",
+    );
+    d(
+        "motionsmith_model_store_misses_total",
+        None,
+        "Model store lookups that did not.",
+    );
+    d(
+        "motionsmith_model_store_errors_total",
+        None,
+        "Model store calls that failed or timed out (served without the store).",
+    );
 }
 
 fn method_label(m: &Method) -> &'static str {
@@ -286,6 +310,9 @@ pub fn router(metrics: Arc<HttpMetrics>) -> Router<AppState> {
             let metrics = metrics.clone();
             async move {
                 metrics.record_memory(&state.memory);
+                if let Some(store) = &state.store {
+                    metrics.record_store(store.stats());
+                }
                 (
                     [(header::CONTENT_TYPE, CONTENT_TYPE)],
                     metrics.render(&state.models),

@@ -78,6 +78,8 @@ pub struct AppState {
     pub memory: Arc<budget::MemoryBudget>,
     /// Where the memory budget's size came from (logged at start).
     pub memory_origin: crate::config::BudgetOrigin,
+    /// The shared model store of `config.model_store`, if any.
+    pub store: Option<Arc<crate::store::ModelStore>>,
 }
 
 impl AppState {
@@ -93,6 +95,7 @@ impl AppState {
             )),
             memory_origin: setting.origin,
             models,
+            store: models::store_from_config(&config).map(Arc::new),
             config: Arc::new(config),
             shutting_down: Arc::new(AtomicBool::new(false)),
             computations: Arc::default(),

@@ -66,6 +66,27 @@ pub fn request(method: &str, path: &str, content_type: &str, body: &[u8]) -> Vec
     bytes
 }
 
+/// One exchange with an optional JSON body: the status and the body.
+pub fn json_exchange(
+    addr: SocketAddr,
+    method: &str,
+    path: &str,
+    json: Option<&serde_json::Value>,
+) -> Reply {
+    let body = json
+        .map(|v| serde_json::to_vec(v).expect("json"))
+        .unwrap_or_default();
+    exchange(addr, &request(method, path, "application/json", &body))
+}
+
+/// The `model_id` of a `POST /v1/analyze` of `body` (which must succeed).
+pub fn trained_model_id(addr: SocketAddr, body: &serde_json::Value) -> String {
+    let reply = json_exchange(addr, "POST", "/v1/analyze", Some(body));
+    assert_eq!(reply.status, 200, "{}", reply.text());
+    let analyzed = reply.json();
+    analyzed["model_id"].as_str().expect("model id").to_string()
+}
+
 /// A `POST /v1/inspect` of BVH text.
 pub fn inspect_request(bvh: &str) -> Vec<u8> {
     request("POST", "/v1/inspect", "text/plain", bvh.as_bytes())
