@@ -28,6 +28,7 @@
 //! ```
 
 mod labelled;
+mod mixamo;
 mod planted;
 mod tables;
 
@@ -41,6 +42,7 @@ pub use labelled::{
     LabelledWalker, LabelledWalkers, MAX_ATTRIBUTES, PlantedAttribute, PlantedValue,
     WalkerVariation, every_rotation_channel, labelled_walkers,
 };
+pub use mixamo::{MIXAMO_HIPS_HEIGHT, MIXAMO_PREFIX, mixamo_like};
 pub use planted::{ANKLE_FLOOR, REACH, TOE_FLOOR};
 use planted::{PlantedLegs, RootPose};
 use tables::{BANDAI, BANDAI_WAVE, CMU, CMU_WAVE, Chan, Part, Side, SynthJoint};

@@ -1,6 +1,8 @@
 //! Finding the legs of a skeleton: hip, knee, ankle and toe of each side.
 
 use crate::domain::bvh::Bvh;
+use crate::domain::humanoid::{Bone, names};
+use names::normalised;
 
 use super::ContactError;
 
@@ -54,30 +56,17 @@ pub struct FeetSpec {
     pub right: Option<String>,
 }
 
-/// Lower case without a `namespace:` prefix and without separators:
-/// `mixamorig:LeftFoot` -> `leftfoot`, `Foot_L` -> `footl`.
-fn normalised(name: &str) -> String {
-    let bare = name.rsplit(':').next().unwrap_or(name);
-    bare.chars()
-        .filter(|c| c.is_ascii_alphanumeric())
-        .map(|c| c.to_ascii_lowercase())
-        .collect()
-}
-
-/// The side an ankle joint's name marks, if it is an ankle's name: `foot`
-/// or `ankle` with `left`/`right` or `l`/`r` before or after it.
+/// The side an ankle joint's name marks, if it is an ankle's name (the
+/// humanoid map's spellings of `leftFoot` and `rightFoot`: `foot` or
+/// `ankle` with `left`/`right` or `l`/`r` before or after it).
 fn ankle_side(name: &str) -> Option<Side> {
-    let n = normalised(name);
-    for part in ["foot", "ankle"] {
-        for (side, long, short) in [(Side::Left, "left", "l"), (Side::Right, "right", "r")] {
-            for marker in [long, short] {
-                if n == format!("{marker}{part}") || n == format!("{part}{marker}") {
-                    return Some(side);
-                }
-            }
-        }
+    if names::rank(Bone::LeftFoot, name).is_some() {
+        Some(Side::Left)
+    } else if names::rank(Bone::RightFoot, name).is_some() {
+        Some(Side::Right)
+    } else {
+        None
     }
-    None
 }
 
 fn children(bvh: &Bvh, joint: usize) -> impl Iterator<Item = usize> + '_ {
