@@ -601,6 +601,8 @@ fn flags_mirror_the_endpoints_json_options() {
         ("analyze", "AnalyzeRequest", &["motions"]),
         ("emphasize", "EmphasizeBody", &["bvh", "model_id"]),
         ("score", "ScoreBody", &["bvh", "model_id"]),
+        ("skeleton-map", "SkeletonMapBody", &["bvh"]),
+        ("retarget", "RetargetBody", &["bvh"]),
     ];
     for (subcommand, schema, positional) in cases {
         let command = cli

@@ -20,6 +20,7 @@ use motionsmith::ops::answer::BvhForm;
 use motionsmith::ops::edit::{Method, Rotation};
 use motionsmith::ops::ground::{DEFAULT_CONTACTS, DEFAULT_FOOT_LOCK, RootMotionParam};
 use motionsmith::ops::plots::{DEFAULT_IMPORTANCE_COMPONENT, DEFAULT_SCORES_X, DEFAULT_SCORES_Y};
+use motionsmith::ops::retarget::RestPoseParam;
 use serde_json::Value;
 
 /// The serde name of an option value (`"auto"` for `Method::Auto`).
@@ -63,7 +64,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
         FootModel::Planted => "planted",
         _ => "swinging",
     };
-    let table: [(&str, Vec<(&str, String)>); 10] = [
+    let table: [(&str, Vec<(&str, String)>); 11] = [
         (
             "extract-cycle",
             vec![
@@ -138,6 +139,15 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
             ],
         ),
         (
+            "retarget",
+            vec![
+                ("rest", name_of(RestPoseParam::default())),
+                contacts.clone(),
+                foot_lock.clone(),
+                root_motion.clone(),
+            ],
+        ),
+        (
             "emphasize",
             vec![
                 ("speed", emphasis.speed.to_string()),
@@ -184,6 +194,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
         "connect",
         "blend",
         "emphasize",
+        "retarget",
     ];
     table
         .into_iter()
@@ -281,6 +292,10 @@ fn operation_of(name: &str) -> Option<&'static str> {
         ("GroundParams", "ground"),
         ("/v1/inspect", "inspect"),
         ("OutputOptions", "output"),
+        ("RetargetBody", "retarget"),
+        ("/v1/retarget", "retarget"),
+        ("SkeletonMapBody", "skeleton-map"),
+        ("/v1/skeleton/map", "skeleton-map"),
     ];
     if name.starts_with("/v1/models/") && name.contains("/plots/") {
         return Some("plots");

@@ -30,6 +30,7 @@ pub mod output;
 pub mod page;
 pub mod plots;
 pub mod problems;
+pub mod retarget;
 pub mod server;
 pub mod synth;
 
@@ -120,6 +121,7 @@ fn v1_routes() -> OpenApiRouter<AppState> {
         .merge(plots::router())
         .merge(emphasize::router())
         .merge(edit::router())
+        .merge(retarget::router())
 }
 
 /// Every documented route, with the OpenAPI document they describe.

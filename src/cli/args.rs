@@ -16,6 +16,7 @@ use crate::ops::answer::{BvhForm, ClipFormat, OutputOptions};
 use crate::ops::edit::{Method, Rotation};
 use crate::ops::gait::{ComponentShiftIn, FeatureShiftIn};
 use crate::ops::ground::{ContactParams, GroundParams, RootMotionParam};
+use crate::ops::retarget::RestPoseParam;
 
 /// The operations the binary runs without a server.
 #[derive(Debug, Subcommand)]
@@ -41,6 +42,10 @@ pub enum Operation {
     Emphasize(EmphasizeArgs),
     /// A clip's scores in an exported model as JSON (POST /v1/score).
     Score(ScoreArgs),
+    /// A skeleton's humanoid map as JSON (POST /v1/skeleton/map).
+    SkeletonMap(SkeletonMapArgs),
+    /// A clip on another skeleton (POST /v1/retarget).
+    Retarget(RetargetArgs),
 }
 
 /// Parses a flag value as the JSON string the endpoint takes, so the CLI
@@ -476,6 +481,45 @@ pub struct ScoreArgs {
     pub out: JsonOutput,
     #[command(flatten)]
     pub limits: ParserLimits,
+}
+
+/// `motionsmith skeleton-map`.
+#[derive(Debug, Clone, Args)]
+pub struct SkeletonMapArgs {
+    /// Any clip on the skeleton (`-` for stdin).
+    pub input: PathBuf,
+    /// A map (JSON object, bone -> joint) to check instead of finding one.
+    #[arg(long, value_name = "FILE")]
+    pub map: Option<PathBuf>,
+    #[command(flatten)]
+    pub out: JsonOutput,
+    #[command(flatten)]
+    pub limits: ParserLimits,
+}
+
+/// `motionsmith retarget`.
+#[derive(Debug, Clone, Args)]
+pub struct RetargetArgs {
+    /// The clip to retarget (`-` for stdin).
+    pub input: PathBuf,
+    /// Any clip on the target skeleton; its first frame is the rest pose.
+    #[arg(long, value_name = "FILE")]
+    pub target: PathBuf,
+    /// The source's map (JSON), when its names are not recognised.
+    #[arg(long, value_name = "FILE")]
+    pub map: Option<PathBuf>,
+    /// The target's map (JSON), likewise.
+    #[arg(long, value_name = "FILE")]
+    pub target_map: Option<PathBuf>,
+    /// The target's rest pose: first_frame (default), t or a.
+    #[arg(long, value_parser = api_value::<RestPoseParam>)]
+    pub rest: Option<RestPoseParam>,
+    #[command(flatten)]
+    pub out: ClipOutput,
+    #[command(flatten)]
+    pub limits: ParserLimits,
+    #[command(flatten)]
+    pub ground: GroundArgs,
 }
 
 #[cfg(test)]

@@ -28,7 +28,7 @@ use serde::Serialize;
 pub use args::Operation;
 use args::{
     AnalyzeArgs, BlendArgs, ClipOutput, ConnectArgs, EmphasizeArgs, EncodingArgs, EvaluateArgs,
-    ExtractCycleArgs, InspectArgs, JsonOutput, LoopArgs, ScoreArgs,
+    ExtractCycleArgs, InspectArgs, JsonOutput, LoopArgs, RetargetArgs, ScoreArgs, SkeletonMapArgs,
 };
 
 use crate::domain::bvh::{self, Bvh, BvhLimits};
@@ -43,6 +43,7 @@ use crate::ops::inspect::InspectResponse;
 use crate::ops::labels::{self, LabelTable};
 use crate::ops::models;
 use crate::ops::problem::Problem;
+use crate::ops::retarget::{RetargetBody, SkeletonMapBody};
 
 /// Exit code: the input was refused.
 pub const EXIT_INPUT: u8 = 1;
@@ -65,6 +66,8 @@ pub fn run(operation: Operation) -> ExitCode {
         Operation::Analyze(a) => analyze(a),
         Operation::Emphasize(a) => emphasize(a),
         Operation::Score(a) => score(a),
+        Operation::SkeletonMap(a) => skeleton_map(a),
+        Operation::Retarget(a) => retarget(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -683,6 +686,56 @@ fn score(a: ScoreArgs) -> Result<(), Failure> {
         .score(&model, &limits, &Never)
         .map_err(|e| Sources::one(&a.input).failure(e))?;
     emit_json(&a.out, &answer)
+}
+
+/// A humanoid map file (JSON), or none.
+fn read_map(
+    reader: &mut Reader,
+    path: Option<&Path>,
+) -> Result<Option<crate::domain::humanoid::HumanoidMap>, Failure> {
+    let Some(path) = path else {
+        return Ok(None);
+    };
+    let bytes = reader.bytes(path)?;
+    serde_json::from_slice(&bytes).map(Some).map_err(|e| {
+        Sources::one(path).failure(
+            Problem::bad_request(format!("not a humanoid map: {e}"))
+                .with_type("skeleton/invalid-map"),
+        )
+    })
+}
+
+fn skeleton_map(a: SkeletonMapArgs) -> Result<(), Failure> {
+    let limits = a.limits.limits();
+    let mut reader = Reader::default();
+    let body = SkeletonMapBody {
+        bvh: reader.text(&a.input, &limits)?,
+        map: read_map(&mut reader, a.map.as_deref())?,
+    };
+    let answer = body
+        .run(&limits)
+        .map_err(|e| Sources::one(&a.input).failure(e))?;
+    emit_json(&a.out, &answer)
+}
+
+fn retarget(a: RetargetArgs) -> Result<(), Failure> {
+    let limits = a.limits.limits();
+    let mut reader = Reader::default();
+    let body = RetargetBody {
+        bvh: reader.text(&a.input, &limits)?,
+        target: reader.text(&a.target, &limits)?,
+        map: read_map(&mut reader, a.map.as_deref())?,
+        target_map: read_map(&mut reader, a.target_map.as_deref())?,
+        rest: a.rest,
+        ground: a.ground.params(),
+        output: a.out.encoding.options(),
+    };
+    let sources = Sources::fields(vec![
+        ("bvh".into(), display(&a.input)),
+        ("target".into(), display(&a.target)),
+    ]);
+    let answer = body.run(&limits).map_err(|e| sources.failure(e))?;
+    emit_clip(&a.out, &answer, None)
 }
 
 #[cfg(test)]

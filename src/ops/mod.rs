@@ -22,6 +22,7 @@ pub mod labels;
 pub mod models;
 pub mod plots;
 pub mod problem;
+pub mod retarget;
 pub mod synth;
 
 use crate::domain::bvh::{self, Bvh, BvhLimits};

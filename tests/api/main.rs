@@ -16,4 +16,5 @@ mod malformed;
 mod metrics;
 mod openapi;
 mod plots;
+mod retarget;
 mod synth;

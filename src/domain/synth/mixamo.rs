@@ -32,22 +32,22 @@ const JOINTS: [MixamoJoint; 26] = [
     ("LeftArm", Some(6), [12.0, 0.0, 0.0], None),
     ("LeftForeArm", Some(7), [27.0, 0.0, 0.0], None),
     ("LeftHand", Some(8), [26.0, 0.0, 0.0], Some([18.0, 0.0, 0.0])),
-    ("RightShoulder", Some(3), [-6.0, 10.0, 0.0], None),
-    ("RightArm", Some(10), [-12.0, 0.0, 0.0], None),
-    ("RightForeArm", Some(11), [-27.0, 0.0, 0.0], None),
-    ("RightHand", Some(12), [-26.0, 0.0, 0.0], Some([-18.0, 0.0, 0.0])),
-    ("LeftUpLeg", Some(0), [9.0, -7.0, 0.0], None),
-    ("LeftLeg", Some(14), [0.0, -44.0, 0.5], None),
-    ("LeftFoot", Some(15), [0.0, -43.0, -0.5], None),
-    ("LeftToeBase", Some(16), [0.0, -7.0, 13.0], None),
-    ("LeftToe_End", Some(17), [0.0, 0.0, 7.0], Some([0.0, 0.0, 1.0])),
-    ("RightUpLeg", Some(0), [-9.0, -7.0, 0.0], None),
-    ("RightLeg", Some(19), [0.0, -44.0, 0.5], None),
-    ("RightFoot", Some(20), [0.0, -43.0, -0.5], None),
-    ("RightToeBase", Some(21), [0.0, -7.0, 13.0], None),
-    ("RightToe_End", Some(22), [0.0, 0.0, 7.0], Some([0.0, 0.0, 1.0])),
     ("LeftHandIndex1", Some(9), [9.0, 0.0, 1.5], Some([4.0, 0.0, 0.0])),
-    ("RightHandIndex1", Some(13), [-9.0, 0.0, 1.5], Some([-4.0, 0.0, 0.0])),
+    ("RightShoulder", Some(3), [-6.0, 10.0, 0.0], None),
+    ("RightArm", Some(11), [-12.0, 0.0, 0.0], None),
+    ("RightForeArm", Some(12), [-27.0, 0.0, 0.0], None),
+    ("RightHand", Some(13), [-26.0, 0.0, 0.0], Some([-18.0, 0.0, 0.0])),
+    ("RightHandIndex1", Some(14), [-9.0, 0.0, 1.5], Some([-4.0, 0.0, 0.0])),
+    ("LeftUpLeg", Some(0), [9.0, -7.0, 0.0], None),
+    ("LeftLeg", Some(16), [0.0, -44.0, 0.5], None),
+    ("LeftFoot", Some(17), [0.0, -43.0, -0.5], None),
+    ("LeftToeBase", Some(18), [0.0, -7.0, 13.0], None),
+    ("LeftToe_End", Some(19), [0.0, 0.0, 7.0], Some([0.0, 0.0, 1.0])),
+    ("RightUpLeg", Some(0), [-9.0, -7.0, 0.0], None),
+    ("RightLeg", Some(21), [0.0, -44.0, 0.5], None),
+    ("RightFoot", Some(22), [0.0, -43.0, -0.5], None),
+    ("RightToeBase", Some(23), [0.0, -7.0, 13.0], None),
+    ("RightToe_End", Some(24), [0.0, 0.0, 7.0], Some([0.0, 0.0, 1.0])),
 ];
 
 /// The world orientation of joint `j` in the T pose: local +Y along the
@@ -144,13 +144,20 @@ mod tests {
         let hand = Vector3::from(pose.positions[9]);
         let arm = Vector3::from(pose.positions[7]);
         assert!((hand.y - arm.y).abs() < 1e-9 && hand.x > arm.x + 50.0);
-        let toe_end = pose.end_sites[18].unwrap();
+        let toe_end = pose.end_sites[20].unwrap();
         assert!(toe_end[1].abs() < 1e-9, "{toe_end:?}");
     }
 
     #[test]
     fn every_bone_runs_along_its_joints_local_y_and_no_joint_is_at_zero_rotation() {
         let clip = mixamo_like();
+        // Depth-first file order, as a parsed clip has it.
+        let text = crate::domain::bvh::write(&clip);
+        let parsed = crate::domain::bvh::parse(&text, &Default::default()).unwrap();
+        assert_eq!(parsed.joints.len(), clip.joints.len());
+        for (a, b) in parsed.joints.iter().zip(&clip.joints) {
+            assert_eq!((&a.name, a.parent), (&b.name, b.parent));
+        }
         let pose = frame_pose(&clip, 0).unwrap();
         for (j, joint) in clip.joints.iter().enumerate() {
             if let Some(p) = joint.parent {

@@ -1,0 +1,146 @@
+//! Humanoid maps and retargeting through the router.
+
+use axum::http::StatusCode;
+use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
+use motionsmith::domain::synth::{self, SkeletonKind, WalkerParams, walker};
+use serde_json::{Value, json};
+
+use crate::helpers::{app, post_json};
+
+fn text(clip: &Bvh) -> String {
+    bvh::write(clip)
+}
+
+fn rest_of(p: WalkerParams) -> Bvh {
+    walker(&WalkerParams { frames: 1, ..p }).unwrap()
+}
+
+fn walk() -> String {
+    text(
+        &walker(&WalkerParams {
+            frames: 64,
+            ..WalkerParams::default()
+        })
+        .unwrap(),
+    )
+}
+
+#[tokio::test]
+async fn the_map_of_each_family_is_complete_and_names_what_is_left_out() {
+    for (clip, left_over) in [
+        (text(&rest_of(WalkerParams::default())), 1),
+        (text(&rest_of(WalkerParams::cmu())), 4),
+        (text(&synth::mixamo_like()), 5),
+    ] {
+        let answer = post_json(&app(), "/v1/skeleton/map", &json!({"bvh": clip})).await;
+        assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+        let v: Value = answer.json();
+        assert_eq!(v["map"].as_object().unwrap().len(), 21);
+        assert_eq!(v["unmapped_bones"], json!([]));
+        assert_eq!(v["unmapped_joints"].as_array().unwrap().len(), left_over);
+    }
+}
+
+#[tokio::test]
+async fn unknown_names_are_a_422_listing_the_bones_not_mapped() {
+    let clip = walk()
+        .replace("Foot_L", "Pied_G")
+        .replace("UpperArm_R", "Bras_D");
+    let answer = post_json(&app(), "/v1/skeleton/map", &json!({"bvh": clip})).await;
+    assert_eq!(answer.status, StatusCode::UNPROCESSABLE_ENTITY);
+    let problem = answer.problem();
+    assert!(
+        problem.type_.ends_with("/problems/skeleton/unmapped-bones"),
+        "{}",
+        problem.type_
+    );
+    assert!(
+        problem.detail.contains("rightUpperArm, leftFoot"),
+        "{}",
+        problem.detail
+    );
+    // The map found, corrected and sent back, is accepted.
+    let mut map: Value = post_json(&app(), "/v1/skeleton/map", &json!({"bvh": walk()}))
+        .await
+        .json();
+    map["map"]["leftFoot"] = json!("Pied_G");
+    map["map"]["rightUpperArm"] = json!("Bras_D");
+    let answer = post_json(
+        &app(),
+        "/v1/skeleton/map",
+        &json!({"bvh": clip, "map": map["map"]}),
+    )
+    .await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    let answer = post_json(
+        &app(),
+        "/v1/retarget",
+        &json!({"bvh": clip, "target": text(&synth::mixamo_like()), "map": map["map"]}),
+    )
+    .await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    let bad = post_json(
+        &app(),
+        "/v1/skeleton/map",
+        &json!({"bvh": clip, "map": {"hips": "Nobody"}}),
+    )
+    .await;
+    assert_eq!(bad.status, StatusCode::UNPROCESSABLE_ENTITY);
+    assert_eq!(bad.problem().field.as_deref(), Some("map"));
+}
+
+#[tokio::test]
+async fn retarget_answers_the_clip_on_the_target_skeleton_with_its_feet_locked() {
+    let target = text(&synth::mixamo_like());
+    let body = json!({"bvh": walk(), "target": target, "rest": "t"});
+    let answer = post_json(&app(), "/v1/retarget", &body).await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    let v: Value = answer.json();
+    let clip = bvh::parse(v["bvh"].as_str().unwrap(), &BvhLimits::default()).unwrap();
+    assert_eq!(clip.frames, 64);
+    assert_eq!(clip.joints, synth::mixamo_like().joints);
+    let report = &v["report"];
+    assert_eq!(report["transferred"].as_array().unwrap().len(), 21);
+    assert_eq!(report["rest"], "t");
+    assert!(report["scale"].as_f64().unwrap() > 1.0);
+    assert_eq!(report["target_map"]["leftFoot"], "mixamorig:LeftFoot");
+    let ground = &report["ground"];
+    assert!(
+        ground["foot_lock"]["pinned_frames"].as_u64().unwrap() > 40,
+        "{ground}"
+    );
+    assert_eq!(
+        ground["contacts"]["feet"][0]["ankle_joint"],
+        "mixamorig:LeftFoot"
+    );
+    // The GLB of the same answer.
+    let glb = post_json(&app(), "/v1/retarget?format=glb", &body).await;
+    assert_eq!(glb.status, StatusCode::OK);
+    assert_eq!(&glb.body[..4], b"glTF");
+}
+
+#[tokio::test]
+async fn a_target_without_frames_or_with_unknown_names_is_a_422_in_its_field() {
+    let empty = text(&synth::skeleton(SkeletonKind::Cmu));
+    let answer = post_json(
+        &app(),
+        "/v1/retarget",
+        &json!({"bvh": walk(), "target": empty}),
+    )
+    .await;
+    assert_eq!(
+        answer.status,
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "{}",
+        answer.text()
+    );
+    let renamed = text(&synth::mixamo_like()).replace("mixamorig:LeftFoot", "x1");
+    let answer = post_json(
+        &app(),
+        "/v1/retarget",
+        &json!({"bvh": walk(), "target": renamed}),
+    )
+    .await;
+    assert_eq!(answer.status, StatusCode::UNPROCESSABLE_ENTITY);
+    assert_eq!(answer.problem().field.as_deref(), Some("target"));
+}
