@@ -137,6 +137,13 @@ fn endpoint_calls(text: &str, other: &str, model_id: &str) -> Vec<(&'static str,
                 json!({"model_id": model_id, "bvh": text, "components": [{"index": 1, "amount": 1.5}], "cycles": 2}),
             ),
         ),
+        (
+            "retarget",
+            Call::Json(
+                "/v1/retarget".into(),
+                json!({"bvh": text, "target": bvh::write(&synth::mixamo_like())}),
+            ),
+        ),
     ]
 }
 

@@ -61,18 +61,18 @@ fn tip_of(
     rest: &Pose,
 ) -> Tip {
     let here = Vector3::from(rest.positions[joint]);
-    if bone == Bone::Hips {
-        if let (Some(left), Some(right)) = (
+    if bone == Bone::Hips
+        && let (Some(left), Some(right)) = (
             map.index(Bone::LeftUpperLeg),
             map.index(Bone::RightUpperLeg),
-        ) {
-            return Tip::Lateral { left, right };
-        }
+        )
+    {
+        return Tip::Lateral { left, right };
     }
-    if let Some(child) = bone.child().and_then(|c| map.index(c)) {
-        if (Vector3::from(rest.positions[child]) - here).norm() > TINY {
-            return Tip::Joint(child);
-        }
+    if let Some(child) = bone.child().and_then(|c| map.index(c))
+        && (Vector3::from(rest.positions[child]) - here).norm() > TINY
+    {
+        return Tip::Joint(child);
     }
     let to_local = rest.orientations[joint].transpose();
     if let Some(end) = skeleton.end_site[joint]
