@@ -552,30 +552,47 @@ async fn writes_the_client_check_fixtures_when_asked() {
                 }
             }
         }
-        // The three.js cases: the first clip looped (4 cycles) as GLB and
-        // as portable BVH, and the service's forward kinematics of it.
+        // The three.js cases: the first clip looped (4 cycles), and
+        // retargeted onto the CMU-like skeleton, as GLB and as portable
+        // BVH, and the service's forward kinematics of each. (Not onto the
+        // Mixamo-like one: three.js's animation binding reserves `:`, so
+        // BVHLoader's tracks for `mixamorig:` joints bind to nothing; its
+        // GLB, whose node names GLTFLoader sanitises, plays right.)
         let (name, text) = &clips[0];
-        let call = Call::Raw("/v1/loop?extract_cycle=true&cycles=4".into(), text.clone());
-        let clip = clip_of(&send(&app, call.with(&[("format", json!("bvh"))])).await);
-        let glb = send(
-            &app,
-            call.with(&[("format", json!("glb")), ("unit_scale", json!(scale))]),
-        )
-        .await;
-        let portable = send(
-            &app,
-            call.with(&[("format", json!("bvh")), ("bvh_form", json!("portable"))]),
-        )
-        .await;
-        let case = format!("{set}-{name}-loop");
-        std::fs::write(three.join(format!("{case}.glb")), &glb.body).expect("write");
-        std::fs::write(three.join(format!("{case}.bvh")), &portable.body).expect("write");
-        // The control: the lossless form, which three.js misreads on a
-        // skeleton with position channels on every joint (and reads right
-        // on one with them on the root only).
-        let lossless = bvh::write(&clip);
-        std::fs::write(three.join(format!("{case}.lossless.bvh")), lossless).expect("write");
-        cases.push(json!({
+        let looped = Call::Raw("/v1/loop?extract_cycle=true&cycles=4".into(), text.clone());
+        let cmu_rest = synth::walker(&WalkerParams {
+            frames: 1,
+            ..WalkerParams::cmu()
+        })
+        .expect("walker");
+        let retargeted = Call::Json(
+            "/v1/retarget".into(),
+            json!({"bvh": text, "target": bvh::write(&cmu_rest)}),
+        );
+        for (kind, call, scale) in [
+            ("loop", looped, *scale),
+            ("retarget", retargeted, CMU_UNIT_SCALE),
+        ] {
+            let clip = clip_of(&send(&app, call.with(&[("format", json!("bvh"))])).await);
+            let glb = send(
+                &app,
+                call.with(&[("format", json!("glb")), ("unit_scale", json!(scale))]),
+            )
+            .await;
+            let portable = send(
+                &app,
+                call.with(&[("format", json!("bvh")), ("bvh_form", json!("portable"))]),
+            )
+            .await;
+            let case = format!("{set}-{name}-{kind}");
+            std::fs::write(three.join(format!("{case}.glb")), &glb.body).expect("write");
+            std::fs::write(three.join(format!("{case}.bvh")), &portable.body).expect("write");
+            // The control: the lossless form, which three.js misreads on a
+            // skeleton with position channels on every joint (and reads right
+            // on one with them on the root only).
+            let lossless = bvh::write(&clip);
+            std::fs::write(three.join(format!("{case}.lossless.bvh")), lossless).expect("write");
+            cases.push(json!({
             "name": case,
             "glb": format!("{case}.glb"),
             "bvh": format!("{case}.bvh"),
@@ -584,8 +601,9 @@ async fn writes_the_client_check_fixtures_when_asked() {
             "unit_scale": scale,
             "frames": clip.frames,
             "frame_time": clip.frame_time,
-            "samples": expected_poses(&clip, *scale),
+            "samples": expected_poses(&clip, scale),
         }));
+        }
     }
     std::fs::write(
         three.join("cases.json"),
