@@ -157,6 +157,11 @@ pub struct ScoreResponse {
     pub speed: SpeedValue,
     /// Norm of the part of the clip outside the kept components.
     pub residual_norm: f64,
+    /// Present when the clip was on another skeleton than the model's: it
+    /// was retargeted into the model's skeleton (its reference clip's first
+    /// frame the rest pose) before scoring.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub retargeted: Option<super::retarget::RetargetedInto>,
 }
 
 impl EmphasizeBody {
@@ -240,8 +245,10 @@ impl ScoreBody {
         interrupt: &dyn Interrupt,
     ) -> Result<ScoreResponse, Problem> {
         let clip = parse_clip(&self.bvh, limits).map_err(|e| e.in_field("bvh"))?;
+        let (clip, retargeted) = super::retarget::into_skeleton_of(clip, model)?;
         let s = gait::score(model, &clip, self.cycle, interrupt)?;
         Ok(ScoreResponse {
+            retargeted,
             features: values(&s.features),
             scores: s.scores,
             speed: SpeedValue {

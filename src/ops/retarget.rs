@@ -258,3 +258,60 @@ impl RetargetBody {
         })
     }
 }
+
+/// How a clip on another skeleton was brought onto a model's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct RetargetedInto {
+    /// Bones whose motion went onto the model's skeleton.
+    pub transferred: Vec<String>,
+    /// Model leg length over the clip's: the root's travel and height were
+    /// multiplied by it.
+    pub scale: f64,
+    /// The clip's map (found from its names).
+    #[schema(value_type = HumanoidMapDoc)]
+    pub map: HumanoidMap,
+}
+
+/// `clip` as is when it is on `model`'s skeleton, else retargeted into it
+/// (the model's reference cycle as target, its first frame the rest pose,
+/// feet locked) with what was done.
+pub fn into_skeleton_of(
+    clip: Bvh,
+    model: &crate::domain::gait::GaitModel,
+) -> Result<(Bvh, Option<RetargetedInto>), Problem> {
+    let reference = model
+        .reference()
+        .map_err(|e| Problem::unprocessable(e.to_string()).with_type("models/invalid"))?;
+    if clip.same_skeleton(&reference) {
+        return Ok((clip, None));
+    }
+    let done = retarget_clip(&clip, None, &reference, None, RestPose::FirstFrame)?;
+    let spec = crate::domain::contact::FeetSpec {
+        left: done
+            .target_map
+            .map
+            .joint(Bone::LeftFoot)
+            .map(str::to_string),
+        right: done
+            .target_map
+            .map
+            .joint(Bone::RightFoot)
+            .map(str::to_string),
+    };
+    let clip = if done.clip.frames >= 3 {
+        let o = crate::domain::contact::FootLockOptions::default();
+        crate::domain::contact::foot_lock(&done.clip, &spec, None, None, &o)
+            .map(|(locked, _)| locked)
+            .unwrap_or(done.clip)
+    } else {
+        done.clip
+    };
+    Ok((
+        clip,
+        Some(RetargetedInto {
+            transferred: names(&done.report.transferred),
+            scale: done.report.scale,
+            map: done.map.map,
+        }),
+    ))
+}

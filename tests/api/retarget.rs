@@ -144,3 +144,50 @@ async fn a_target_without_frames_or_with_unknown_names_is_a_422_in_its_field() {
     assert_eq!(answer.status, StatusCode::UNPROCESSABLE_ENTITY);
     assert_eq!(answer.problem().field.as_deref(), Some("target"));
 }
+
+#[tokio::test]
+async fn score_retargets_a_clip_on_another_skeleton_into_the_models_and_says_so() {
+    use crate::common::walkers::{analyze_body, walker_texts};
+    let spec = motionsmith::domain::synth::LabelledWalkers::default();
+    let walkers = walker_texts(16, &spec);
+    let service = app();
+    let analyzed = post_json(&service, "/v1/analyze", &analyze_body(&walkers)).await;
+    assert_eq!(analyzed.status, StatusCode::OK, "{}", analyzed.text());
+    let analyzed: Value = analyzed.json();
+    let model: Value = crate::helpers::get(
+        &service,
+        &format!(
+            "/v1/models/{}/export",
+            analyzed["model_id"].as_str().unwrap()
+        ),
+    )
+    .await
+    .json();
+    let own = walkers[3].0.clone();
+    let same: Value = post_json(&app(), "/v1/score", &json!({"model": model, "bvh": own}))
+        .await
+        .json();
+    assert!(same.get("retargeted").is_none());
+    let parsed = bvh::parse(&own, &BvhLimits::default()).unwrap();
+    let body = json!({"bvh": own, "target": text(&synth::mixamo_like())});
+    let on_mixamo: Value = post_json(&app(), "/v1/retarget", &body).await.json();
+    let answer = post_json(
+        &app(),
+        "/v1/score",
+        &json!({"model": model, "bvh": on_mixamo["bvh"]}),
+    )
+    .await;
+    assert_eq!(answer.status, StatusCode::OK, "{}", answer.text());
+    let other: Value = answer.json();
+    assert_eq!(
+        other["retargeted"]["transferred"].as_array().unwrap().len(),
+        21
+    );
+    assert!(parsed.frames > 0);
+    // Every component is scored; how close the scores come to the
+    // original's is not held here (the cut of the cycle may move).
+    assert_eq!(
+        other["scores"].as_array().unwrap().len(),
+        same["scores"].as_array().unwrap().len()
+    );
+}
