@@ -602,6 +602,8 @@ fn flags_mirror_the_endpoints_json_options() {
         ("emphasize", "EmphasizeBody", &["bvh", "model_id"]),
         ("score", "ScoreBody", &["bvh", "model_id"]),
         ("mirror", "MirrorRequest", &["bvh"]),
+        ("skeleton-map", "SkeletonMapBody", &["bvh"]),
+        ("retarget", "RetargetBody", &["bvh"]),
     ];
     for (subcommand, schema, positional) in cases {
         let command = cli

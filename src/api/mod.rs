@@ -32,6 +32,7 @@ pub mod output;
 pub mod page;
 pub mod plots;
 pub mod problems;
+pub mod retarget;
 pub mod server;
 pub mod synth;
 
@@ -138,6 +139,7 @@ fn v1_routes() -> OpenApiRouter<AppState> {
         .merge(emphasize::router())
         .merge(edit::router())
         .merge(mirror::router())
+        .merge(retarget::router())
 }
 
 /// Every documented route, with the OpenAPI document they describe.

@@ -23,6 +23,7 @@ pub mod mirror;
 pub mod models;
 pub mod plots;
 pub mod problem;
+pub mod retarget;
 pub mod synth;
 
 use crate::domain::bvh::{self, Bvh, BvhLimits};
