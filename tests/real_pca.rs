@@ -9,7 +9,6 @@ mod common;
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::sync::OnceLock;
 
 use motionsmith::domain::bvh::{self, BvhLimits};
 use motionsmith::domain::gait::{
@@ -21,37 +20,7 @@ use motionsmith::domain::motion::{root_position_channels, unwrapped_columns};
 use motionsmith::domain::pca::{Centering, PcaParams, Solver};
 use nalgebra::DMatrix;
 
-use common::data::{data_dir, labelled_walks};
-
-/// The walks with their labels, in file order.
-fn walks(root: &Path) -> Vec<TrainingClip> {
-    labelled_walks(root)
-        .into_iter()
-        .map(|w| TrainingClip {
-            name: format!("walk/{}", w.name),
-            bvh: bvh::parse(&w.text, &BvhLimits::default()).expect("walk parses"),
-            labels: w.labels,
-        })
-        .collect()
-}
-
-/// The walks and the model trained on all of them with default options,
-/// trained once for the tests that share it (training 175 walks is the
-/// slow part of this file).
-fn default_model(root: &Path) -> &'static (Vec<TrainingClip>, GaitModel) {
-    static MODEL: OnceLock<(Vec<TrainingClip>, GaitModel)> = OnceLock::new();
-    MODEL.get_or_init(|| {
-        let clips = walks(root);
-        let model = gait::train(
-            &clips,
-            &TrainingOptions::default(),
-            &FeatureParams::default(),
-            &Never,
-        )
-        .expect("train");
-        (clips, model)
-    })
-}
+use common::data::{data_dir, training_walks, walks_model};
 
 fn top_axes(model: &GaitModel, c: usize, n: usize) -> Vec<(String, f64)> {
     let imp = model.joint_axis_importance(c).expect("component");
@@ -125,7 +94,7 @@ fn feature_auc(model: &GaitModel, attribute: &str) -> f64 {
 #[test]
 fn the_real_walks_give_gender_and_age_axes_with_held_out_auc_of_at_least_0_95() {
     let Some(root) = data_dir() else { return };
-    let clips = walks(&root);
+    let clips = training_walks(&root);
     assert_eq!(clips.len(), 175);
     for representation in [Representation::Rotvec, Representation::Euler] {
         let options = TrainingOptions {
@@ -148,7 +117,7 @@ fn the_real_walks_give_gender_and_age_axes_with_held_out_auc_of_at_least_0_95() 
 #[test]
 fn the_uncentred_euler_pca_makes_component_one_the_mean_walk() {
     let Some(root) = data_dir() else { return };
-    let clips = walks(&root);
+    let clips = training_walks(&root);
     let options = TrainingOptions {
         representation: Representation::Euler,
         centering: Centering::None,
@@ -172,7 +141,7 @@ fn the_uncentred_euler_pca_makes_component_one_the_mean_walk() {
 #[test]
 fn exact_and_randomized_pca_agree_on_the_real_walks() {
     let Some(root) = data_dir() else { return };
-    let (clips, model) = default_model(&root);
+    let (clips, model) = walks_model(&root);
     let rows: Vec<Vec<f64>> = clips
         .iter()
         .map(|c| {
@@ -211,7 +180,7 @@ fn exact_and_randomized_pca_agree_on_the_real_walks() {
 #[test]
 fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_individuality() {
     let Some(root) = data_dir() else { return };
-    let mut clips = walks(&root);
+    let mut clips = training_walks(&root);
     let held = clips
         .iter()
         .position(|c| c.labels.get("style").is_some_and(|s| s == "normal"))
@@ -323,7 +292,7 @@ fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_ind
 #[test]
 fn an_old_plus_two_walk_comes_back_without_an_input_clip() {
     let Some(root) = data_dir() else { return };
-    let (_, model) = default_model(&root);
+    let (_, model) = walks_model(&root);
     let req = EmphasisRequest {
         features: vec![FeatureShift {
             attribute: "age".into(),

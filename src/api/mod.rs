@@ -32,6 +32,7 @@ pub mod plots;
 pub mod problems;
 pub mod server;
 pub mod synth;
+pub mod variations;
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -120,6 +121,7 @@ fn v1_routes() -> OpenApiRouter<AppState> {
         .merge(plots::router())
         .merge(emphasize::router())
         .merge(edit::router())
+        .merge(variations::router())
 }
 
 /// Every documented route, with the OpenAPI document they describe.

@@ -162,7 +162,7 @@ impl Output {
 
     /// A `unit_scale` that is no length is refused whatever the format,
     /// so a request is valid or not by its own options.
-    fn check(&self) -> Result<(), Problem> {
+    pub fn check(&self) -> Result<(), Problem> {
         let u = self.gltf.unit_scale;
         if u.is_finite() && u > 0.0 {
             Ok(())

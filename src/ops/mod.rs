@@ -23,6 +23,7 @@ pub mod models;
 pub mod plots;
 pub mod problem;
 pub mod synth;
+pub mod variations;
 
 use crate::domain::bvh::{self, Bvh, BvhLimits};
 use problem::Problem;

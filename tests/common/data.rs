@@ -4,8 +4,11 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
-use motionsmith::domain::gait;
+use motionsmith::domain::bvh::{self, BvhLimits};
+use motionsmith::domain::gait::{self, FeatureParams, GaitModel, TrainingClip, TrainingOptions};
+use motionsmith::domain::interrupt::Never;
 
 /// The data set's folder, or `None` with a skip note when
 /// `MOTIONSMITH_DATA` is unset.
@@ -62,6 +65,35 @@ pub fn labelled_walks(root: &Path) -> Vec<LabelledWalk> {
             }
         })
         .collect()
+}
+
+/// The walks as training clips (named `walk/<file>`), in file order.
+pub fn training_walks(root: &Path) -> Vec<TrainingClip> {
+    labelled_walks(root)
+        .into_iter()
+        .map(|w| TrainingClip {
+            name: format!("walk/{}", w.name),
+            bvh: bvh::parse(&w.text, &BvhLimits::default()).expect("walk parses"),
+            labels: w.labels,
+        })
+        .collect()
+}
+
+/// The walks and the model trained on all of them with default options,
+/// trained once per test binary (training 175 walks is the slow part).
+pub fn walks_model(root: &Path) -> &'static (Vec<TrainingClip>, GaitModel) {
+    static MODEL: OnceLock<(Vec<TrainingClip>, GaitModel)> = OnceLock::new();
+    MODEL.get_or_init(|| {
+        let clips = training_walks(root);
+        let model = gait::train(
+            &clips,
+            &TrainingOptions::default(),
+            &FeatureParams::default(),
+            &Never,
+        )
+        .expect("train");
+        (clips, model)
+    })
 }
 
 /// The seven styles of the Bandai Namco data set 2, in name order.

@@ -280,7 +280,7 @@ pub fn emphasize(
 
 /// Builds the output clip from the input cycle and the new vector, the
 /// root's translation from the legs when `legs` names them.
-fn synthesise(
+pub(super) fn synthesise(
     model: &GaitModel,
     cycle: &Bvh,
     x: &[f64],

@@ -17,7 +17,9 @@
 //! - [`legs_root`]: the root motion of an emphasised cycle from its legs;
 //! - [`score`](mod@score) and [`emphasize`](mod@emphasize): a clip in the
 //!   model's space, and a clip with its features moved. They need the model
-//!   and vectorisation only, never training.
+//!   and vectorisation only, never training;
+//! - [`sample`](mod@sample) and [`variations`]: individuals drawn from the
+//!   model's distribution and each one's walk, without an input clip.
 //!
 //! The generic PCA lives in [`crate::domain::pca`].
 //!
@@ -46,8 +48,10 @@ pub mod features;
 pub mod labels;
 pub mod legs_root;
 pub mod model;
+pub mod sample;
 pub mod score;
 pub mod train;
+pub mod variations;
 pub mod vectorise;
 
 pub use cut::{CycleClip, cycle_of, training_cycle_options};
@@ -64,8 +68,13 @@ pub use model::{
     CycleMode, DEFAULT_COMPONENTS, GaitModel, JointBasis, MAX_FRAMES, MIN_FRAMES, MODEL_FORMAT,
     Representation, SpeedStats, TrainingClip, TrainingError, TrainingOptions, Variable, model_id,
 };
+pub use sample::{
+    FeatureCondition, Individual, MAX_COUNT, Pace, SampleRequest, SpeedCondition, normal_quantile,
+    sample,
+};
 pub use score::{ClipScore, EmphasisError, FeatureScore, feature_scores, score};
 pub use train::{default_joints, train};
+pub use variations::{MAX_WALK_CYCLES, Walk, WalkBase};
 pub use vectorise::{best_phase, roll};
 
 #[cfg(test)]

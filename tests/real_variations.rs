@@ -1,0 +1,290 @@
+//! Sampled individuals of the model of the 175 real walks
+//! (`$MOTIONSMITH_DATA`; issue 16): 50 walkers pairwise distinct by more
+//! than the closest two training walks, their component variances within
+//! 30% of the model's, every one on the ground (slide at most 0.30 cm per
+//! contact frame, each toe slower than 5 cm/s in every cycle, no toe more
+//! than 1 cm under the floor), the same seed giving the same bytes, and
+//! sampling conditioned toward female at 1.5 standard deviations with a
+//! spread of 0.5 scoring so through score.
+//!
+//! Run with `--nocapture` to see the measured numbers.
+
+#[allow(dead_code)]
+mod common;
+
+use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
+use motionsmith::domain::gait::{self, GaitModel, Representation};
+use motionsmith::domain::interrupt::Never;
+use motionsmith::ops::answer::{ClipFormat, OutputOptions};
+use motionsmith::ops::gait::ScoreBody;
+use motionsmith::ops::ground::GroundParams;
+use motionsmith::ops::variations::{FeatureConditionIn, VariationsBody, VariationsResponse};
+use nalgebra::{UnitQuaternion, Vector3};
+
+use common::data::{data_dir, walks_model};
+use common::ground::summary;
+
+const SLIDE_CAP_CM: f64 = 0.30;
+const PLANT_CM_S: f64 = 5.0;
+const SINK_CM: f64 = 1.0;
+
+fn body(count: usize, seed: u64, features: Vec<FeatureConditionIn>) -> VariationsBody {
+    VariationsBody {
+        model_id: None,
+        model: None,
+        count,
+        seed: Some(seed),
+        cycles: Some(4),
+        features,
+        speed: None,
+        ground: GroundParams::default(),
+        output: OutputOptions::default(),
+    }
+}
+
+fn run(model: &GaitModel, body: &VariationsBody) -> VariationsResponse {
+    let output = body.output.resolve(ClipFormat::Json);
+    body.variations(model, &output, &Never).expect("variations")
+}
+
+fn parse(text: &str) -> Bvh {
+    bvh::parse(text, &BvhLimits::default()).expect("the walk parses")
+}
+
+/// A clip's cycle vector in the model (scores and residual), cut as
+/// scoring cuts it.
+fn vector(model: &GaitModel, clip: &Bvh) -> Vec<f64> {
+    let s = gait::score(model, clip, None, &Never).expect("score");
+    let fit = model.pca.reconstruct(&s.scores).expect("reconstruct");
+    fit.iter().zip(&s.residual).map(|(a, b)| a + b).collect()
+}
+
+/// Mean over the kept joints and the F frames of a cycle of the angle
+/// (degrees) between two clips' joint rotations: the vectors hold each
+/// rotation as a rotation vector (degrees) from the joint's mean rotation.
+fn mean_joint_angle(model: &GaitModel, a: &[f64], b: &[f64]) -> f64 {
+    let f = model.frames;
+    let rotation = |x: &[f64], j: usize, t: usize| {
+        let v = Vector3::from_fn(|axis, _| x[(j * 3 + axis) * f + t].to_radians());
+        UnitQuaternion::from_scaled_axis(v)
+    };
+    let joints = model.joints.len();
+    let mut sum = 0.0;
+    for j in 0..joints {
+        for t in 0..f {
+            sum += rotation(a, j, t).angle_to(&rotation(b, j, t)).to_degrees();
+        }
+    }
+    sum / (joints * f) as f64
+}
+
+fn pair_distances(model: &GaitModel, vectors: &[Vec<f64>]) -> Vec<f64> {
+    let mut d = Vec::new();
+    for i in 0..vectors.len() {
+        for j in i + 1..vectors.len() {
+            d.push(mean_joint_angle(model, &vectors[i], &vectors[j]));
+        }
+    }
+    d
+}
+
+fn variance(v: &[f64]) -> f64 {
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64
+}
+
+#[test]
+fn fifty_walkers_are_distinct_spread_like_the_training_set_and_on_the_ground() {
+    let Some(root) = data_dir() else { return };
+    let (clips, model) = walks_model(&root);
+    assert_eq!(model.options.representation, Representation::Rotvec);
+    let started = std::time::Instant::now();
+    let answer = run(model, &body(50, 7, Vec::new()));
+    eprintln!(
+        "50 walkers of 4 cycles in {:.0} ms (debug-optimised test build)",
+        started.elapsed().as_secs_f64() * 1e3
+    );
+    assert_eq!(answer.variations.len(), 50);
+
+    // Pairwise distinct: closer than the closest two training walks is
+    // too close.
+    let training: Vec<Vec<f64>> = clips.iter().map(|c| vector(model, &c.bvh)).collect();
+    let training_pairs = pair_distances(model, &training);
+    let threshold = training_pairs.iter().copied().fold(f64::INFINITY, f64::min);
+    let walks: Vec<Bvh> = answer.variations.iter().map(|v| parse(&v.bvh)).collect();
+    let vectors: Vec<Vec<f64>> = walks.iter().map(|w| vector(model, w)).collect();
+    let pairs = pair_distances(model, &vectors);
+    eprintln!(
+        "mean joint-angle distance (degrees): training pairs {}, walker pairs {}",
+        summary(training_pairs.clone(), 2),
+        summary(pairs.clone(), 2)
+    );
+    let closest = pairs.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(
+        closest > threshold,
+        "two walkers are {closest:.3} degrees apart, the closest training walks {threshold:.3}"
+    );
+
+    // The spread of each component as drawn, and as the written walks
+    // score. Scoring a written walk re-cuts its cycle by autocorrelation,
+    // resamples it to F frames and sees the foot locking's leg changes:
+    // that noise (its RMS in standard deviations of the component, printed)
+    // adds variance, so the written walks are held to the bound only on
+    // the components it leaves below half a standard deviation.
+    let k = model.pca.components.len();
+    let scored: Vec<Vec<f64>> = walks
+        .iter()
+        .map(|w| gait::score(model, w, None, &Never).expect("score").scores)
+        .collect();
+    let mut worst: (f64, f64) = (0.0, 0.0);
+    let mut held = 0;
+    for c in 0..k {
+        let drawn: Vec<f64> = answer
+            .variations
+            .iter()
+            .map(|v| v.report.scores[c])
+            .collect();
+        let written: Vec<f64> = scored.iter().map(|s| s[c]).collect();
+        let want = model.pca.explained_variance[c];
+        let noise = (drawn
+            .iter()
+            .zip(&written)
+            .map(|(d, w)| (d - w) * (d - w))
+            .sum::<f64>()
+            / (50.0 * want))
+            .sqrt();
+        let (rd, rw) = (variance(&drawn) / want, variance(&written) / want);
+        eprintln!(
+            "component {}: variance drawn {rd:.3}, written {rw:.3} of the model's; \
+             rescoring noise {noise:.2} sd",
+            c + 1
+        );
+        worst.0 = worst.0.max((rd - 1.0).abs());
+        assert!(
+            (rd - 1.0).abs() <= 0.30,
+            "component {}: drawn {rd:.3}",
+            c + 1
+        );
+        if noise < 0.5 {
+            held += 1;
+            worst.1 = worst.1.max((rw - 1.0).abs());
+            assert!(
+                (rw - 1.0).abs() <= 0.30,
+                "component {}: written {rw:.3}",
+                c + 1
+            );
+        }
+    }
+    eprintln!(
+        "largest variance ratio error: drawn {:.3} (all {k}), written {:.3} ({held} components)",
+        worst.0, worst.1
+    );
+    assert!(
+        held >= k / 2,
+        "only {held} components score back within 0.5 sd"
+    );
+
+    // On the ground, every one of them.
+    let (mut slides, mut plants, mut sinks, mut failures) = (vec![], vec![], vec![], vec![]);
+    for v in &answer.variations {
+        let g = v.report.ground.as_ref().expect("a ground report");
+        assert!(
+            g.foot_lock.is_some(),
+            "walker {} not foot-locked",
+            v.report.index
+        );
+        let m = &g.contacts.as_ref().expect("contacts").measures;
+        slides.push(m.slide_per_contact_frame);
+        plants.push(m.slowest_toe_speed_worst_cycle);
+        sinks.push(m.deepest_toe_below_floor);
+        if m.slide_per_contact_frame > SLIDE_CAP_CM
+            || m.slowest_toe_speed_worst_cycle.is_nan()
+            || m.slowest_toe_speed_worst_cycle >= PLANT_CM_S
+            || m.deepest_toe_below_floor > SINK_CM
+            || m.cycles < 4
+        {
+            failures.push(format!("walker {}: {m:?}", v.report.index));
+        }
+    }
+    eprintln!(
+        "slide cm/contact frame {}; worst-cycle slowest toe cm/s {}; deepest toe cm {}",
+        summary(slides, 3),
+        summary(plants, 2),
+        summary(sinks, 2)
+    );
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+
+    // Own cycle lengths and phases.
+    let lengths: std::collections::BTreeSet<usize> = answer
+        .variations
+        .iter()
+        .map(|v| v.report.cycle_frames)
+        .collect();
+    let phases: std::collections::BTreeSet<usize> = answer
+        .variations
+        .iter()
+        .map(|v| v.report.phase_offset_frames)
+        .collect();
+    eprintln!(
+        "cycle lengths (frames) {lengths:?}, {} distinct phase offsets",
+        phases.len()
+    );
+    assert!(lengths.len() >= 5 && phases.len() >= 10);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_bytes_and_another_seed_other_walkers() {
+    let Some(root) = data_dir() else { return };
+    let (_, model) = walks_model(&root);
+    let bytes = |seed| serde_json::to_vec(&run(model, &body(8, seed, Vec::new()))).expect("json");
+    let first = bytes(11);
+    assert_eq!(first, bytes(11));
+    let a = run(model, &body(8, 11, Vec::new()));
+    let b = run(model, &body(8, 12, Vec::new()));
+    for (x, y) in a.variations.iter().zip(&b.variations) {
+        assert_ne!(x.bvh, y.bvh, "walker {}", x.report.index);
+        assert_ne!(x.report.scores, y.report.scores);
+    }
+}
+
+#[test]
+fn walkers_conditioned_toward_female_score_there_through_score() {
+    let Some(root) = data_dir() else { return };
+    let (_, model) = walks_model(&root);
+    let female = FeatureConditionIn {
+        attribute: "gender".into(),
+        toward: "female".into(),
+        amount: 1.5,
+        spread: Some(0.5),
+    };
+    let answer = run(model, &body(50, 3, vec![female]));
+    let limits = BvhLimits::default();
+    let toward_female = |f: &motionsmith::ops::gait::FeatureValue| {
+        if f.toward == "female" {
+            f.value
+        } else {
+            -f.value
+        }
+    };
+    let (mut drawn, mut written) = (Vec::new(), Vec::new());
+    for v in &answer.variations {
+        drawn.push(toward_female(&v.report.features["gender"]));
+        let scored = ScoreBody {
+            model_id: None,
+            model: None,
+            bvh: v.bvh.clone(),
+            cycle: None,
+        }
+        .score(model, &limits, &Never)
+        .expect("score");
+        written.push(toward_female(&scored.features["gender"]));
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (md, sd_d) = (mean(&drawn), variance(&drawn).sqrt());
+    let (mw, sd_w) = (mean(&written), variance(&written).sqrt());
+    eprintln!(
+        "gender toward female: drawn mean {md:.3} sd {sd_d:.3}; written and scored mean {mw:.3} sd {sd_w:.3}"
+    );
+    assert!((mw - 1.5).abs() <= 0.2, "mean {mw}");
+    assert!((sd_w - 0.5).abs() <= 0.15, "sd {sd_w}");
+}
