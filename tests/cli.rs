@@ -601,6 +601,7 @@ fn flags_mirror_the_endpoints_json_options() {
         ("analyze", "AnalyzeRequest", &["motions"]),
         ("emphasize", "EmphasizeBody", &["bvh", "model_id"]),
         ("score", "ScoreBody", &["bvh", "model_id"]),
+        ("variations", "VariationsBody", &["model_id"]),
     ];
     for (subcommand, schema, positional) in cases {
         let command = cli
@@ -797,4 +798,61 @@ fn analyze_of_the_bandai_walk_folder_has_every_labelled_attribute() {
         attributes(&out.stdout),
         ["age", "energy", "gender", "style"]
     );
+}
+
+#[tokio::test]
+async fn variations_writes_the_endpoints_walks() {
+    let dir = scratch("variations");
+    let walk = walk_folder(&dir, 12, true);
+    let model_path = dir.join("model.json");
+    ok(&[
+        "analyze",
+        "--components",
+        "8",
+        "--output",
+        path_str(&model_path),
+        path_str(&walk),
+    ]);
+    let args = [
+        "variations",
+        "--model",
+        path_str(&model_path),
+        "--count",
+        "3",
+        "--seed",
+        "5",
+        "--cycles",
+        "2",
+        "--features",
+        "gender:female:1:0.5",
+    ];
+    let cli = ok(&args);
+    let model: Value = serde_json::from_slice(&std::fs::read(&model_path).unwrap()).unwrap();
+    let body = json!({
+        "model": model,
+        "count": 3,
+        "seed": 5,
+        "cycles": 2,
+        "features": [{"attribute": "gender", "toward": "female", "amount": 1, "spread": 0.5}],
+    });
+    let api = post_json(&app(), "/v1/variations", &body).await;
+    assert_eq!(api.status, StatusCode::OK, "{}", api.text());
+    assert_eq!(cli, api.body);
+
+    // Into a folder: one BVH file per walk, the answer's texts.
+    let out = dir.join("walkers");
+    let reports = dir.join("reports.json");
+    let mut to_files = args.to_vec();
+    to_files.extend(["--output", path_str(&out), "--report", path_str(&reports)]);
+    assert!(ok(&to_files).is_empty());
+    let answer: Value = api.json();
+    let walks = answer["variations"].as_array().expect("variations");
+    for (i, v) in walks.iter().enumerate() {
+        let file = std::fs::read_to_string(out.join(format!("variation-{i:03}.bvh"))).unwrap();
+        assert_eq!(file, v["bvh"].as_str().expect("bvh"));
+    }
+    let written: Value = serde_json::from_slice(&std::fs::read(&reports).unwrap()).unwrap();
+    let expected: Vec<&Value> = walks.iter().map(|v| &v["report"]).collect();
+    assert_eq!(written, json!(expected));
+    std::fs::remove_dir_all(dir).ok();
 }

@@ -20,6 +20,7 @@ use motionsmith::ops::answer::BvhForm;
 use motionsmith::ops::edit::{Method, Rotation};
 use motionsmith::ops::ground::{DEFAULT_CONTACTS, DEFAULT_FOOT_LOCK, RootMotionParam};
 use motionsmith::ops::plots::{DEFAULT_IMPORTANCE_COMPONENT, DEFAULT_SCORES_X, DEFAULT_SCORES_Y};
+use motionsmith::ops::variations;
 use serde_json::Value;
 
 /// The serde name of an option value (`"auto"` for `Method::Auto`).
@@ -63,7 +64,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
         FootModel::Planted => "planted",
         _ => "swinging",
     };
-    let table: [(&str, Vec<(&str, String)>); 10] = [
+    let table: [(&str, Vec<(&str, String)>); 11] = [
         (
             "extract-cycle",
             vec![
@@ -143,6 +144,17 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
                 ("speed", emphasis.speed.to_string()),
                 ("mode", name_of(emphasis.mode)),
                 ("cycles", emphasis.cycles.to_string()),
+                contacts.clone(),
+                foot_lock.clone(),
+                root_motion.clone(),
+            ],
+        ),
+        (
+            "variations",
+            vec![
+                ("seed", variations::DEFAULT_SEED.to_string()),
+                ("cycles", variations::DEFAULT_CYCLES.to_string()),
+                ("spread", variations::DEFAULT_SPREAD.to_string()),
                 contacts,
                 foot_lock,
                 root_motion,
@@ -184,6 +196,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
         "connect",
         "blend",
         "emphasize",
+        "variations",
     ];
     table
         .into_iter()
@@ -275,6 +288,10 @@ fn operation_of(name: &str) -> Option<&'static str> {
         ("EmphasizeBody", "emphasize"),
         ("/v1/emphasize", "emphasize"),
         ("ScoreBody", "score"),
+        ("VariationsBody", "variations"),
+        ("FeatureConditionIn", "variations"),
+        ("SpeedConditionIn", "variations"),
+        ("/v1/variations", "variations"),
         ("/v1/score", "score"),
         ("/v1/synth", "synth"),
         ("ContactParams", "ground"),

@@ -8,12 +8,11 @@
 mod common;
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
 use motionsmith::domain::bvh::{self, BvhLimits};
 use motionsmith::domain::gait::{
     self, CycleMode, EmphasisRequest, FeatureParams, FeatureShift, GaitModel, Representation,
-    TrainingClip, TrainingOptions,
+    TrainingOptions,
 };
 use motionsmith::domain::interrupt::Never;
 use motionsmith::domain::motion::{root_position_channels, unwrapped_columns};

@@ -16,6 +16,7 @@ use crate::ops::answer::{BvhForm, ClipFormat, OutputOptions};
 use crate::ops::edit::{Method, Rotation};
 use crate::ops::gait::{ComponentShiftIn, FeatureShiftIn};
 use crate::ops::ground::{ContactParams, GroundParams, RootMotionParam};
+use crate::ops::variations::{FeatureConditionIn, PaceIn, SpeedConditionIn};
 
 /// The operations the binary runs without a server.
 #[derive(Debug, Subcommand)]
@@ -41,6 +42,9 @@ pub enum Operation {
     Emphasize(EmphasizeArgs),
     /// A clip's scores in an exported model as JSON (POST /v1/score).
     Score(ScoreArgs),
+    /// Sampled individuals of an exported model, each one's walk a BVH
+    /// file (POST /v1/variations).
+    Variations(VariationsArgs),
 }
 
 /// Parses a flag value as the JSON string the endpoint takes, so the CLI
@@ -71,6 +75,59 @@ fn component_shift(text: &str) -> Result<ComponentShiftIn, String> {
     Ok(ComponentShiftIn {
         index: index.trim().parse().map_err(|_| shape())?,
         amount: amount.trim().parse().map_err(|_| shape())?,
+    })
+}
+
+/// `AMOUNT` or `AMOUNT:SPREAD` at the end of `parts`: the numbers and the
+/// parts before them.
+fn amount_and_spread<'a>(parts: &'a [&'a str]) -> Option<(&'a [&'a str], f64, Option<f64>)> {
+    let number = |t: &str| t.trim().parse::<f64>().ok();
+    match parts {
+        [rest @ .., a, s] if rest.len() >= 2 && number(a).is_some() && number(s).is_some() => {
+            Some((rest, number(a)?, number(s)))
+        }
+        [rest @ .., a] => Some((rest, number(a)?, None)),
+        [] => None,
+    }
+}
+
+/// `ATTRIBUTE:TOWARD:AMOUNT[:SPREAD]`, e.g. `gender:female:1.5:0.5`.
+fn feature_condition(text: &str) -> Result<FeatureConditionIn, String> {
+    let shape = || {
+        format!("`{text}`: expected ATTRIBUTE:TOWARD:AMOUNT[:SPREAD], e.g. gender:female:1.5:0.5")
+    };
+    let parts: Vec<&str> = text.split(':').collect();
+    let (rest, amount, spread) = amount_and_spread(&parts).ok_or_else(shape)?;
+    match rest {
+        [attribute, toward @ ..] if !attribute.is_empty() && !toward.join(":").is_empty() => {
+            Ok(FeatureConditionIn {
+                attribute: attribute.to_string(),
+                toward: toward.join(":"),
+                amount,
+                spread,
+            })
+        }
+        _ => Err(shape()),
+    }
+}
+
+/// `fast|slow:AMOUNT[:SPREAD]`, e.g. `fast:1:0.3`.
+fn speed_condition(text: &str) -> Result<SpeedConditionIn, String> {
+    let shape = || format!("`{text}`: expected fast|slow:AMOUNT[:SPREAD], e.g. fast:1:0.3");
+    let parts: Vec<&str> = text.split(':').collect();
+    let (toward, amount, spread) = match parts.as_slice() {
+        [t, a] => (*t, a.trim().parse().map_err(|_| shape())?, None),
+        [t, a, s] => (
+            *t,
+            a.trim().parse().map_err(|_| shape())?,
+            Some(s.trim().parse().map_err(|_| shape())?),
+        ),
+        _ => return Err(shape()),
+    };
+    Ok(SpeedConditionIn {
+        toward: api_value::<PaceIn>(toward).map_err(|_| shape())?,
+        amount,
+        spread,
     })
 }
 
@@ -478,6 +535,42 @@ pub struct ScoreArgs {
     pub limits: ParserLimits,
 }
 
+/// `motionsmith variations`.
+#[derive(Debug, Clone, Args)]
+pub struct VariationsArgs {
+    /// The exported model.
+    #[arg(long, value_name = "FILE")]
+    pub model: PathBuf,
+    /// How many individuals (1..=100).
+    #[arg(long)]
+    pub count: usize,
+    /// Seed of the draw (default 0).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Cycles of each walk (default 4, at most 20).
+    #[arg(long)]
+    pub cycles: Option<usize>,
+    /// Condition an attribute: ATTRIBUTE:TOWARD:AMOUNT[:SPREAD] in standard
+    /// deviations (repeatable), e.g. `gender:female:1.5:0.5`.
+    #[arg(long = "features", visible_alias = "feature", value_name = "ATTRIBUTE:TOWARD:AMOUNT[:SPREAD]", value_parser = feature_condition)]
+    pub features: Vec<FeatureConditionIn>,
+    /// Condition the cycle duration: fast|slow:AMOUNT[:SPREAD] in standard
+    /// deviations of the training cycle durations, e.g. `fast:1:0.3`.
+    #[arg(long, value_name = "fast|slow:AMOUNT[:SPREAD]", value_parser = speed_condition)]
+    pub speed: Option<SpeedConditionIn>,
+    /// Write each walk to `DIR/variation-NNN.bvh` (and with `--report` the
+    /// reports) instead of the endpoint's JSON answer on stdout.
+    #[arg(short, long, value_name = "DIR")]
+    pub output: Option<PathBuf>,
+    /// Also write the reports (a JSON array, in walk order) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<PathBuf>,
+    #[command(flatten)]
+    pub encoding: EncodingArgs,
+    #[command(flatten)]
+    pub ground: GroundArgs,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -539,6 +632,41 @@ mod tests {
         assert_eq!((c.index, c.amount), (2, 1.5));
         for bad in ["2", "x:1", "2:y", "-1:2"] {
             assert!(component_shift(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn conditions_parse_with_and_without_a_spread() {
+        let f = feature_condition("gender:female:1.5:0.5").expect("parses");
+        assert_eq!(
+            (f.attribute.as_str(), f.toward.as_str(), f.amount, f.spread),
+            ("gender", "female", 1.5, Some(0.5))
+        );
+        let f = feature_condition("gender:female:-2").expect("no spread");
+        assert_eq!(
+            (f.toward.as_str(), f.amount, f.spread),
+            ("female", -2.0, None)
+        );
+        let f = feature_condition("style:a:b:1").expect("a colon in the group");
+        assert_eq!((f.toward.as_str(), f.amount), ("a:b", 1.0));
+        for bad in [
+            "gender",
+            "gender:female",
+            ":female:1",
+            "gender::1",
+            "gender:f:x",
+        ] {
+            assert!(feature_condition(bad).is_err(), "{bad}");
+        }
+        let s = speed_condition("fast:1:0.3").expect("parses");
+        assert_eq!(
+            (s.toward, s.amount, s.spread),
+            (PaceIn::Fast, 1.0, Some(0.3))
+        );
+        let s = speed_condition("slow:0.5").expect("no spread");
+        assert_eq!((s.toward, s.spread), (PaceIn::Slow, None));
+        for bad in ["fast", "quick:1", "fast:x", "fast:1:y:2"] {
+            assert!(speed_condition(bad).is_err(), "{bad}");
         }
     }
 

@@ -28,7 +28,7 @@ use serde::Serialize;
 pub use args::Operation;
 use args::{
     AnalyzeArgs, BlendArgs, ClipOutput, ConnectArgs, EmphasizeArgs, EncodingArgs, EvaluateArgs,
-    ExtractCycleArgs, InspectArgs, JsonOutput, LoopArgs, ScoreArgs,
+    ExtractCycleArgs, InspectArgs, JsonOutput, LoopArgs, ScoreArgs, VariationsArgs,
 };
 
 use crate::domain::bvh::{self, Bvh, BvhLimits};
@@ -43,6 +43,7 @@ use crate::ops::inspect::InspectResponse;
 use crate::ops::labels::{self, LabelTable};
 use crate::ops::models;
 use crate::ops::problem::Problem;
+use crate::ops::variations::VariationsBody;
 
 /// Exit code: the input was refused.
 pub const EXIT_INPUT: u8 = 1;
@@ -65,6 +66,7 @@ pub fn run(operation: Operation) -> ExitCode {
         Operation::Analyze(a) => analyze(a),
         Operation::Emphasize(a) => emphasize(a),
         Operation::Score(a) => score(a),
+        Operation::Variations(a) => variations(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -683,6 +685,46 @@ fn score(a: ScoreArgs) -> Result<(), Failure> {
         .score(&model, &limits, &Never)
         .map_err(|e| Sources::one(&a.input).failure(e))?;
     emit_json(&a.out, &answer)
+}
+
+fn variations(a: VariationsArgs) -> Result<(), Failure> {
+    let mut reader = Reader::default();
+    let model = read_model(&mut reader, &a.model)?;
+    let body = VariationsBody {
+        model_id: None,
+        model: None,
+        count: a.count,
+        seed: a.seed,
+        cycles: a.cycles,
+        features: a.features.clone(),
+        speed: a.speed.clone(),
+        ground: a.ground.params(),
+        output: a.encoding.options(),
+    };
+    let output = body.output.resolve(ClipFormat::Json);
+    // Every error is about the request (the model file was read above).
+    let answer = body
+        .variations(&model, &output, &Never)
+        .map_err(|e| Sources::fields(Vec::new()).failure(e))?;
+    if let Some(report) = &a.report {
+        let reports: Vec<_> = answer.variations.iter().map(|v| &v.report).collect();
+        let bytes = serde_json::to_vec(&reports).map_err(|e| internal(Problem::internal(e)))?;
+        emit(Some(report), &bytes)?;
+    }
+    let Some(dir) = &a.output else {
+        let bytes = serde_json::to_vec(&answer).map_err(|e| internal(Problem::internal(e)))?;
+        return emit(None, &bytes);
+    };
+    std::fs::create_dir_all(dir).map_err(|error| Failure::Io {
+        action: "create",
+        path: display(dir),
+        error,
+    })?;
+    for v in &answer.variations {
+        let path = dir.join(format!("variation-{:03}.bvh", v.report.index));
+        emit(Some(&path), v.bvh.as_bytes())?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -17,3 +17,4 @@ mod metrics;
 mod openapi;
 mod plots;
 mod synth;
+mod variations;
