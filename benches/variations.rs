@@ -1,0 +1,78 @@
+//! Sampled walkers of the model of the 175 real walks (issue 16): 50
+//! variations of 4 cycles, foot-locked, through the router with a cached
+//! model (server time; target under 200 ms), and the sampling alone.
+//!
+//! `MOTIONSMITH_DATA=../shared/data cargo bench --bench variations`
+
+#[allow(dead_code)]
+#[path = "../tests/common/data.rs"]
+mod data;
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use axum::body::Body;
+use axum::http::Request;
+use criterion::{Criterion, criterion_group, criterion_main};
+use motionsmith::api::{self, AppState};
+use motionsmith::config::Config;
+use motionsmith::domain::gait::{self, SampleRequest};
+use tower::ServiceExt;
+
+use data::{data_dir, labelled_walks, walks_model};
+
+fn variations(c: &mut Criterion) {
+    let Some(root) = data_dir() else { return };
+    let mut group = c.benchmark_group("variations");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(10));
+    let (_, model) = walks_model(&root);
+    let request = SampleRequest {
+        count: 50,
+        seed: 1,
+        ..SampleRequest::default()
+    };
+    group.bench_function("sample_50_individuals", |b| {
+        b.iter(|| black_box(gait::sample(black_box(model), &request).expect("sample")))
+    });
+
+    let app = api::router(AppState::new(Config::default()));
+    let rt = tokio::runtime::Runtime::new().expect("runtime");
+    let send = |uri: &str, body: &serde_json::Value| {
+        let req = Request::post(uri)
+            .header("content-type", "application/json")
+            .body(Body::from(serde_json::to_vec(body).expect("json")))
+            .expect("request");
+        let resp = rt.block_on(app.clone().oneshot(req)).expect("router");
+        assert!(resp.status().is_success(), "{}", resp.status());
+        rt.block_on(axum::body::to_bytes(resp.into_body(), usize::MAX))
+            .expect("body")
+    };
+    let motions: Vec<serde_json::Value> = labelled_walks(&root)
+        .iter()
+        .map(|w| serde_json::json!({"name": w.name, "bvh": w.text, "labels": w.labels}))
+        .collect();
+    let analysis: serde_json::Value = serde_json::from_slice(&send(
+        "/v1/analyze",
+        &serde_json::json!({"motions": motions}),
+    ))
+    .expect("analysis");
+    let id = analysis["model_id"].as_str().expect("id").to_string();
+    let body = serde_json::json!({"model_id": id, "count": 50, "seed": 1, "cycles": 4});
+    let bytes = send("/v1/variations", &body).len();
+    eprintln!("50 variations of 4 cycles: {bytes} bytes of JSON");
+    group.bench_function("variations_50x4_cached_model_via_router", |b| {
+        b.iter(|| black_box(send("/v1/variations", &body)))
+    });
+    let female = serde_json::json!({
+        "model_id": id, "count": 50, "seed": 1, "cycles": 4,
+        "features": [{"attribute": "gender", "toward": "female", "amount": 1.5, "spread": 0.5}],
+    });
+    group.bench_function("variations_50x4_toward_female_via_router", |b| {
+        b.iter(|| black_box(send("/v1/variations", &female)))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, variations);
+criterion_main!(benches);
