@@ -13,15 +13,13 @@
 #[allow(dead_code)]
 #[path = "../tests/common/data.rs"]
 mod data;
+#[path = "common/router.rs"]
+mod router;
 
 use std::time::Duration;
 
-use axum::body::Body;
-use axum::http::Request;
 use criterion::{Criterion, criterion_group, criterion_main};
-use motionsmith::api::{self, AppState};
 use motionsmith::cache::model_bytes;
-use motionsmith::config::Config;
 use motionsmith::domain::bvh::{self, BvhLimits};
 use motionsmith::domain::gait::{self, FeatureParams, TrainingClip, TrainingOptions};
 use motionsmith::domain::interrupt::Never;
@@ -29,7 +27,6 @@ use motionsmith::domain::pca::{PcaParams, Solver};
 use motionsmith::domain::rng::SplitMix64;
 use nalgebra::DMatrix;
 use std::hint::black_box;
-use tower::ServiceExt;
 
 use data::{LabelledWalk, data_dir, labelled_walks};
 
@@ -94,18 +91,8 @@ fn gait(c: &mut Criterion) {
         model_bytes(&model),
         export.len()
     );
-    let app = api::router(AppState::new(Config::default()));
-    let rt = tokio::runtime::Runtime::new().expect("runtime");
-    let send = |uri: &str, body: &serde_json::Value| {
-        let req = Request::post(uri)
-            .header("content-type", "application/json")
-            .body(Body::from(serde_json::to_vec(body).expect("json")))
-            .expect("request");
-        let resp = rt.block_on(app.clone().oneshot(req)).expect("router");
-        assert!(resp.status().is_success(), "{}", resp.status());
-        rt.block_on(axum::body::to_bytes(resp.into_body(), usize::MAX))
-            .expect("body")
-    };
+    let client = router::Client::new();
+    let send = |uri: &str, body: &serde_json::Value| client.post(uri, body);
     let motions: Vec<serde_json::Value> = walks
         .iter()
         .map(|w| serde_json::json!({"name": w.name, "bvh": w.text, "labels": w.labels}))

@@ -7,17 +7,14 @@
 #[allow(dead_code)]
 #[path = "../tests/common/data.rs"]
 mod data;
+#[path = "common/router.rs"]
+mod router;
 
 use std::hint::black_box;
 use std::time::Duration;
 
-use axum::body::Body;
-use axum::http::Request;
 use criterion::{Criterion, criterion_group, criterion_main};
-use motionsmith::api::{self, AppState};
-use motionsmith::config::Config;
 use motionsmith::domain::gait::{self, SampleRequest};
-use tower::ServiceExt;
 
 use data::{data_dir, labelled_walks, walks_model};
 
@@ -36,18 +33,8 @@ fn variations(c: &mut Criterion) {
         b.iter(|| black_box(gait::sample(black_box(model), &request).expect("sample")))
     });
 
-    let app = api::router(AppState::new(Config::default()));
-    let rt = tokio::runtime::Runtime::new().expect("runtime");
-    let send = |uri: &str, body: &serde_json::Value| {
-        let req = Request::post(uri)
-            .header("content-type", "application/json")
-            .body(Body::from(serde_json::to_vec(body).expect("json")))
-            .expect("request");
-        let resp = rt.block_on(app.clone().oneshot(req)).expect("router");
-        assert!(resp.status().is_success(), "{}", resp.status());
-        rt.block_on(axum::body::to_bytes(resp.into_body(), usize::MAX))
-            .expect("body")
-    };
+    let client = router::Client::new();
+    let send = |uri: &str, body: &serde_json::Value| client.post(uri, body);
     let motions: Vec<serde_json::Value> = labelled_walks(&root)
         .iter()
         .map(|w| serde_json::json!({"name": w.name, "bvh": w.text, "labels": w.labels}))

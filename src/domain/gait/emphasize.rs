@@ -27,7 +27,7 @@ use crate::domain::motion::{
 };
 
 use super::cut::cycle_of;
-use super::features::AttributeFeature;
+use super::features::{AttributeFeature, GroupAxis};
 use super::legs_root::legs_root;
 use super::model::{CycleMode, GaitModel, TrainingError};
 use super::score::{ClipScore, EmphasisError, clip_score};
@@ -140,6 +140,24 @@ fn feature<'a>(
         })
 }
 
+/// The attribute's feature and its axis toward `toward` with the axis's
+/// sign (see [`AttributeFeature::axis_toward`]).
+pub(super) fn feature_axis<'a>(
+    model: &'a GaitModel,
+    attribute: &str,
+    toward: &str,
+) -> Result<(&'a AttributeFeature, &'a GroupAxis, f64), EmphasisError> {
+    let feat = feature(model, attribute)?;
+    let (axis, sign) = feat
+        .axis_toward(toward)
+        .ok_or_else(|| EmphasisError::UnknownGroup {
+            attribute: attribute.to_string(),
+            group: toward.to_string(),
+            known: feat.groups.keys().cloned().collect::<Vec<_>>().join(", "),
+        })?;
+    Ok((feat, axis, sign))
+}
+
 /// Applies the requested changes to a score vector.
 pub fn shifted_scores(
     model: &GaitModel,
@@ -160,14 +178,7 @@ pub fn shifted_scores(
     };
     for f in &req.features {
         check_amount(f.amount)?;
-        let feat = feature(model, &f.attribute)?;
-        let (axis, sign) =
-            feat.axis_toward(&f.toward)
-                .ok_or_else(|| EmphasisError::UnknownGroup {
-                    attribute: f.attribute.clone(),
-                    group: f.toward.clone(),
-                    known: feat.groups.keys().cloned().collect::<Vec<_>>().join(", "),
-                })?;
+        let (feat, axis, sign) = feature_axis(model, &f.attribute, &f.toward)?;
         match req.mode {
             EmphasisMode::Shift => {
                 for (o, d) in out.iter_mut().zip(&axis.direction) {

@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::domain::rng::SplitMix64;
 
-use super::emphasize::{MAX_AMOUNT, SPEED_RANGE};
+use super::emphasize::{MAX_AMOUNT, SPEED_RANGE, feature_axis};
 use super::model::GaitModel;
 use super::score::EmphasisError;
 
@@ -295,32 +295,7 @@ fn conditions(model: &GaitModel, req: &SampleRequest) -> Result<Vec<Condition>, 
                 reason: format!("attribute `{}` is conditioned twice", f.attribute),
             });
         }
-        let feature = model
-            .features
-            .iter()
-            .find(|a| a.attribute == f.attribute)
-            .ok_or_else(|| EmphasisError::UnknownAttribute {
-                attribute: f.attribute.clone(),
-                known: model
-                    .features
-                    .iter()
-                    .map(|a| a.attribute.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })?;
-        let (axis, sign) =
-            feature
-                .axis_toward(&f.toward)
-                .ok_or_else(|| EmphasisError::UnknownGroup {
-                    attribute: f.attribute.clone(),
-                    group: f.toward.clone(),
-                    known: feature
-                        .groups
-                        .keys()
-                        .cloned()
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                })?;
+        let (_, axis, sign) = feature_axis(model, &f.attribute, &f.toward)?;
         // value toward `toward` = sign (d . s - center) / scale.
         let mut w: Vec<f64> = axis
             .direction
