@@ -463,4 +463,137 @@ mod tests {
         assert!((x[0] - 1.0).abs() < 1e-12 && (x[1] - 2.0).abs() < 1e-12);
         assert!(solve(vec![vec![1.0, 2.0], vec![2.0, 4.0]], vec![1.0, 2.0]).is_none());
     }
+
+    fn model() -> &'static GaitModel {
+        static MODEL: std::sync::OnceLock<GaitModel> = std::sync::OnceLock::new();
+        MODEL.get_or_init(|| {
+            super::super::train(
+                &super::super::tests::synthetic_set(),
+                &super::super::TrainingOptions::default(),
+                &super::super::FeatureParams::default(),
+                &crate::domain::interrupt::Never,
+            )
+            .expect("train")
+        })
+    }
+
+    fn toward_female(model: &GaitModel, scores: &[f64]) -> f64 {
+        let g = &super::super::feature_scores(model, scores)["gender"];
+        if g.toward == "female" {
+            g.value
+        } else {
+            -g.value
+        }
+    }
+
+    #[test]
+    fn conditions_without_spread_put_every_individual_on_the_target() {
+        let model = model();
+        let req = SampleRequest {
+            count: 12,
+            seed: 5,
+            features: vec![FeatureCondition {
+                attribute: "gender".into(),
+                toward: "female".into(),
+                amount: 2.0,
+                spread: 0.0,
+            }],
+            speed: Some(SpeedCondition {
+                toward: Pace::Slow,
+                amount: 1.0,
+                spread: 0.0,
+            }),
+        };
+        let people = sample(model, &req).expect("sample");
+        assert_eq!(people.len(), 12);
+        let want_s = model.speed.mean_s + model.speed.sd_s;
+        for p in &people {
+            assert!((toward_female(model, &p.scores) - 2.0).abs() < 1e-9);
+            assert!((p.duration_s - want_s).abs() < 1e-9, "{}", p.duration_s);
+            assert!((0.0..1.0).contains(&p.phase));
+        }
+        // The rest still varies: the individuals are not one person.
+        assert_ne!(people[0].scores, people[1].scores);
+        assert_eq!(people, sample(model, &req).expect("again"));
+        let other = SampleRequest {
+            seed: 6,
+            ..req.clone()
+        };
+        assert_ne!(people, sample(model, &other).expect("other seed"));
+    }
+
+    #[test]
+    fn bad_requests_are_out_of_range_errors() {
+        let model = model();
+        let female = |amount: f64, spread: f64| FeatureCondition {
+            attribute: "gender".into(),
+            toward: "female".into(),
+            amount,
+            spread,
+        };
+        let cases = [
+            (0, vec![]),
+            (MAX_COUNT + 1, vec![]),
+            (3, vec![female(1.0, -0.5)]),
+            (3, vec![female(f64::NAN, 0.5)]),
+            (3, vec![female(1.0, 0.0), female(2.0, 0.0)]),
+        ];
+        for (count, features) in cases {
+            let req = SampleRequest {
+                count,
+                seed: 1,
+                features,
+                speed: None,
+            };
+            assert!(
+                matches!(sample(model, &req), Err(EmphasisError::OutOfRange { .. })),
+                "{req:?}"
+            );
+        }
+        let unknown = SampleRequest {
+            count: 2,
+            features: vec![FeatureCondition {
+                attribute: "height".into(),
+                ..female(1.0, 0.0)
+            }],
+            ..SampleRequest::default()
+        };
+        assert!(matches!(
+            sample(model, &unknown),
+            Err(EmphasisError::UnknownAttribute { .. })
+        ));
+    }
+
+    #[test]
+    fn a_walk_is_whole_cycles_from_its_phase() {
+        let model = model();
+        let base = super::super::WalkBase::new(model).expect("base");
+        let people = sample(
+            model,
+            &SampleRequest {
+                count: 3,
+                seed: 2,
+                ..SampleRequest::default()
+            },
+        )
+        .expect("sample");
+        let feet = crate::domain::contact::FeetSpec::default();
+        for p in &people {
+            let walk = base.walk(p, 3, &feet).expect("walk");
+            assert_eq!(walk.bvh.frames, 3 * walk.cycle_frames);
+            assert!(walk.phase_offset_frames < walk.cycle_frames);
+            assert_eq!(walk.score.scores.len(), p.scores.len());
+            for (a, b) in walk.score.scores.iter().zip(&p.scores) {
+                assert!((a - b).abs() < 1e-6 * (1.0 + b.abs()), "{a} {b}");
+            }
+            // Whole cycles: a cycle later, every rotation repeats.
+            let layout = walk.bvh.channel_layout();
+            for c in (0..layout.len()).filter(|&c| layout[c].1.is_rotation()) {
+                let t = walk.cycle_frames;
+                let d = walk.bvh.value(0, c) - walk.bvh.value(t, c);
+                assert!(d.abs() < 1e-6, "channel {c}: {d}");
+            }
+        }
+        assert!(base.walk(&people[0], 0, &feet).is_err());
+    }
 }
