@@ -93,16 +93,7 @@ fn gait(c: &mut Criterion) {
     );
     let client = router::Client::new();
     let send = |uri: &str, body: &serde_json::Value| client.post(uri, body);
-    let motions: Vec<serde_json::Value> = walks
-        .iter()
-        .map(|w| serde_json::json!({"name": w.name, "bvh": w.text, "labels": w.labels}))
-        .collect();
-    let analysis: serde_json::Value = serde_json::from_slice(&send(
-        "/v1/analyze",
-        &serde_json::json!({"motions": motions}),
-    ))
-    .expect("analysis");
-    let id = analysis["model_id"].as_str().expect("id").to_string();
+    let id = client.analyze(&walks);
     let walk = &walks
         .iter()
         .find(|w| w.name.contains("normal"))

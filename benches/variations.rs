@@ -35,16 +35,7 @@ fn variations(c: &mut Criterion) {
 
     let client = router::Client::new();
     let send = |uri: &str, body: &serde_json::Value| client.post(uri, body);
-    let motions: Vec<serde_json::Value> = labelled_walks(&root)
-        .iter()
-        .map(|w| serde_json::json!({"name": w.name, "bvh": w.text, "labels": w.labels}))
-        .collect();
-    let analysis: serde_json::Value = serde_json::from_slice(&send(
-        "/v1/analyze",
-        &serde_json::json!({"motions": motions}),
-    ))
-    .expect("analysis");
-    let id = analysis["model_id"].as_str().expect("id").to_string();
+    let id = client.analyze(&labelled_walks(&root));
     let body = serde_json::json!({"model_id": id, "count": 50, "seed": 1, "cycles": 4});
     let bytes = send("/v1/variations", &body).len();
     eprintln!("50 variations of 4 cycles: {bytes} bytes of JSON");

@@ -19,7 +19,7 @@ use motionsmith::domain::motion::{root_position_channels, unwrapped_columns};
 use motionsmith::domain::pca::{Centering, PcaParams, Solver};
 use nalgebra::DMatrix;
 
-use common::data::{data_dir, training_walks, walks_model};
+use common::data::{data_dir, train_default, training_walks, walks_model};
 
 fn top_axes(model: &GaitModel, c: usize, n: usize) -> Vec<(String, f64)> {
     let imp = model.joint_axis_importance(c).expect("component");
@@ -185,13 +185,7 @@ fn a_held_out_normal_walk_moves_three_deviations_toward_female_and_keeps_its_ind
         .position(|c| c.labels.get("style").is_some_and(|s| s == "normal"))
         .expect("a normal walk");
     let held = clips.remove(held);
-    let model = gait::train(
-        &clips,
-        &TrainingOptions::default(),
-        &FeatureParams::default(),
-        &Never,
-    )
-    .expect("train");
+    let model = train_default(&clips);
     let req = EmphasisRequest {
         features: vec![FeatureShift {
             attribute: "gender".into(),

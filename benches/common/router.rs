@@ -37,4 +37,16 @@ impl Client {
             .block_on(axum::body::to_bytes(resp.into_body(), usize::MAX))
             .expect("body")
     }
+
+    /// Trains a model of `walks` through `POST /v1/analyze` (then cached
+    /// in this router) and returns its id.
+    pub fn analyze(&self, walks: &[super::data::LabelledWalk]) -> String {
+        let motions: Vec<serde_json::Value> = walks
+            .iter()
+            .map(|w| serde_json::json!({"name": w.name, "bvh": w.text, "labels": w.labels}))
+            .collect();
+        let answer = self.post("/v1/analyze", &serde_json::json!({"motions": motions}));
+        let analysis: serde_json::Value = serde_json::from_slice(&answer).expect("analysis");
+        analysis["model_id"].as_str().expect("id").to_string()
+    }
 }

@@ -79,19 +79,24 @@ pub fn training_walks(root: &Path) -> Vec<TrainingClip> {
         .collect()
 }
 
+/// A model of `clips` with the default options.
+pub fn train_default(clips: &[TrainingClip]) -> GaitModel {
+    gait::train(
+        clips,
+        &TrainingOptions::default(),
+        &FeatureParams::default(),
+        &Never,
+    )
+    .expect("train")
+}
+
 /// The walks and the model trained on all of them with default options,
 /// trained once per test binary (training 175 walks is the slow part).
 pub fn walks_model(root: &Path) -> &'static (Vec<TrainingClip>, GaitModel) {
     static MODEL: OnceLock<(Vec<TrainingClip>, GaitModel)> = OnceLock::new();
     MODEL.get_or_init(|| {
         let clips = training_walks(root);
-        let model = gait::train(
-            &clips,
-            &TrainingOptions::default(),
-            &FeatureParams::default(),
-            &Never,
-        )
-        .expect("train");
+        let model = train_default(&clips);
         (clips, model)
     })
 }
