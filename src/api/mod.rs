@@ -35,6 +35,7 @@ pub mod problems;
 pub mod retarget;
 pub mod server;
 pub mod synth;
+pub mod variations;
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -140,6 +141,7 @@ fn v1_routes() -> OpenApiRouter<AppState> {
         .merge(edit::router())
         .merge(mirror::router())
         .merge(retarget::router())
+        .merge(variations::router())
 }
 
 /// Every documented route, with the OpenAPI document they describe.

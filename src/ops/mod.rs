@@ -25,6 +25,7 @@ pub mod plots;
 pub mod problem;
 pub mod retarget;
 pub mod synth;
+pub mod variations;
 
 use crate::domain::bvh::{self, Bvh, BvhLimits};
 use problem::Problem;

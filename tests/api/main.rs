@@ -18,3 +18,4 @@ mod openapi;
 mod plots;
 mod retarget;
 mod synth;
+mod variations;
