@@ -73,7 +73,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
         FootModel::Planted => "planted",
         _ => "swinging",
     };
-    let table: [(&str, Vec<(&str, String)>); 11] = [
+    let table: [(&str, Vec<(&str, String)>); 12] = [
         (
             "extract-cycle",
             vec![

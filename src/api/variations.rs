@@ -41,7 +41,7 @@ async fn variations(
     format: OutputFormat,
     JsonBody(mut body): JsonBody<VariationsBody>,
 ) -> Result<Response, Problem> {
-    let model = resolve(&state, body.model_id.as_deref(), body.model.take())?;
+    let model = resolve(&state, body.model_id.as_deref(), body.model.take()).await?;
     // JSON whatever `Accept` prefers: a BVH text alone cannot hold many walks.
     let output = format
         .defaulting_to(ClipFormat::Json)

@@ -586,6 +586,8 @@ pub struct RetargetArgs {
     pub out: ClipOutput,
     #[command(flatten)]
     pub limits: ParserLimits,
+    #[command(flatten)]
+    pub ground: GroundArgs,
 }
 
 /// `motionsmith variations`.

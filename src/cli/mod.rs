@@ -18,6 +18,7 @@
 
 pub mod args;
 pub mod command;
+mod skeletons;
 
 use std::io::{IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
@@ -28,8 +29,7 @@ use serde::Serialize;
 pub use args::Operation;
 use args::{
     AnalyzeArgs, BlendArgs, ClipOutput, ConnectArgs, EmphasizeArgs, EncodingArgs, EvaluateArgs,
-    ExtractCycleArgs, InspectArgs, JsonOutput, LoopArgs, MirrorArgs, RetargetArgs, ScoreArgs,
-    SkeletonMapArgs, VariationsArgs,
+    ExtractCycleArgs, InspectArgs, JsonOutput, LoopArgs, MirrorArgs, ScoreArgs, VariationsArgs,
 };
 
 use crate::domain::bvh::{self, Bvh, BvhLimits};
@@ -45,7 +45,6 @@ use crate::ops::labels::{self, LabelTable};
 use crate::ops::mirror::MirrorParams;
 use crate::ops::models;
 use crate::ops::problem::Problem;
-use crate::ops::retarget::{RetargetBody, SkeletonMapBody};
 use crate::ops::variations::VariationsBody;
 
 /// Exit code: the input was refused.
@@ -70,8 +69,8 @@ pub fn run(operation: Operation) -> ExitCode {
         Operation::Emphasize(a) => emphasize(a),
         Operation::Score(a) => score(a),
         Operation::Mirror(a) => mirror(a),
-        Operation::SkeletonMap(a) => skeleton_map(a),
-        Operation::Retarget(a) => retarget(a),
+        Operation::SkeletonMap(a) => skeletons::skeleton_map(a),
+        Operation::Retarget(a) => skeletons::retarget(a),
         Operation::Variations(a) => variations(a),
     };
     match result {
@@ -713,56 +712,6 @@ fn score(a: ScoreArgs) -> Result<(), Failure> {
         .score(&model, &limits, &Never)
         .map_err(|e| Sources::one(&a.input).failure(e))?;
     emit_json(&a.out, &answer)
-}
-
-/// A humanoid map file (JSON), or none.
-fn read_map(
-    reader: &mut Reader,
-    path: Option<&Path>,
-) -> Result<Option<crate::domain::humanoid::HumanoidMap>, Failure> {
-    let Some(path) = path else {
-        return Ok(None);
-    };
-    let bytes = reader.bytes(path)?;
-    serde_json::from_slice(&bytes).map(Some).map_err(|e| {
-        Sources::one(path).failure(
-            Problem::bad_request(format!("not a humanoid map: {e}"))
-                .with_type("skeleton/invalid-map"),
-        )
-    })
-}
-
-fn skeleton_map(a: SkeletonMapArgs) -> Result<(), Failure> {
-    let limits = a.limits.limits();
-    let mut reader = Reader::default();
-    let body = SkeletonMapBody {
-        bvh: reader.text(&a.input, &limits)?,
-        map: read_map(&mut reader, a.map.as_deref())?,
-    };
-    let answer = body
-        .run(&limits)
-        .map_err(|e| Sources::one(&a.input).failure(e))?;
-    emit_json(&a.out, &answer)
-}
-
-fn retarget(a: RetargetArgs) -> Result<(), Failure> {
-    let limits = a.limits.limits();
-    let mut reader = Reader::default();
-    let body = RetargetBody {
-        bvh: reader.text(&a.input, &limits)?,
-        target: reader.text(&a.target, &limits)?,
-        map: read_map(&mut reader, a.map.as_deref())?,
-        target_map: read_map(&mut reader, a.target_map.as_deref())?,
-        rest: a.rest,
-        ground: a.ground.params(),
-        output: a.out.encoding.options(),
-    };
-    let sources = Sources::fields(vec![
-        ("bvh".into(), display(&a.input)),
-        ("target".into(), display(&a.target)),
-    ]);
-    let answer = body.run(&limits).map_err(|e| sources.failure(e))?;
-    emit_clip(&a.out, &answer, None)
 }
 
 fn variations(a: VariationsArgs) -> Result<(), Failure> {

@@ -25,7 +25,9 @@
 //! let (mirrored, report) = mirror(&walk, &MirrorOptions::default()).unwrap();
 //! assert!(!report.pairs.is_empty());
 //! let (back, _) = mirror(&mirrored, &MirrorOptions::default()).unwrap();
-//! assert_eq!(back.values, walk.values);
+//! // The Bandai-like rig's half turns round a little: 1e-9 degrees at most.
+//! let worst = back.values.iter().zip(&walk.values).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+//! assert!(worst < 1e-9, "{worst}");
 //! ```
 
 mod pairs;

@@ -1,0 +1,59 @@
+//! The command line's humanoid-skeleton commands: `skeleton-map` and
+//! `retarget`.
+
+use std::path::Path;
+
+use super::args::{RetargetArgs, SkeletonMapArgs};
+use super::{Failure, Reader, Sources, display, emit_clip, emit_json};
+use crate::ops::problem::Problem;
+use crate::ops::retarget::{RetargetBody, SkeletonMapBody};
+
+/// A humanoid map file (JSON), or none.
+fn read_map(
+    reader: &mut Reader,
+    path: Option<&Path>,
+) -> Result<Option<crate::domain::humanoid::HumanoidMap>, Failure> {
+    let Some(path) = path else {
+        return Ok(None);
+    };
+    let bytes = reader.bytes(path)?;
+    serde_json::from_slice(&bytes).map(Some).map_err(|e| {
+        Sources::one(path).failure(
+            Problem::bad_request(format!("not a humanoid map: {e}"))
+                .with_type("skeleton/invalid-map"),
+        )
+    })
+}
+
+pub(super) fn skeleton_map(a: SkeletonMapArgs) -> Result<(), Failure> {
+    let limits = a.limits.limits();
+    let mut reader = Reader::default();
+    let body = SkeletonMapBody {
+        bvh: reader.text(&a.input, &limits)?,
+        map: read_map(&mut reader, a.map.as_deref())?,
+    };
+    let answer = body
+        .run(&limits)
+        .map_err(|e| Sources::one(&a.input).failure(e))?;
+    emit_json(&a.out, &answer)
+}
+
+pub(super) fn retarget(a: RetargetArgs) -> Result<(), Failure> {
+    let limits = a.limits.limits();
+    let mut reader = Reader::default();
+    let body = RetargetBody {
+        bvh: reader.text(&a.input, &limits)?,
+        target: reader.text(&a.target, &limits)?,
+        map: read_map(&mut reader, a.map.as_deref())?,
+        target_map: read_map(&mut reader, a.target_map.as_deref())?,
+        rest: a.rest,
+        ground: a.ground.params(),
+        output: a.out.encoding.options(),
+    };
+    let sources = Sources::fields(vec![
+        ("bvh".into(), display(&a.input)),
+        ("target".into(), display(&a.target)),
+    ]);
+    let answer = body.run(&limits).map_err(|e| sources.failure(e))?;
+    emit_clip(&a.out, &answer, None)
+}
