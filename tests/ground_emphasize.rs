@@ -18,7 +18,7 @@ use motionsmith::domain::gait::{
 };
 use motionsmith::domain::interrupt::Never;
 
-use common::data::{data_dir, labelled_walks};
+use common::data::{data_dir, train_default, training_walks};
 use common::ground::{root_xz, summary};
 
 const DIRECTIONS: [(&str, &str); 6] = [
@@ -82,21 +82,8 @@ fn stride_over_travel(b: &Bvh, floors: &Floors, cycle: f64) -> Vec<f64> {
 #[test]
 fn emphasised_walks_travel_as_far_as_their_strides_reach() {
     let Some(root) = data_dir() else { return };
-    let clips: Vec<TrainingClip> = labelled_walks(&root)
-        .into_iter()
-        .map(|w| TrainingClip {
-            name: format!("walk/{}", w.name),
-            bvh: bvh::parse(&w.text, &BvhLimits::default()).expect("walk parses"),
-            labels: w.labels,
-        })
-        .collect();
-    let model = gait::train(
-        &clips,
-        &TrainingOptions::default(),
-        &FeatureParams::default(),
-        &Never,
-    )
-    .expect("train");
+    let clips = training_walks(&root);
+    let model = train_default(&clips);
     let o = ContactOptions::default();
     let mut worst_ratio: Vec<f64> = Vec::new();
     let mut median_ratio: Vec<f64> = Vec::new();

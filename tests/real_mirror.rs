@@ -19,7 +19,7 @@ use motionsmith::domain::gait::{self, CycleMode, FeatureParams, TrainingClip, Tr
 use motionsmith::domain::interrupt::Never;
 use motionsmith::domain::mirror::{MirrorOptions, mirror};
 
-use common::data::{STYLES, clips_in, data_dir, labelled_walks, style_path};
+use common::data::{STYLES, clips_in, data_dir, style_path, train_default, training_walks};
 
 fn parse(text: &str) -> Bvh {
     bvh::parse(text, &BvhLimits::default()).expect("a real clip parses")
@@ -118,21 +118,8 @@ fn a_mirrored_right_hand_wave_cycles_on_left_arm_channels() {
 #[test]
 fn a_mirrored_walk_keeps_its_gender_and_age_scores() {
     let Some(root) = data_dir() else { return };
-    let clips: Vec<TrainingClip> = labelled_walks(&root)
-        .into_iter()
-        .map(|w| TrainingClip {
-            name: w.name,
-            bvh: parse(&w.text),
-            labels: w.labels,
-        })
-        .collect();
-    let model = gait::train(
-        &clips,
-        &TrainingOptions::default(),
-        &FeatureParams::default(),
-        &Never,
-    )
-    .expect("train");
+    let clips = training_walks(&root);
+    let model = train_default(&clips);
     // Scored as training cuts them (a cycle from wherever the
     // autocorrelation peaks), and phase-matched: the mirror of the cycle
     // cut half a stride later (whose left foot does what the original's

@@ -250,6 +250,16 @@ pub(super) fn warp_times(
             cost[i * width + k as usize]
         }
     };
+    // The cells a path may reach cell (i, j) from: (i - 1, j), (i - 1,
+    // j - 1) and (i, j - 1); outside the band or the grid, infinite.
+    let predecessors = |cost: &[f64], i: usize, j: isize| -> (f64, f64, f64) {
+        let (up, diag) = if i > 0 {
+            (at(cost, i - 1, j), at(cost, i - 1, j - 1))
+        } else {
+            (f64::INFINITY, f64::INFINITY)
+        };
+        (up, diag, at(cost, i, j - 1))
+    };
     for i in 0..n {
         for k in 0..width {
             let j = i as isize + k as isize - band as isize;
@@ -260,17 +270,7 @@ pub(super) fn warp_times(
             let prev = if i == 0 && j == 0 {
                 0.0
             } else {
-                let up = if i > 0 {
-                    at(&cost, i - 1, j)
-                } else {
-                    f64::INFINITY
-                };
-                let diag = if i > 0 {
-                    at(&cost, i - 1, j - 1)
-                } else {
-                    f64::INFINITY
-                };
-                let left = at(&cost, i, j - 1);
+                let (up, diag, left) = predecessors(&cost, i, j);
                 up.min(diag).min(left)
             };
             cost[i * width + k] = d + prev;
@@ -286,17 +286,7 @@ pub(super) fn warp_times(
         if i == 0 && j == 0 {
             break;
         }
-        let up = if i > 0 {
-            at(&cost, i - 1, j)
-        } else {
-            f64::INFINITY
-        };
-        let diag = if i > 0 {
-            at(&cost, i - 1, j - 1)
-        } else {
-            f64::INFINITY
-        };
-        let left = at(&cost, i, j - 1);
+        let (up, diag, left) = predecessors(&cost, i, j);
         if diag <= up && diag <= left {
             i -= 1;
             j -= 1;
