@@ -67,7 +67,7 @@ else
 fi
 
 status=0
-(cd web/e2e && node --test bvh.test.mjs) || status=1
+(cd web/e2e && node --test bvh.test.mjs scene.test.mjs) || status=1
 (cd web/e2e && BASE_URL="$base" SCREENSHOT="$shot" CHROMIUM="$chromium_bin" node preview.test.mjs) || status=1
 if [ "$status" != 0 ]; then
   log "failed; server log:"

@@ -1,6 +1,7 @@
 // The preview page: clips in, API calls out, a skeleton on a canvas.
 // No framework and nothing fetched from outside the service itself.
-import { parseBvh, forwardKinematics, clipFraming, bodyCentre, formatLabels, parseLabels } from './bvh.js';
+import { parseBvh, forwardKinematics, clipFraming, bodyCentre, formatLabels, parseLabels, toePoint } from './bvh.js';
+import { initScene } from './scene.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -57,7 +58,7 @@ async function api(method, path, { json, query } = {}) {
     const type = res.headers.get('content-type') || '';
     const body = await res.text();
     if (!res.ok) {
-      if (res.status === 404 && !/^\/v1\/(models|emphasize|score)/.test(url.pathname)) markMissing(method, url.pathname);
+      if (res.status === 404 && !/^\/v1\/(models|emphasize|score|variations)/.test(url.pathname)) markMissing(method, url.pathname);
       let doc = null;
       if (type.includes('json')) {
         try {
@@ -218,15 +219,6 @@ function addClip(name, text, { labels = {}, train = false, show = true, role = n
 }
 
 // ---------------------------------------------------------------- ground contact
-
-// The toe point of an ankle joint as the server finds it: the ankle's child
-// (its End Site when it has one), else the ankle's own End Site.
-function toePoint(clip, ankle) {
-  const kids = clip.joints.map((j, i) => (j.parent === ankle ? i : -1)).filter((i) => i >= 0);
-  const toe = kids.find((i) => /toe/i.test(clip.joints[i].name)) ?? kids[0];
-  if (toe === undefined) return (pose) => pose.ends[ankle];
-  return (pose) => pose.ends[toe] || pose.joints[toe];
-}
 
 // Keeps a report's `ground.contacts` with the clip, and where each contact
 // began (its footprint on the floor, from forward kinematics).
@@ -817,6 +809,7 @@ function init() {
   $('download-glb').addEventListener('click', () => run(downloadGlb));
   renderClips();
   discoverEndpoints();
+  initScene({ api, run, showReport, endpointAvailable, ApiProblem, clipFrom, state, colours: COLOURS, sideOf });
   requestAnimationFrame(tick);
   document.body.dataset.ready = 'true';
 }

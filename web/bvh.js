@@ -278,6 +278,15 @@ export function bodyCentre(pose, body) {
   return [c[0] / k, c[1] / k, c[2] / k];
 }
 
+// The toe point of an ankle joint as the server finds it: the ankle's child
+// (its End Site when it has one), else the ankle's own End Site.
+export function toePoint(clip, ankle) {
+  const kids = clip.joints.map((j, i) => (j.parent === ankle ? i : -1)).filter((i) => i >= 0);
+  const toe = kids.find((i) => /toe/i.test(clip.joints[i].name)) ?? kids[0];
+  if (toe === undefined) return (pose) => pose.ends[ankle];
+  return (pose) => pose.ends[toe] || pose.joints[toe];
+}
+
 /** A readable name for a labels object: "gender=female, age=old". */
 export function formatLabels(labels) {
   return Object.entries(labels || {})

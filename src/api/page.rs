@@ -38,6 +38,11 @@ const ASSETS: &[(&str, &str, &str)] = &[
         include_str!("../../web/bvh.js"),
     ),
     (
+        "scene.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../web/scene.js"),
+    ),
+    (
         "style.css",
         "text/css; charset=utf-8",
         include_str!("../../web/style.css"),
@@ -108,6 +113,7 @@ mod tests {
         }
         // app.js imports bvh.js relative to itself.
         assert!(ASSETS[0].2.contains("from './bvh.js'"));
+        assert!(ASSETS[0].2.contains("from './scene.js'"));
     }
 
     #[test]
@@ -136,6 +142,7 @@ mod tests {
             ("/", "text/html; charset=utf-8"),
             ("/assets/app.js", "text/javascript; charset=utf-8"),
             ("/assets/bvh.js", "text/javascript; charset=utf-8"),
+            ("/assets/scene.js", "text/javascript; charset=utf-8"),
             ("/assets/style.css", "text/css; charset=utf-8"),
         ] {
             let response = get(path).await;

@@ -11,6 +11,7 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { chromium } from 'playwright-core';
+import { parseBvh, forwardKinematics, clipFraming } from '../bvh.js';
 
 const BASE = process.env.BASE_URL;
 if (!BASE) {
@@ -113,6 +114,42 @@ async function canvasState(page) {
       h = Math.imul(h ^ (d[i] | (d[i + 1] << 8) | (d[i + 2] << 16) | (d[i + 3] << 24)), 16777619) >>> 0;
     }
     return { hash: h, ink };
+  });
+}
+
+// The lowest point of a clip's drawn body over all its frames (file units),
+// from the BVH text itself rather than from what the page says.
+function lowestBodyPoint(text) {
+  const clip = parseBvh(text);
+  const { body } = clipFraming(clip);
+  let lo = Infinity;
+  for (let f = 0; f < clip.frames; f++) {
+    const pose = forwardKinematics(clip, f);
+    pose.joints.forEach((p, i) => {
+      if (body[i]) lo = Math.min(lo, p[1]);
+    });
+    for (const e of pose.ends) if (e) lo = Math.min(lo, e[1]);
+  }
+  return lo;
+}
+
+// What the scene canvas says about its walkers.
+async function sceneState(page) {
+  return page.evaluate(() => {
+    const d = document.getElementById('scene').dataset;
+    const list = (s) => (s ? s.split(',') : []);
+    return {
+      walkers: Number(d.walkers),
+      frames: list(d.frames).map(Number),
+      positions: list(d.positions).map(Number),
+      floor: d.floor === '' ? NaN : Number(d.floor),
+      lowest: list(d.lowest).map(Number),
+      clips: list(d.clips),
+      cycles: list(d.cycles).map(Number),
+      waveWalker: d.waveWalker,
+      answers: window.motionsmithPreview.scene.answers,
+      texts: window.motionsmithPreview.scene.walkers.map((w) => w.text),
+    };
   });
 }
 
@@ -419,6 +456,123 @@ async function main() {
       assert(JSON.stringify(shown) === JSON.stringify(kinds), `plots shown: ${shown}, offered: ${kinds}`);
       assert(await page.locator('#plots-box').isVisible(), 'the plots box is hidden');
     });
+
+    const FLOOR_TOLERANCE = 1; // file units (cm): well under the 3 cm a touching foot may float
+    await check('the scene draws N walkers from variations after the slider is set', async () => {
+      need(endpoints, 'get /v1/synth', 'post /v1/analyze', 'post /v1/variations');
+      await page.click('#mode-scene');
+      await page.waitForFunction(() => window.motionsmithPreview.scene.answers > 0 || !document.getElementById('error').hidden);
+      await waitIdle(page);
+      // The demo model: trained here from eight synthetic walks of 30 to 36 frame cycles.
+      const answers = await page.evaluate(() => window.motionsmithPreview.scene.answers);
+      await page.selectOption('#scene-model', 'demo');
+      await page.locator('#scene-count').fill('7');
+      await page.waitForFunction((n) => {
+        const s = window.motionsmithPreview.scene;
+        return (s.answers > n && s.lastRequest && s.lastRequest.count === 7) || !document.getElementById('error').hidden;
+      }, answers);
+      await waitIdle(page);
+      const err = await errorText(page);
+      assert(!err, `error shown: ${err}`);
+      await page.waitForTimeout(100);
+      const s = await sceneState(page);
+      assert(s.walkers === 7 && s.clips.length === 7 && new Set(s.clips).size === 7, `walkers drawn: ${s.walkers}, clips ${s.clips}`);
+      assert(await page.locator('#scene').isVisible(), 'the scene canvas is hidden');
+      assert(!(await page.locator('#view').isVisible()), 'the clip canvas still shows');
+      // Individuals differ in cycle length (the demo's walks do).
+      assert(new Set(s.cycles).size > 1, `every walker has the same cycle: ${s.cycles}`);
+      const ink = await page.evaluate(() => {
+        const c = document.getElementById('scene');
+        const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+        let n = 0;
+        for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && d[i] + d[i + 1] + d[i + 2] < 450) n += 1;
+        return n;
+      });
+      assert(ink > 7 * 60, `only ${ink} dark pixels for 7 walkers`);
+    });
+
+    await check('the walkers move, each at its own pace', async () => {
+      need(endpoints, 'get /v1/synth', 'post /v1/analyze', 'post /v1/variations');
+      const a = await sceneState(page);
+      await page.waitForTimeout(500);
+      const b = await sceneState(page);
+      assert(a.walkers === b.walkers && a.walkers > 0, 'no walkers');
+      for (let i = 0; i < a.walkers; i++) {
+        assert(a.frames[i] !== b.frames[i], `walker ${i} stayed on frame ${a.frames[i]}`);
+        assert(a.positions[i] !== b.positions[i], `walker ${i} stayed at ${a.positions[i]}`);
+      }
+      const steps = a.positions.map((p, i) => b.positions[i] - p);
+      console.log(`        path positions moved by ${steps.map((x) => x.toFixed(1)).join(', ')} in 0.5 s`);
+    });
+
+    const onOneFloor = async () => {
+      const s = await sceneState(page);
+      assert(Number.isFinite(s.floor), `no floor: ${s.floor}`);
+      const lows = s.texts.map(lowestBodyPoint);
+      const worst = Math.max(...lows.map((l) => Math.abs(l - s.floor)));
+      console.log(`        floor ${s.floor.toFixed(3)}; lowest feet ${lows.map((l) => l.toFixed(3)).join(', ')}`);
+      assert(worst <= FLOOR_TOLERANCE, `a walker's feet are ${worst} from the floor at ${s.floor}`);
+      return s;
+    };
+    await check('all walkers stand on one floor', async () => {
+      need(endpoints, 'get /v1/synth', 'post /v1/analyze', 'post /v1/variations');
+      await onOneFloor();
+    });
+
+    await check('the conditioning controls re-request the walkers', async () => {
+      need(endpoints, 'get /v1/synth', 'post /v1/analyze', 'post /v1/variations');
+      const answers = await page.evaluate(() => window.motionsmithPreview.scene.answers);
+      await page.selectOption('#scene-attribute', 'stride');
+      await page.selectOption('#scene-toward', 'big');
+      await page.locator('#scene-spread').fill('0');
+      await page.locator('#scene-amount').fill('2');
+      await page.waitForFunction((n) => {
+        const s = window.motionsmithPreview.scene;
+        const f = s.lastRequest && s.lastRequest.features[0];
+        return (s.answers > n && f && f.amount === 2 && f.spread === 0) || !document.getElementById('error').hidden;
+      }, answers);
+      await waitIdle(page);
+      const err = await errorText(page);
+      assert(!err, `error shown: ${err}`);
+      const values = await page.evaluate(() => window.motionsmithPreview.scene.walkers.map((w) => w.report.features.stride.value));
+      assert(values.length === 7 && values.every((v) => Math.abs(v - 2) < 0.25), `stride values ${values}`);
+    });
+
+    await check('the wave button connects the chosen walker to a wave and swaps its clip', async () => {
+      need(endpoints, 'get /v1/synth', 'post /v1/analyze', 'post /v1/variations', 'post /v1/connect');
+      const before = await sceneState(page);
+      const chosen = 2;
+      await page.selectOption('#scene-walker', String(chosen));
+      await page.click('#scene-wave');
+      await page.waitForFunction(() => document.getElementById('scene').dataset.waveWalker !== '' || !document.getElementById('error').hidden);
+      await waitIdle(page);
+      const err = await errorText(page);
+      assert(!err, `error shown: ${err}`);
+      await page.waitForTimeout(100);
+      const after = await sceneState(page);
+      assert(after.waveWalker === String(chosen), `wave walker ${after.waveWalker}`);
+      const frames = (c) => Number(c.split(':')[1]);
+      assert(after.clips[chosen] !== before.clips[chosen], 'the chosen walker kept its clip');
+      assert(frames(after.clips[chosen]) > frames(before.clips[chosen]), `frames ${before.clips[chosen]} -> ${after.clips[chosen]}`);
+      for (let i = 0; i < before.clips.length; i++) {
+        if (i !== chosen) assert(after.clips[i] === before.clips[i], `walker ${i} changed too`);
+      }
+      // The connected clip is the walker's walk followed by the wave: longer by more than half the wave.
+      const wave = await (await serverFetch('/v1/synth?motion=wave-right-hand&skeleton=bandai')).text();
+      assert(frames(after.clips[chosen]) >= frames(before.clips[chosen]) + parseBvh(wave).frames / 2, `frames ${after.clips[chosen]}`);
+      assert(/^connect\nmethod: \w+, m = \d+/.test(await page.locator('#report').innerText()), 'no connect report');
+      await onOneFloor();
+    });
+
+    if (SCREENSHOT) {
+      await page.evaluate(() => window.scrollTo(0, 0));
+      await page.waitForTimeout(300);
+      const sceneShot = SCREENSHOT.replace(/\.png$/, '-scene.png');
+      await page.locator('.viewer').screenshot({ path: sceneShot });
+      console.log(`screenshot: ${sceneShot}`);
+    }
+    // Back to the single clip for the page's screenshot.
+    await page.click('#mode-clip');
 
     if (SCREENSHOT) {
       // Fold the synthetic-clip form so the picture shows clips, sliders and the walk.
