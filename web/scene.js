@@ -66,7 +66,7 @@ export function wrapPath(u, length) {
  * `width` x `height` pixels around the floor box and a body `tall` high.
  * `project` gives canvas pixels, `depth` grows toward the viewer.
  */
-export function sceneCamera({ uMin, uMax, wMin, wMax, tall }, width, height, yaw = -24, pitch = 24) {
+export function sceneCamera({ uMin, uMax, wMin, wMax, tall }, width, height, yaw = -14, pitch = 34) {
   const cy = Math.cos((yaw * Math.PI) / 180);
   const sy = Math.sin((yaw * Math.PI) / 180);
   const cp = Math.cos((pitch * Math.PI) / 180);
