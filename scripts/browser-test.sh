@@ -7,7 +7,7 @@
 # and the browser test, and stops the server.
 #
 #   scripts/browser-test.sh                   # screenshot to a temp file
-#   UPDATE_SCREENSHOT=1 scripts/browser-test.sh   # rewrite docs/preview.png
+#   UPDATE_SCREENSHOT=1 scripts/browser-test.sh   # rewrite docs/preview.png and docs/preview-scene.png
 #
 # Env: MOTIONSMITH_BIN (a built binary; default: cargo build, target/debug),
 # CHROMIUM (default /usr/bin/chromium), MOTIONSMITH_DATA (real-data unit test).
