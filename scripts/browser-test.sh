@@ -7,7 +7,7 @@
 # and the browser test, and stops the server.
 #
 #   scripts/browser-test.sh                   # screenshot to a temp file
-#   UPDATE_SCREENSHOT=1 scripts/browser-test.sh   # rewrite docs/preview.png
+#   UPDATE_SCREENSHOT=1 scripts/browser-test.sh   # rewrite docs/preview.png and docs/preview-scene.png
 #
 # Env: MOTIONSMITH_BIN (a built binary; default: cargo build, target/debug),
 # CHROMIUM (default /usr/bin/chromium), MOTIONSMITH_DATA (real-data unit test).
@@ -67,7 +67,7 @@ else
 fi
 
 status=0
-(cd web/e2e && node --test bvh.test.mjs) || status=1
+(cd web/e2e && node --test bvh.test.mjs scene.test.mjs) || status=1
 (cd web/e2e && BASE_URL="$base" SCREENSHOT="$shot" CHROMIUM="$chromium_bin" node preview.test.mjs) || status=1
 if [ "$status" != 0 ]; then
   log "failed; server log:"
