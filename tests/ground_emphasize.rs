@@ -9,13 +9,11 @@ mod common;
 
 use std::time::Instant;
 
-use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
+use motionsmith::domain::bvh::Bvh;
 use motionsmith::domain::contact::{
     ContactOptions, FeetSpec, Floors, foot_tracks, ground_report, ground_report_of,
 };
-use motionsmith::domain::gait::{
-    self, EmphasisRequest, FeatureParams, FeatureShift, TrainingClip, TrainingOptions,
-};
+use motionsmith::domain::gait::{self, EmphasisRequest, FeatureShift};
 use motionsmith::domain::interrupt::Never;
 
 use common::data::{data_dir, train_default, training_walks};

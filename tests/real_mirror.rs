@@ -15,7 +15,7 @@ use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
 use motionsmith::domain::contact::{ContactOptions, FeetSpec, foot_tracks, ground_report_of};
 use motionsmith::domain::cycle::{CycleOptions, extract_cycle, find_cycle};
 use motionsmith::domain::edit::{BlendAlign, BlendOptions, ClipAlignment, blend};
-use motionsmith::domain::gait::{self, CycleMode, FeatureParams, TrainingClip, TrainingOptions};
+use motionsmith::domain::gait::{self, CycleMode};
 use motionsmith::domain::interrupt::Never;
 use motionsmith::domain::mirror::{MirrorOptions, mirror};
 
