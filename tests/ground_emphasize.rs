@@ -16,17 +16,8 @@ use motionsmith::domain::contact::{
 use motionsmith::domain::gait::{self, EmphasisRequest, FeatureShift};
 use motionsmith::domain::interrupt::Never;
 
-use common::data::{data_dir, train_default, training_walks};
+use common::data::{EMPHASIS_DIRECTIONS, data_dir, train_default, training_walks};
 use common::ground::{root_xz, summary};
-
-const DIRECTIONS: [(&str, &str); 6] = [
-    ("gender", "female"),
-    ("gender", "male"),
-    ("age", "old"),
-    ("age", "young"),
-    ("energy", "high"),
-    ("energy", "low"),
-];
 
 /// Over every pair of successive plants of the same foot (contact runs
 /// away from the clip's ends, placed at their middle frame's toe), the
@@ -99,7 +90,7 @@ fn emphasised_walks_travel_as_far_as_their_strides_reach() {
         let floors = Floors::common(&[&input], o.floor_percentile);
         let own = ground_report_of(&input, &o, None, None, None).expect("input report");
         slide_in.push(own.measures.slide_per_contact_frame);
-        for (attribute, toward) in DIRECTIONS {
+        for (attribute, toward) in EMPHASIS_DIRECTIONS {
             let req = EmphasisRequest {
                 features: vec![FeatureShift {
                     attribute: attribute.into(),

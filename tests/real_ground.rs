@@ -18,13 +18,13 @@ use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
 use motionsmith::domain::contact::{
     ContactOptions, FeetSpec, Floors, foot_tracks, ground_report_of,
 };
-use motionsmith::domain::gait::{self, FeatureParams, GaitModel, TrainingClip, TrainingOptions};
+
 use motionsmith::domain::interrupt::Never;
 use motionsmith::ops::edit::{BlendInput, BlendRequest, ConnectRequest, LoopParams};
 use motionsmith::ops::gait::EmphasizeBody;
 use motionsmith::ops::ground::{GroundOut, MeasuresOut};
 
-use common::data::{STYLES, clips_in, data_dir, labelled_walks, style_path};
+use common::data::{EMPHASIS_DIRECTIONS, STYLES, clips_in, data_dir, style_path, walks_model};
 
 const SLIDE_CAP_CM: f64 = 0.30;
 const SLIDE_RATIO: f64 = 1.5;
@@ -152,41 +152,15 @@ impl Tally {
     }
 }
 
-fn walks(root: &Path) -> Vec<TrainingClip> {
-    labelled_walks(root)
-        .into_iter()
-        .map(|w| TrainingClip {
-            name: w.name,
-            bvh: parse(&w.text),
-            labels: w.labels,
-        })
-        .collect()
-}
-
 #[test]
 fn emphasised_walks_keep_their_feet_on_the_ground() {
     let Some(root) = data_dir() else { return };
-    let clips = walks(&root);
-    let model: GaitModel = gait::train(
-        &clips,
-        &TrainingOptions::default(),
-        &FeatureParams::default(),
-        &Never,
-    )
-    .expect("train");
-    let directions = [
-        ("gender", "female"),
-        ("gender", "male"),
-        ("age", "old"),
-        ("age", "young"),
-        ("energy", "high"),
-        ("energy", "low"),
-    ];
+    let (clips, model) = walks_model(&root);
     let mut tally = Tally::default();
-    for clip in &clips {
+    for clip in clips {
         let text = bvh::write(&clip.bvh);
         let input = input_slide(&[&clip.bvh]);
-        for (attribute, toward) in directions {
+        for (attribute, toward) in EMPHASIS_DIRECTIONS {
             let body: EmphasizeBody = serde_json::from_value(serde_json::json!({
                 "bvh": text,
                 "features": [{"attribute": attribute, "toward": toward, "amount": 3.0}],
@@ -195,7 +169,7 @@ fn emphasised_walks_keep_their_feet_on_the_ground() {
             .expect("an emphasize body");
             let what = format!("{} +3 SD {toward}", clip.name);
             let answer = body
-                .emphasize(&model, &limits(), &Never)
+                .emphasize(model, &limits(), &Never)
                 .unwrap_or_else(|e| panic!("{what}: {e:?}"));
             let (after, before) = measures(&answer.report.ground, &what);
             tally.add(&what, input, &after, &before);

@@ -101,6 +101,17 @@ pub fn walks_model(root: &Path) -> &'static (Vec<TrainingClip>, GaitModel) {
     })
 }
 
+/// The six +3 SD emphasis directions the ground-contact tests try: each
+/// group of gender and of age, and high and low energy.
+pub const EMPHASIS_DIRECTIONS: [(&str, &str); 6] = [
+    ("gender", "female"),
+    ("gender", "male"),
+    ("age", "old"),
+    ("age", "young"),
+    ("energy", "high"),
+    ("energy", "low"),
+];
+
 /// The seven styles of the Bandai Namco data set 2, in name order.
 pub const STYLES: [&str; 7] = [
     "active",
