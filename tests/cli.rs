@@ -93,6 +93,13 @@ fn label(i: usize, attribute: &str) -> &'static str {
     labelled(i).1[attribute].as_str().expect("a planted label")
 }
 
+/// The router's 200 answer to the synthetic walk posted raw to `path`.
+async fn walk_answer(path: &str) -> Vec<u8> {
+    let api = post_raw(&app(), path, walk_text()).await;
+    assert_eq!(api.status, StatusCode::OK, "{path}: {}", api.text());
+    api.body
+}
+
 #[tokio::test]
 async fn loop_with_extract_cycle_is_byte_identical_to_the_endpoint() {
     let cli = ok(&[
@@ -133,14 +140,10 @@ async fn json_output_is_the_endpoints_json_answer() {
 
     // A JSON-only operation: evaluate with a frame range.
     let cli = ok(&["evaluate", "--start-frame", "10", "--end-frame", "90", WALK]);
-    let api = post_raw(
-        &app(),
-        "/v1/evaluate?start_frame=10&end_frame=90",
-        walk_text(),
-    )
-    .await;
-    assert_eq!(api.status, StatusCode::OK, "{}", api.text());
-    assert_eq!(cli, api.body);
+    assert_eq!(
+        cli,
+        walk_answer("/v1/evaluate?start_frame=10&end_frame=90").await
+    );
 
     // Boolean options with a value, and the curve in the report.
     let cli = ok(&[
@@ -232,14 +235,11 @@ async fn plot_writes_the_endpoints_chart_to_a_file() {
         "--json",
         WALK,
     ]);
-    let api = post_raw(
-        &app(),
-        "/v1/loop?extract_cycle=true&cycles=3&plot=true&plot_channel=Hips.Xrotation",
-        walk_text(),
-    )
-    .await;
-    assert_eq!(api.status, StatusCode::OK, "{}", api.text());
-    assert_eq!(cli, api.body);
+    assert_eq!(
+        cli,
+        walk_answer("/v1/loop?extract_cycle=true&cycles=3&plot=true&plot_channel=Hips.Xrotation")
+            .await
+    );
     let answer: Value = serde_json::from_slice(&cli).unwrap();
     let svg = std::fs::read_to_string(&svg_path).unwrap();
     assert_eq!(answer["plot"].as_str(), Some(svg.as_str()));
@@ -373,14 +373,10 @@ async fn glb_gltf_and_portable_output_are_the_endpoints_bytes() {
         "0.02",
         WALK,
     ]);
-    let api = post_raw(
-        &app(),
-        "/v1/loop?extract_cycle=true&format=glb&unit_scale=0.02",
-        walk_text(),
-    )
-    .await;
-    assert_eq!(api.status, StatusCode::OK, "{}", api.text());
-    assert_eq!(cli, api.body);
+    assert_eq!(
+        cli,
+        walk_answer("/v1/loop?extract_cycle=true&format=glb&unit_scale=0.02").await
+    );
     assert_eq!(&cli[..4], b"glTF");
     // By the output file's extension.
     let file = dir.join("cycle.gltf");
