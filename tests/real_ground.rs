@@ -175,12 +175,10 @@ fn emphasised_walks_keep_their_feet_on_the_ground() {
             tally.add(&what, input, &after, &before);
         }
     }
-    // 15 of 1050: walks whose input barely slides (0.05 - 0.08 cm per
-    // contact frame) and, toward old, male or low energy, slide 1.5 - 3.0
-    // times as much after locking (at most 0.21 cm, under the 0.30 cap):
-    // their emphasised heels bob while the toe is down, and the foot
-    // turned about its pinned toe moves the ankle.
-    tally.report("emphasize", 15);
+    // 1 of 1050: exhausted_018 toward old slides 1.57x its input's 0.068 cm
+    // per contact frame (0.106, a third of the 0.30 cap): its emphasised
+    // toe strikes before the heel and the heel then rolls down about it.
+    tally.report("emphasize", 1);
 }
 
 #[test]

@@ -6,7 +6,10 @@
 //! its pin, the place the corrected point had at the contact's first frame
 //! (raised to the floor when it was under it), so nothing jumps at a strike;
 //! the pin fixes the point's ground position and its lowest height, so a
-//! heel rising before lift-off rises as captured.
+//! heel rising before lift-off rises as captured (a rise that comes back
+//! down within the contact, a bob, is held down). A toe flat on the floor
+//! while its heel is in contact is pinned too, even when it moves too fast
+//! in the clip to count as a contact of its own.
 //! A point out of contact while the other point of its foot is pinned
 //! follows that point's correction (the foot moves as one piece); a point
 //! with neither pinned has no correction of its own. Whenever a point's
@@ -203,6 +206,39 @@ fn keep_foot_length(
     }
 }
 
+/// Per frame, the lowest height (clip units) the point still comes down to
+/// before its contact ends (its own height out of contact). A point that
+/// rises in contact and comes back down (an emphasised heel bobbing while
+/// the toe is down) stays down: with both points of a rigid foot pinned
+/// over the ground a bob can only slide one of them. A rise that lasts to
+/// the contact's end (the heel rolling off) is kept as captured.
+fn lowest_ahead_in_contact(points: &[[f64; 3]], on: &[bool]) -> Vec<f64> {
+    let mut lowest: Vec<f64> = points.iter().map(|q| q[1]).collect();
+    for f in (0..lowest.len().saturating_sub(1)).rev() {
+        if on[f] && on[f + 1] {
+            lowest[f] = lowest[f].min(lowest[f + 1]);
+        }
+    }
+    lowest
+}
+
+/// A toe counts as down on a pinned heel within this share of the contact
+/// height over its floor: flat on the floor, not still swinging down about
+/// the heel (pinning that would drag the heel).
+const TOE_DOWN: f64 = 0.25;
+
+/// `on` with the toe also in contact wherever the ankle is and the toe is
+/// down (at most `toe_top`, clip units): a toe flat on the floor but moving
+/// too fast to count as a contact in the clip would, following the pinned
+/// heel, slow into one in the output and slide there.
+fn toe_down_on_pinned_heel(toe: &[[f64; 3]], on: &PointContacts, toe_top: f64) -> PointContacts {
+    let mut out = on.clone();
+    for (f, t) in out.toe.iter_mut().enumerate() {
+        *t = *t || (on.ankle[f] && toe[f][1] <= toe_top);
+    }
+    out
+}
+
 /// Where one frame's foot really goes: `realize(f, ankle, toe)` takes
 /// the frame's wanted ankle and toe (world, clip units) and gives the
 /// positions the leg reaches (floors, foot rigidity, the leg's reach).
@@ -223,6 +259,7 @@ fn corrections(
 ) -> ([Vec<Vector3<f64>>; 2], usize) {
     let n = points[0].len();
     let orig = |p: usize, f: usize| Vector3::from(points[p][f]);
+    let lowest_ahead = [0, 1].map(|p| lowest_ahead_in_contact(&points[p], on.point(p)));
     let mut c: [Vec<Vector3<f64>>; 2] = [Vec::with_capacity(n), Vec::with_capacity(n)];
     let mut state = [0, 1].map(|_| PointState {
         rule: Rule::Free,
@@ -257,7 +294,7 @@ fn corrections(
                 // have to catch it up.
                 Rule::Pinned => {
                     let mut w = pin - orig(p, g);
-                    w.y = w.y.max(0.0);
+                    w.y = pin.y.max(lowest_ahead[p][g]) - orig(p, g).y;
                     w
                 }
                 Rule::Follow => c[other][g],
@@ -412,13 +449,12 @@ pub fn foot_lock(
                 }
             }
         };
-        let (c, pinned) = corrections(
-            &tracks.points[s],
+        let on = toe_down_on_pinned_heel(
+            &tracks.points[s][1],
             &before.contacts.feet[s],
-            floor,
-            release_frames,
-            &mut realize,
+            floor[1] + TOE_DOWN * before.thresholds.height,
         );
+        let (c, pinned) = corrections(&tracks.points[s], &on, floor, release_frames, &mut realize);
         pinned_frames += pinned;
         for (f, (lp, solution)) in poses[s].iter().zip(&solved).enumerate() {
             let Some(LegSolution { ik, foot_turn }) = solution else {

@@ -106,7 +106,23 @@ fn a_sliding_walk_is_pinned_where_each_foot_struck() {
     assert!(r.before.contact_frames >= 30, "{:?}", r.before);
     assert!(r.before.slide_per_contact_frame > 0.1, "{:?}", r.before);
     assert_eq!(r.unreachable_frames, 0);
-    assert_eq!(r.pinned_frames, r.before.contact_frames);
+    // Every contact frame is pinned, and so is a toe flat on the floor
+    // while its heel is in contact.
+    let (input, contacts) = input_contacts(&b, &r.floors, &o);
+    let toe_top = |s: usize| {
+        r.floors.toe[s] + super::TOE_DOWN * Thresholds::scaled(&o.contact, input.leg_length).height
+    };
+    let toe_pinned = [0, 1].map(|s| {
+        super::toe_down_on_pinned_heel(&input.points[s][1], &contacts.feet[s], toe_top(s)).toe
+    });
+    let toe_down_on_heel: usize = (0..2)
+        .map(|s| {
+            (0..input.frames())
+                .filter(|&f| toe_pinned[s][f] && !contacts.feet[s].toe[f])
+                .count()
+        })
+        .sum();
+    assert_eq!(r.pinned_frames, r.before.contact_frames + toe_down_on_heel);
     // Pinned but for the heel rolling off about the toe (see below).
     let pinned = slide_where_pinned(&b, &out, &r.floors, &o, CYCLE);
     assert!(pinned < ROLLING_SLIDE, "{pinned}");
@@ -123,7 +139,7 @@ fn a_sliding_walk_is_pinned_where_each_foot_struck() {
     let tracks = foot_tracks(&out, &FeetSpec::default()).unwrap();
     let mut runs_seen = 0;
     let mut rolled = 0;
-    for s in 0..2 {
+    for (s, toe_pinned) in toe_pinned.iter().enumerate() {
         for run in runs(&contacts.feet[s].ankle) {
             runs_seen += 1;
             // The pin is where the output's ankle is at the strike (it may
@@ -133,7 +149,7 @@ fn a_sliding_walk_is_pinned_where_each_foot_struck() {
             for f in run {
                 let p = tracks.points[s][0][f];
                 let off = (p[0] - strike[0]).hypot(p[2] - strike[2]);
-                if contacts.feet[s].toe[f] {
+                if toe_pinned[f] {
                     // Turned about the pinned toe, the foot stays rigid.
                     let foot = |t: &[[f64; 3]], a: &[[f64; 3]]| {
                         (0..3)
