@@ -105,7 +105,8 @@ pub struct VariationsBody {
 pub struct VariationReport {
     /// Its place in the batch, from 0.
     pub index: usize,
-    /// Its scores on each component (numbered from 1), as drawn.
+    /// Its scores on each component (numbered from 1): the drawn ones on
+    /// the model's phase, as `POST /v1/score` reads its walk back.
     pub scores: Vec<f64>,
     /// Where it sits on each attribute axis (scored on the model).
     pub features: BTreeMap<String, FeatureValue>,

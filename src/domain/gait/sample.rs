@@ -583,9 +583,6 @@ mod tests {
             assert_eq!(walk.bvh.frames, 3 * walk.cycle_frames);
             assert!(walk.phase_offset_frames < walk.cycle_frames);
             assert_eq!(walk.score.scores.len(), p.scores.len());
-            for (a, b) in walk.score.scores.iter().zip(&p.scores) {
-                assert!((a - b).abs() < 1e-6 * (1.0 + b.abs()), "{a} {b}");
-            }
             // Whole cycles: a cycle later, every rotation repeats.
             let layout = walk.bvh.channel_layout();
             for c in (0..layout.len()).filter(|&c| layout[c].1.is_rotation()) {
@@ -595,5 +592,56 @@ mod tests {
             }
         }
         assert!(base.walk(&people[0], 0, &feet).is_err());
+    }
+
+    #[test]
+    fn a_walk_reports_the_scores_that_score_reads_back() {
+        let model = model();
+        let base = super::super::WalkBase::new(model).expect("base");
+        let f = model.frames;
+        let frame_time = base.reference_cycle().frame_time;
+        let people = sample(
+            model,
+            &SampleRequest {
+                count: 40,
+                seed: 5,
+                ..SampleRequest::default()
+            },
+        )
+        .expect("sample");
+        let feet = crate::domain::contact::FeetSpec::default();
+        let mut off_phase = 0;
+        for p in &people {
+            // One cycle of F frames from phase zero: no resampling, so the
+            // walk scored whole is the walk's vector exactly.
+            let one = Individual {
+                duration_s: f as f64 * frame_time,
+                phase: 0.0,
+                ..p.clone()
+            };
+            let walk = base.walk(&one, 1, &feet).expect("walk");
+            assert_eq!(walk.cycle_frames, f);
+            let read = super::super::score(
+                model,
+                &walk.bvh,
+                Some(super::super::CycleMode::Whole),
+                &crate::domain::interrupt::Never,
+            )
+            .expect("score");
+            for (a, b) in walk.score.scores.iter().zip(&read.scores) {
+                assert!((a - b).abs() < 1e-6 * (1.0 + b.abs()), "{a} {b}");
+            }
+            let drawn = model.pca.reconstruct(&p.scores).expect("reconstruct");
+            if super::super::best_phase(&drawn, &model.mean_vector, f) != 0 {
+                off_phase += 1;
+            } else {
+                for (a, b) in walk.score.scores.iter().zip(&p.scores) {
+                    assert!((a - b).abs() < 1e-6 * (1.0 + b.abs()), "{a} {b}");
+                }
+            }
+        }
+        // Draws that best match the mean walk a frame off exist, and are
+        // reported on the model's phase.
+        assert!(off_phase > 0, "no draw off the model's phase");
     }
 }

@@ -18,7 +18,7 @@ use super::emphasize::{MAX_OUTPUT_FRAMES, RootFromLegs, synthesise};
 use super::model::{CycleMode, GaitModel, TrainingError};
 use super::sample::Individual;
 use super::score::{ClipScore, EmphasisError, clip_score};
-use super::vectorise::roll;
+use super::vectorise::{best_phase, roll};
 
 /// Most cycles in one walk.
 pub const MAX_WALK_CYCLES: usize = 20;
@@ -46,7 +46,8 @@ pub struct Walk {
     pub cycle_frames: usize,
     /// Frames of its cycle skipped at the start (its phase offset).
     pub phase_offset_frames: usize,
-    /// The individual in the model: its scores, features and speed.
+    /// The individual in the model: its scores, features and speed, on
+    /// the model's phase (as [`super::score`] reads the walk back).
     pub score: ClipScore,
     /// What the legs gave the root (`None` when no legs were found).
     pub root_from_legs: Option<RootFromLegs>,
@@ -105,8 +106,16 @@ impl<'m> WalkBase<'m> {
                 ),
             });
         }
-        let score = clip_score(model, &x, frames as f64 * frame_time)?;
         let f = model.frames;
+        // The walk scored as score reads it back: scoring rolls a cycle onto
+        // the model's phase by the whole-frame shift that best matches the
+        // mean walk, and a Gaussian draw is not held to that phase as the
+        // training rows are (174 of the 175 real walks' rows are on it, 9
+        // of 50 draws are a frame of F off). On the model's phase those 9
+        // score differently on the components that carry timing (RMS over
+        // the 50: 0.75 SD on component 10, 1.1 SD on component 12).
+        let on_phase = roll(&x, f, best_phase(&x, &model.mean_vector, f));
+        let score = clip_score(model, &on_phase, frames as f64 * frame_time)?;
         let x_reference_phase = roll(&x, f, (f - self.shift % f) % f);
         let offset = ((individual.phase.clamp(0.0, 1.0) * frames as f64) as usize) % frames;
         // One cycle more than asked, cut at the offset: still whole cycles.
