@@ -1,7 +1,7 @@
 //! Mirroring and phase-aligned blending on the shared Bandai Namco clips
 //! (issue 16's acceptance): every clip mirrored twice comes back, a
 //! mirrored right-hand wave waves with the left arm, a mirrored walk keeps
-//! its gender and age scores, and two walks started half a cycle apart
+//! its gender and age scores on a model trained with the mirrors, and two walks started half a cycle apart
 //! blend with their feet planted once their phases are aligned.
 //!
 //! Run with `--nocapture` for the measured numbers.
@@ -15,9 +15,11 @@ use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
 use motionsmith::domain::contact::{ContactOptions, FeetSpec, foot_tracks, ground_report_of};
 use motionsmith::domain::cycle::{CycleOptions, extract_cycle, find_cycle};
 use motionsmith::domain::edit::{BlendAlign, BlendOptions, ClipAlignment, blend};
-use motionsmith::domain::gait::{self, CycleMode};
+use motionsmith::domain::gait::{self, training_cycle_options};
 use motionsmith::domain::interrupt::Never;
-use motionsmith::domain::mirror::{MirrorOptions, mirror};
+use motionsmith::domain::mirror::{MirrorOptions, MirrorReport, mirror};
+use motionsmith::domain::motion::world_positions;
+use motionsmith::ops::analyze::with_mirrors;
 
 use common::data::{STYLES, clips_in, data_dir, style_path, train_default, training_walks};
 
@@ -29,10 +31,35 @@ fn read(path: &Path) -> Bvh {
     parse(&std::fs::read_to_string(path).expect("readable"))
 }
 
+/// Largest distance (cm) between a joint of the mirrored clip and its
+/// partner's world position in the clip reflected by the report's axis.
+fn world_misfit(clip: &Bvh, mirrored: &Bvh, report: &MirrorReport) -> f64 {
+    let index = |name: &str| clip.joint_index(name).expect("a reported joint");
+    let mut partner: Vec<usize> = (0..clip.joints.len()).collect();
+    for (l, r) in &report.pairs {
+        let (l, r) = (index(l), index(r));
+        partner[l] = r;
+        partner[r] = l;
+    }
+    let axis = report.axis.index();
+    let (a, b) = (world_positions(clip), world_positions(mirrored));
+    let mut worst: f64 = 0.0;
+    for (pa, pb) in a.iter().zip(&b) {
+        for (j, q) in pb.iter().enumerate() {
+            let mut p = pa[partner[j]];
+            p[axis] = -p[axis];
+            let d = (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>().sqrt();
+            worst = worst.max(d);
+        }
+    }
+    worst
+}
+
 #[test]
-fn every_real_clip_mirrored_twice_is_itself_within_1e_9_degrees() {
+fn every_real_clip_mirrored_twice_is_itself_within_1e_9_degrees_and_once_is_its_reflection() {
     let Some(root) = data_dir() else { return };
     let mut worst: f64 = 0.0;
+    let mut world: f64 = 0.0;
     let mut count = 0;
     for content in ["walk", "run", "wave-right-hand"] {
         for path in clips_in(&root.join(content)) {
@@ -46,6 +73,7 @@ fn every_real_clip_mirrored_twice_is_itself_within_1e_9_degrees() {
                 report.pairs
             );
             assert!(report.unmatched.is_empty());
+            world = world.max(world_misfit(&clip, &once, &report));
             let (twice, _) = mirror(&once, &MirrorOptions::default()).expect("mirror back");
             let off = twice
                 .values
@@ -58,7 +86,11 @@ fn every_real_clip_mirrored_twice_is_itself_within_1e_9_degrees() {
             count += 1;
         }
     }
-    eprintln!("{count} clips mirrored twice: largest difference {worst:e} (degrees or cm)");
+    eprintln!(
+        "{count} clips mirrored twice: largest difference {worst:e} (degrees or cm); \
+         mirrored once, joints off their partners' reflected world positions by {world:e} cm at most"
+    );
+    assert!(world <= 1e-9, "{world}");
     assert_eq!(count, 175 + 14 + 14);
 }
 
@@ -115,49 +147,91 @@ fn a_mirrored_right_hand_wave_cycles_on_left_arm_channels() {
     assert!(shares[shares.len() / 2] >= 0.5, "{shares:?}");
 }
 
+/// The style of a walk named `walk/dataset-2_walk_<style>_NNN.bvh`.
+fn style_of(name: &str) -> &str {
+    name.split('_').nth(2).unwrap_or("")
+}
+
 #[test]
-fn a_mirrored_walk_keeps_its_gender_and_age_scores() {
+fn a_mirrored_walk_keeps_its_gender_and_age_scores_on_the_mirror_augmented_model() {
     let Some(root) = data_dir() else { return };
     let clips = training_walks(&root);
-    let model = train_default(&clips);
-    // Scored as training cuts them (a cycle from wherever the
-    // autocorrelation peaks), and phase-matched: the mirror of the cycle
-    // cut half a stride later (whose left foot does what the original's
-    // right foot did at the same moment of the cycle) against the cut.
+    // The model of the 175 walks learns the walks' own one-sidedness: the
+    // gender axis separates feminine from masculine walks, and the
+    // feminine walks hold the left elbow bent (52 degrees on average
+    // against 24 on the right), so the axis reads part of "female" off the
+    // left arm and a mirrored feminine walk scores up to 0.73 SD more
+    // male; age separates elderly from youthful walks, whose left elbows
+    // are bent 7 and 16 degrees more than the right, up to 0.47 SD. The
+    // walks that move more than 0.2 SD are the 27 feminine and the 27
+    // youthful ones (and one active walk on gender): the styles with the
+    // most one-sided arms. The mirror is exact (world positions reflected
+    // to 2e-13 cm, the same cycle cut on every walk), so the fix is the
+    // model's: trained with each walk's mirror too (analyze's
+    // `mirror: true`), it has no side to prefer, and every walk and its
+    // mirror score within 0.013 SD on gender and 0.049 on age.
+    let one_sided = train_default(&clips);
+    let augmented = train_default(&with_mirrors(clips.clone()).expect("mirrors"));
     let attributes = ["gender", "age"];
-    let mut default_cut: Vec<Vec<f64>> = vec![Vec::new(), Vec::new()];
-    let mut matched: Vec<Vec<f64>> = vec![Vec::new(), Vec::new()];
-    let cut_options = CycleOptions {
-        trim_end: false,
-        ..CycleOptions::default()
-    };
+    let mut gaps: [[Vec<(f64, String)>; 2]; 2] = Default::default();
+    let o = training_cycle_options();
     for clip in &clips {
         let (mirrored, _) = mirror(&clip.bvh, &MirrorOptions::default()).expect("mirror");
-        let a = gait::score(&model, &clip.bvh, None, &Never).expect("score");
-        let b = gait::score(&model, &mirrored, None, &Never).expect("score mirror");
-        let (cut, later) = cycle_and_half_later(&clip.bvh, &cut_options);
-        let (later_mirrored, _) = mirror(&later, &MirrorOptions::default()).expect("mirror");
-        let whole = Some(CycleMode::Whole);
-        let c = gait::score(&model, &cut, whole, &Never).expect("score cut");
-        let d = gait::score(&model, &later_mirrored, whole, &Never).expect("score");
-        for (k, attribute) in attributes.iter().enumerate() {
-            let value = |s: &gait::ClipScore| s.features[*attribute].value;
-            default_cut[k].push((value(&a) - value(&b)).abs());
-            matched[k].push((value(&c) - value(&d)).abs());
+        // The same cut: the mirror permutes channels and flips signs,
+        // which leaves the autocorrelation as it was.
+        let (_, cut) = extract_cycle(&clip.bvh, &o, &Never).expect("cycle");
+        let (_, cut_mirrored) = extract_cycle(&mirrored, &o, &Never).expect("cycle");
+        assert_eq!(
+            (cut.start_frame, cut.period_frames),
+            (cut_mirrored.start_frame, cut_mirrored.period_frames),
+            "{}",
+            clip.name
+        );
+        for (m, model) in [&one_sided, &augmented].into_iter().enumerate() {
+            let a = gait::score(model, &clip.bvh, None, &Never).expect("score");
+            let b = gait::score(model, &mirrored, None, &Never).expect("score mirror");
+            for (k, attribute) in attributes.iter().enumerate() {
+                let gap = (b.features[*attribute].value - a.features[*attribute].value).abs();
+                gaps[m][k].push((gap, clip.name.clone()));
+            }
         }
     }
-    let spread = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        (v[v.len() / 2], v[v.len() * 9 / 10], v[v.len() - 1])
-    };
+    for (m, label) in ["175 walks", "175 walks and their mirrors"]
+        .iter()
+        .enumerate()
+    {
+        for (k, attribute) in attributes.iter().enumerate() {
+            let v = &mut gaps[m][k];
+            v.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let over: Vec<&str> = v
+                .iter()
+                .filter(|g| g.0 > 0.2)
+                .map(|g| style_of(&g.1))
+                .collect();
+            let mut styles: Vec<(&str, usize)> = Vec::new();
+            for s in &over {
+                match styles.iter_mut().find(|(n, _)| n == s) {
+                    Some(e) => e.1 += 1,
+                    None => styles.push((s, 1)),
+                }
+            }
+            eprintln!(
+                "model of {label}, {attribute}: |mirrored - original| SD median {:.3} / 90th {:.3} / max {:.3} ({}); \
+                 above 0.2: {} walks {styles:?}",
+                v[v.len() / 2].0,
+                v[v.len() * 9 / 10].0,
+                v[v.len() - 1].0,
+                v[v.len() - 1].1,
+                over.len(),
+            );
+        }
+    }
     for (k, attribute) in attributes.iter().enumerate() {
-        let (m0, p0, w0) = spread(&mut default_cut[k]);
-        let (m1, p1, w1) = spread(&mut matched[k]);
-        eprintln!(
-            "{attribute}: |mirrored - original| over 175 walks, SD (median / 90th / max): \
-             cut where training cuts {m0:.3} / {p0:.3} / {w0:.3}; phase-matched {m1:.3} / {p1:.3} / {w1:.3}"
-        );
-        assert!(m1 <= 0.2, "{attribute}: phase-matched median {m1:.3} SD");
+        let (worst, name) = &gaps[1][k][gaps[1][k].len() - 1];
+        assert!(*worst <= 0.2, "{attribute}: {name} moves {worst:.3} SD");
+        // The one-sided model: the median walk keeps its scores, the
+        // one-armed styles do not.
+        assert!(gaps[0][k][gaps[0][k].len() / 2].0 <= 0.2, "{attribute}");
     }
 }
 
