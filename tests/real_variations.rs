@@ -1,7 +1,7 @@
 //! Sampled individuals of the model of the 175 real walks
 //! (`$MOTIONSMITH_DATA`; issue 16): 50 walkers pairwise distinct by more
-//! than the closest two training walks, their component variances within
-//! 30% of the model's, every one on the ground (slide at most 0.30 cm per
+//! than the closest two training walks, their component variances (drawn,
+//! and scored back from the written walks) within 30% of the model's, every one on the ground (slide at most 0.30 cm per
 //! contact frame, each toe slower than 5 cm/s in every cycle, no toe more
 //! than 1 cm under the floor), the same seed giving the same bytes, and
 //! sampling conditioned toward female at 1.5 standard deviations with a
@@ -13,7 +13,7 @@
 mod common;
 
 use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
-use motionsmith::domain::gait::{self, GaitModel, Representation};
+use motionsmith::domain::gait::{self, GaitModel, Representation, SampleRequest};
 use motionsmith::domain::interrupt::Never;
 use motionsmith::ops::answer::{ClipFormat, OutputOptions};
 use motionsmith::ops::gait::ScoreBody;
@@ -126,62 +126,77 @@ fn fifty_walkers_are_distinct_spread_like_the_training_set_and_on_the_ground() {
     );
 
     // The spread of each component as drawn, and as the written walks
-    // score. Scoring a written walk re-cuts its cycle by autocorrelation,
-    // resamples it to F frames and sees the foot locking's leg changes:
-    // that noise (its RMS in standard deviations of the component, printed)
-    // adds variance, so the written walks are held to the bound only on
-    // the components it leaves below half a standard deviation.
+    // score back. The report gives each walk's scores on the model's
+    // phase, as score reads it; score then differs from the report by the
+    // noise printed (RMS over the 50, in SD of the component). Most of it
+    // is score's own: it aligns a cycle to the model to the nearest of F =
+    // 31 frames, and the timing components are that sensitive to the
+    // rest (a training walk's own cut, half an input frame later, moves by
+    // 0.88 SD RMS on component 10, 1.24 on 12, 0.55 on 14). Foot locking's
+    // leg changes add 0.4 to 0.9 SD (in quadrature) on components 8, 10,
+    // 12, 13 and 15.
+    // Writing the decimals, the cycle re-cut (it finds each walk's own
+    // cycle length) and the root from the legs (outside the model) add
+    // nothing measurable. The variances stay near the model's; with other
+    // seeds one of the timing components can land outside 30% (1.35 on
+    // component 10 with seed 2, 1.70 on component 12 with seed 9).
     let k = model.pca.components.len();
+    let drawn = gait::sample(
+        model,
+        &SampleRequest {
+            count: 50,
+            seed: 7,
+            ..SampleRequest::default()
+        },
+    )
+    .expect("sample");
     let scored: Vec<Vec<f64>> = walks
         .iter()
         .map(|w| gait::score(model, w, None, &Never).expect("score").scores)
         .collect();
-    let mut worst: (f64, f64) = (0.0, 0.0);
-    let mut held = 0;
+    let (mut worst_drawn, mut worst_written): (f64, f64) = (0.0, 0.0);
     for c in 0..k {
-        let drawn: Vec<f64> = answer
+        let want = model.pca.explained_variance[c];
+        let draws: Vec<f64> = drawn.iter().map(|i| i.scores[c]).collect();
+        let reported: Vec<f64> = answer
             .variations
             .iter()
             .map(|v| v.report.scores[c])
             .collect();
         let written: Vec<f64> = scored.iter().map(|s| s[c]).collect();
-        let want = model.pca.explained_variance[c];
-        let noise = (drawn
+        let noise = (reported
             .iter()
             .zip(&written)
             .map(|(d, w)| (d - w) * (d - w))
             .sum::<f64>()
             / (50.0 * want))
             .sqrt();
-        let (rd, rw) = (variance(&drawn) / want, variance(&written) / want);
+        let (rd, rr, rw) = (
+            variance(&draws) / want,
+            variance(&reported) / want,
+            variance(&written) / want,
+        );
         eprintln!(
-            "component {}: variance drawn {rd:.3}, written {rw:.3} of the model's; \
-             rescoring noise {noise:.2} sd",
+            "component {}: variance drawn {rd:.3}, reported {rr:.3}, written and scored {rw:.3} \
+             of the model's; report to score noise {noise:.2} sd",
             c + 1
         );
-        worst.0 = worst.0.max((rd - 1.0).abs());
+        worst_drawn = worst_drawn.max((rd - 1.0).abs());
+        worst_written = worst_written.max((rw - 1.0).abs());
         assert!(
             (rd - 1.0).abs() <= 0.30,
             "component {}: drawn {rd:.3}",
             c + 1
         );
-        if noise < 0.5 {
-            held += 1;
-            worst.1 = worst.1.max((rw - 1.0).abs());
-            assert!(
-                (rw - 1.0).abs() <= 0.30,
-                "component {}: written {rw:.3}",
-                c + 1
-            );
-        }
+        assert!(
+            (rw - 1.0).abs() <= 0.30,
+            "component {}: written {rw:.3}",
+            c + 1
+        );
     }
     eprintln!(
-        "largest variance ratio error: drawn {:.3} (all {k}), written {:.3} ({held} components)",
-        worst.0, worst.1
-    );
-    assert!(
-        held >= k / 2,
-        "only {held} components score back within 0.5 sd"
+        "largest variance ratio error over the {k} components: drawn {worst_drawn:.3}, \
+         written {worst_written:.3}"
     );
 
     // On the ground, every one of them.
