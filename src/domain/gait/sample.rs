@@ -564,19 +564,28 @@ mod tests {
         ));
     }
 
-    #[test]
-    fn a_walk_is_whole_cycles_from_its_phase() {
+    /// The synthetic model's walk base and `count` individuals of `seed`.
+    fn base_and_people(
+        count: usize,
+        seed: u64,
+    ) -> (super::super::WalkBase<'static>, Vec<Individual>) {
         let model = model();
         let base = super::super::WalkBase::new(model).expect("base");
         let people = sample(
             model,
             &SampleRequest {
-                count: 3,
-                seed: 2,
+                count,
+                seed,
                 ..SampleRequest::default()
             },
         )
         .expect("sample");
+        (base, people)
+    }
+
+    #[test]
+    fn a_walk_is_whole_cycles_from_its_phase() {
+        let (base, people) = base_and_people(3, 2);
         let feet = crate::domain::contact::FeetSpec::default();
         for p in &people {
             let walk = base.walk(p, 3, &feet).expect("walk");
@@ -597,18 +606,9 @@ mod tests {
     #[test]
     fn a_walk_reports_the_scores_that_score_reads_back() {
         let model = model();
-        let base = super::super::WalkBase::new(model).expect("base");
+        let (base, people) = base_and_people(40, 5);
         let f = model.frames;
         let frame_time = base.reference_cycle().frame_time;
-        let people = sample(
-            model,
-            &SampleRequest {
-                count: 40,
-                seed: 5,
-                ..SampleRequest::default()
-            },
-        )
-        .expect("sample");
         let feet = crate::domain::contact::FeetSpec::default();
         let mut off_phase = 0;
         for p in &people {
