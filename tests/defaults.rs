@@ -68,6 +68,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
     let contacts = ("contacts", DEFAULT_CONTACTS.to_string());
     let foot_lock = ("foot_lock", DEFAULT_FOOT_LOCK.to_string());
     let root_motion = ("root_motion", name_of(RootMotionParam::default()));
+    let target_rest = ("target_rest", name_of(RestPoseParam::default()));
     let ground = vec![contacts.clone(), foot_lock.clone(), root_motion.clone()];
     let feet = match walker.feet {
         FootModel::Planted => "planted",
@@ -109,6 +110,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
                 contacts.clone(),
                 foot_lock.clone(),
                 root_motion.clone(),
+                target_rest.clone(),
             ],
         ),
         (
@@ -123,6 +125,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
                 contacts.clone(),
                 foot_lock.clone(),
                 root_motion.clone(),
+                target_rest.clone(),
             ],
         ),
         (
@@ -133,6 +136,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
                 contacts.clone(),
                 foot_lock.clone(),
                 root_motion.clone(),
+                target_rest.clone(),
             ],
         ),
         (
@@ -167,6 +171,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
                 contacts.clone(),
                 foot_lock.clone(),
                 root_motion.clone(),
+                target_rest.clone(),
             ],
         ),
         (
@@ -182,6 +187,8 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
         ),
         // The shared ground options' schemas (flattened into each edit's).
         ("ground", ground),
+        // The edits' shared `target` options.
+        ("target", vec![target_rest]),
         (
             "synth",
             vec![
@@ -326,6 +333,7 @@ fn operation_of(name: &str) -> Option<&'static str> {
         ("RetargetBody", "retarget"),
         ("/v1/retarget", "retarget"),
         ("SkeletonMapBody", "skeleton-map"),
+        ("TargetParams", "target"),
         ("/v1/skeleton/map", "skeleton-map"),
     ];
     if name.starts_with("/v1/models/") && name.contains("/plots/") {

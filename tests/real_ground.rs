@@ -257,6 +257,7 @@ fn blended_walks_stay_on_one_floor() {
             rotation: None,
             align: None,
             ground: Default::default(),
+            target: Default::default(),
             output: Default::default(),
         };
         let what = format!("{style} + {}", STYLES[(k + 1) % STYLES.len()]);

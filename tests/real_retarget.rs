@@ -4,6 +4,11 @@
 //! leg length within 5%, and slides at most 1.5x the source's per contact
 //! frame, in leg lengths.
 //!
+//! And a real walk emphasized +3 SD female on the Mixamo-like skeleton
+//! (`target`) scores, once retargeted back into the model's skeleton with
+//! the Mixamo-like rest pose (`bvh_rest`), where the same emphasis on the
+//! model's skeleton scores, within 0.3 SD.
+//!
 //! Run with `--nocapture` for the measured numbers.
 
 #[allow(dead_code)]
@@ -15,7 +20,12 @@ use motionsmith::domain::humanoid::{self, Bone};
 use motionsmith::domain::retarget::{self, RestPose, RetargetOptions};
 use motionsmith::domain::synth::{self, WalkerParams, walker};
 
-use common::data::{clips_in, data_dir};
+use motionsmith::domain::gait::CycleMode;
+use motionsmith::domain::interrupt::Never;
+use motionsmith::ops::gait::{EmphasizeBody, FeatureShiftIn, ScoreBody};
+use motionsmith::ops::retarget::TargetParams;
+
+use common::data::{clips_in, data_dir, labelled_walks, walks_model};
 use common::ground::{root_xz, summary};
 
 const KEPT: f64 = 0.05;
@@ -108,5 +118,101 @@ fn real_walks_keep_cadence_stride_and_feet_on_other_skeletons() {
         eprintln!("{name}: stride over leg change {}", summary(strides, 4));
         eprintln!("{name}: slide over source {}", summary(slides, 3));
     }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Gender feature (SD toward female) of `bvh` scored as one whole cycle,
+/// retargeted into the model's skeleton from `rest`'s when on another.
+fn gender_of(
+    model: &motionsmith::domain::gait::GaitModel,
+    bvh: &Bvh,
+    rest: Option<&str>,
+) -> (f64, bool) {
+    let s = ScoreBody {
+        model_id: None,
+        model: None,
+        bvh: bvh::write(bvh),
+        bvh_rest: rest.map(str::to_string),
+        cycle: Some(CycleMode::Whole),
+    }
+    .score(model, &BvhLimits::default(), &Never)
+    .expect("scores");
+    let g = &s.features["gender"];
+    let toward_female = if g.toward == "female" {
+        g.value
+    } else {
+        -g.value
+    };
+    (toward_female, s.retargeted.is_some())
+}
+
+fn emphasized(
+    model: &motionsmith::domain::gait::GaitModel,
+    text: &str,
+    target: Option<&str>,
+) -> Bvh {
+    let body = EmphasizeBody {
+        model_id: None,
+        model: None,
+        bvh: Some(text.to_string()),
+        bvh_rest: None,
+        features: vec![FeatureShiftIn {
+            attribute: "gender".into(),
+            toward: "female".into(),
+            amount: 3.0,
+        }],
+        components: Vec::new(),
+        speed: None,
+        mode: None,
+        cycles: None,
+        cycle: None,
+        ground: Default::default(),
+        target: TargetParams {
+            target: target.map(str::to_string),
+            ..TargetParams::default()
+        },
+        output: Default::default(),
+    };
+    let answer = body
+        .emphasize(model, &BvhLimits::default(), &Never)
+        .expect("emphasizes");
+    assert_eq!(answer.report.on_target.is_some(), target.is_some());
+    answer.clip
+}
+
+const WITHIN_SD: f64 = 0.3;
+
+#[test]
+fn real_walks_emphasized_onto_mixamo_score_as_on_the_models_skeleton() {
+    let Some(root) = data_dir() else { return };
+    let (_, model) = walks_model(&root);
+    let mixamo = bvh::write(&synth::mixamo_like());
+    let (mut gaps, mut gaps_first_frame, mut failures) = (Vec::new(), Vec::new(), Vec::new());
+    let walks = labelled_walks(&root);
+    assert_eq!(walks.len(), 175);
+    for walk in &walks {
+        let plain = emphasized(model, &walk.text, None);
+        let on_mixamo = emphasized(model, &walk.text, Some(&mixamo));
+        assert_eq!(on_mixamo.joints.len(), 26, "{}", walk.name);
+        let (want, retargeted) = gender_of(model, &plain, None);
+        assert!(!retargeted);
+        let (got, retargeted) = gender_of(model, &on_mixamo, Some(&mixamo));
+        assert!(retargeted);
+        let gap = got - want;
+        gaps.push(gap);
+        // The rolls read in the clip's own first frame, as before `bvh_rest`.
+        gaps_first_frame.push(gender_of(model, &on_mixamo, None).0 - want);
+        if gap.abs() > WITHIN_SD {
+            failures.push(format!("{}: {want:+.3} SD, on Mixamo {got:+.3}", walk.name));
+        }
+    }
+    eprintln!(
+        "gender on Mixamo and back minus on the model's skeleton (SD): {}",
+        summary(gaps, 3)
+    );
+    eprintln!(
+        "the same, Mixamo rolls read in the clip's first frame: {}",
+        summary(gaps_first_frame, 3)
+    );
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

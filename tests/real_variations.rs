@@ -273,6 +273,7 @@ fn walkers_conditioned_toward_female_score_there_through_score() {
             model_id: None,
             model: None,
             bvh: v.bvh.clone(),
+            bvh_rest: None,
             cycle: None,
         }
         .score(model, &limits, &Never)

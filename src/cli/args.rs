@@ -321,6 +321,22 @@ impl GroundArgs {
     }
 }
 
+/// The skeleton an edit's result is delivered on (the endpoints'
+/// `target`, `target_map` and `target_rest`).
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct TargetArgs {
+    /// Deliver the result on this skeleton: any BVH file on it. The result
+    /// is retargeted onto it, then the ground options run on it.
+    #[arg(long, value_name = "FILE")]
+    pub target: Option<PathBuf>,
+    /// The target's map (JSON), when its names are not recognised.
+    #[arg(long, value_name = "FILE")]
+    pub target_map: Option<PathBuf>,
+    /// The target's rest pose: first_frame (default), t or a.
+    #[arg(long, value_parser = api_value::<RestPoseParam>)]
+    pub target_rest: Option<RestPoseParam>,
+}
+
 /// The seam chart of loop and connect (the endpoints' `plot` and
 /// `plot_channel`).
 #[derive(Debug, Clone, PartialEq, Args)]
@@ -370,6 +386,8 @@ pub struct LoopArgs {
     pub limits: ParserLimits,
     #[command(flatten)]
     pub ground: GroundArgs,
+    #[command(flatten)]
+    pub target: TargetArgs,
 }
 
 /// `motionsmith connect`.
@@ -402,6 +420,8 @@ pub struct ConnectArgs {
     pub limits: ParserLimits,
     #[command(flatten)]
     pub ground: GroundArgs,
+    #[command(flatten)]
+    pub target: TargetArgs,
 }
 
 /// `motionsmith blend`.
@@ -430,6 +450,8 @@ pub struct BlendArgs {
     pub limits: ParserLimits,
     #[command(flatten)]
     pub ground: GroundArgs,
+    #[command(flatten)]
+    pub target: TargetArgs,
 }
 
 /// `motionsmith evaluate`.
@@ -532,6 +554,12 @@ pub struct EmphasizeArgs {
     pub limits: ParserLimits,
     #[command(flatten)]
     pub ground: GroundArgs,
+    /// When the input is on another skeleton than the model's: any BVH file
+    /// on the input's skeleton whose first frame is its rest pose.
+    #[arg(long, value_name = "FILE")]
+    pub bvh_rest: Option<PathBuf>,
+    #[command(flatten)]
+    pub target: TargetArgs,
 }
 
 /// `motionsmith score`.
@@ -545,6 +573,10 @@ pub struct ScoreArgs {
     /// How to cut the input: auto or whole (default: the model's training setting).
     #[arg(long, value_parser = api_value::<CycleMode>)]
     pub cycle: Option<CycleMode>,
+    /// When the input is on another skeleton than the model's: any BVH file
+    /// on the input's skeleton whose first frame is its rest pose.
+    #[arg(long, value_name = "FILE")]
+    pub bvh_rest: Option<PathBuf>,
     #[command(flatten)]
     pub out: JsonOutput,
     #[command(flatten)]
@@ -582,6 +614,10 @@ pub struct RetargetArgs {
     /// The target's rest pose: first_frame (default), t or a.
     #[arg(long, value_parser = api_value::<RestPoseParam>)]
     pub rest: Option<RestPoseParam>,
+    /// Any BVH file on the input's skeleton whose first frame is its rest
+    /// pose (default the input's first frame).
+    #[arg(long, value_name = "FILE")]
+    pub bvh_rest: Option<PathBuf>,
     #[command(flatten)]
     pub out: ClipOutput,
     #[command(flatten)]

@@ -410,7 +410,8 @@ fn extract_cycle(a: ExtractCycleArgs) -> Result<(), Failure> {
 
 fn loop_clip(a: LoopArgs) -> Result<(), Failure> {
     let limits = a.limits.limits();
-    let clip = Reader::default().clip(&a.input, &limits)?;
+    let mut reader = Reader::default();
+    let clip = reader.clip(&a.input, &limits)?;
     let params = LoopParams {
         method: a.method,
         m: a.m,
@@ -422,6 +423,7 @@ fn loop_clip(a: LoopArgs) -> Result<(), Failure> {
         plot: a.seam_plot.plot.is_some().then_some(true),
         plot_channel: a.seam_plot.plot_channel.clone(),
         ground: a.ground.params(),
+        target: skeletons::target_params(&mut reader, &a.target, &limits)?,
     };
     let answer = params
         .loop_clip(clip, &limits, &Never)
@@ -443,6 +445,7 @@ fn connect(a: ConnectArgs) -> Result<(), Failure> {
         plot: a.seam_plot.plot.is_some().then_some(true),
         plot_channel: a.seam_plot.plot_channel.clone(),
         ground: a.ground.params(),
+        target: skeletons::target_params(&mut reader, &a.target, &limits)?,
         output: a.out.encoding.options(),
     };
     let sources = Sources::fields(vec![
@@ -480,6 +483,7 @@ fn blend(a: BlendArgs) -> Result<(), Failure> {
         rotation: a.rotation,
         align: a.align,
         ground: a.ground.params(),
+        target: skeletons::target_params(&mut reader, &a.target, &limits)?,
         output: a.out.encoding.options(),
     };
     let sources = Sources::motions(&a.inputs);
@@ -676,6 +680,7 @@ fn emphasize(a: EmphasizeArgs) -> Result<(), Failure> {
         model_id: None,
         model: None,
         bvh,
+        bvh_rest: skeletons::optional_text(&mut reader, a.bvh_rest.as_deref(), &limits)?,
         features: a.features.clone(),
         components: a.components.clone(),
         speed: a.speed,
@@ -683,6 +688,7 @@ fn emphasize(a: EmphasizeArgs) -> Result<(), Failure> {
         cycles: a.cycles,
         cycle: a.cycle,
         ground: a.ground.params(),
+        target: skeletons::target_params(&mut reader, &a.target, &limits)?,
         output: a.out.encoding.options(),
     };
     // Errors naming no field are about the request (an unknown attribute,
@@ -705,6 +711,7 @@ fn score(a: ScoreArgs) -> Result<(), Failure> {
         model_id: None,
         model: None,
         bvh: reader.text(&a.input, &limits)?,
+        bvh_rest: skeletons::optional_text(&mut reader, a.bvh_rest.as_deref(), &limits)?,
         cycle: a.cycle,
     };
     // Every error is about the clip (no cycle found, say).

@@ -3,10 +3,11 @@
 
 use std::path::Path;
 
-use super::args::{RetargetArgs, SkeletonMapArgs};
+use super::args::{RetargetArgs, SkeletonMapArgs, TargetArgs};
 use super::{Failure, Reader, Sources, display, emit_clip, emit_json};
+use crate::domain::bvh::BvhLimits;
 use crate::ops::problem::Problem;
-use crate::ops::retarget::{RetargetBody, SkeletonMapBody};
+use crate::ops::retarget::{RetargetBody, SkeletonMapBody, TargetParams};
 
 /// A humanoid map file (JSON), or none.
 fn read_map(
@@ -47,6 +48,7 @@ pub(super) fn retarget(a: RetargetArgs) -> Result<(), Failure> {
         map: read_map(&mut reader, a.map.as_deref())?,
         target_map: read_map(&mut reader, a.target_map.as_deref())?,
         rest: a.rest,
+        bvh_rest: optional_text(&mut reader, a.bvh_rest.as_deref(), &limits)?,
         ground: a.ground.params(),
         output: a.out.encoding.options(),
     };
@@ -56,4 +58,26 @@ pub(super) fn retarget(a: RetargetArgs) -> Result<(), Failure> {
     ]);
     let answer = body.run(&limits).map_err(|e| sources.failure(e))?;
     emit_clip(&a.out, &answer, None)
+}
+
+/// The text of an optional BVH file.
+pub(super) fn optional_text(
+    reader: &mut Reader,
+    path: Option<&Path>,
+    limits: &BvhLimits,
+) -> Result<Option<String>, Failure> {
+    path.map(|p| reader.text(p, limits)).transpose()
+}
+
+/// The edits' `target` options from their flags (files read here).
+pub(super) fn target_params(
+    reader: &mut Reader,
+    a: &TargetArgs,
+    limits: &BvhLimits,
+) -> Result<TargetParams, Failure> {
+    Ok(TargetParams {
+        target: optional_text(reader, a.target.as_deref(), limits)?,
+        target_map: read_map(reader, a.target_map.as_deref())?,
+        target_rest: a.target_rest,
+    })
 }

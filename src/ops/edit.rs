@@ -10,6 +10,7 @@ use super::answer::{ClipAnswer, OutputOptions};
 use super::ground::{self, ContactParams, Ground, GroundOut, GroundParams};
 use super::parse_clip;
 use super::problem::Problem;
+use super::retarget::{RetargetedOnto, TargetParams};
 use crate::domain::bvh::{Bvh, BvhLimits};
 use crate::domain::contact;
 use crate::domain::cycle::{CycleOptions, extract_cycle};
@@ -177,6 +178,8 @@ pub struct LoopParams {
     pub plot_channel: Option<String>,
     #[serde(flatten)]
     pub ground: GroundParams,
+    #[serde(flatten)]
+    pub target: TargetParams,
 }
 
 impl LoopParams {
@@ -200,6 +203,7 @@ impl LoopParams {
             max_frames: limits.max_frames,
             ..d
         };
+        let target = self.target.parse(limits)?;
         let (cycle, start) = if self.extract_cycle.unwrap_or(false) {
             let (cycle, report) = extract_cycle(&clip, &CycleOptions::default(), interrupt)
                 .map_err(|e| Problem::unprocessable(e.to_string()).with_type("cycle/not-found"))?;
@@ -217,13 +221,17 @@ impl LoopParams {
             floors: floor.as_ref(),
             cycle_frames: Some(r.cycle_frames as f64),
         };
-        let (out, ground) = ground::apply(out, &plan, at)?;
+        // With a target the plot shows the loop on the input's skeleton.
+        let looped = target.as_ref().map(|_| out.clone());
+        let (out, ground, on_target) =
+            self.target.deliver(target.as_ref(), out, None, &plan, at)?;
         let svg = self
             .plot
             .unwrap_or(false)
             .then(|| {
                 let channel = self.plot_channel.as_deref();
-                plot::loop_plot(&cycle, &out, &r.seam_frames, r.method.name(), channel)
+                let plotted = looped.as_ref().unwrap_or(&out);
+                plot::loop_plot(&cycle, plotted, &r.seam_frames, r.method.name(), channel)
             })
             .transpose()?;
         let report = LoopReport {
@@ -237,6 +245,7 @@ impl LoopParams {
             seam_frames: r.seam_frames,
             scores: (&r.scores).into(),
             ground,
+            on_target,
         };
         Ok(ClipAnswer {
             clip: out,
@@ -278,6 +287,9 @@ pub struct LoopReport {
     /// Foot contacts, measures and foot locking (on the input's floor).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ground: Option<GroundOut>,
+    /// Present with `target`: the result was delivered on it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub on_target: Option<RetargetedOnto>,
 }
 
 /// JSON request of `POST /v1/connect`.
@@ -312,6 +324,8 @@ pub struct ConnectRequest {
     #[serde(flatten)]
     pub ground: GroundParams,
     #[serde(flatten)]
+    pub target: TargetParams,
+    #[serde(flatten)]
     pub output: OutputOptions,
 }
 
@@ -335,6 +349,7 @@ impl ConnectRequest {
         };
         let first = parse_clip(&self.first, limits).map_err(|e| e.in_field("first"))?;
         let second = parse_clip(&self.second, limits).map_err(|e| e.in_field("second"))?;
+        let target = self.target.parse(limits)?;
         let (out, r) = edit::connect(&first, &second, &o)?;
         // With foot locking the connect has found the common floor already.
         let floor = match &r.floor {
@@ -342,7 +357,15 @@ impl ConnectRequest {
             None if plan.wants_feet() => contact::common_floor(&[&first, &second], &plan.feet),
             None => None,
         };
-        let (out, ground) = ground::apply(out, &plan, Ground::on(floor.as_ref()))?;
+        // With a target the plot shows the connection on the input's skeleton.
+        let connected = target.as_ref().map(|_| out.clone());
+        let (out, ground, on_target) = self.target.deliver(
+            target.as_ref(),
+            out,
+            None,
+            &plan,
+            Ground::on(floor.as_ref()),
+        )?;
         let svg = self
             .plot
             .unwrap_or(false)
@@ -351,7 +374,7 @@ impl ConnectRequest {
                 plot::connect_plot(
                     &first,
                     &second,
-                    &out,
+                    connected.as_ref().unwrap_or(&out),
                     r.seam_frame,
                     r.method.name(),
                     channel,
@@ -367,6 +390,7 @@ impl ConnectRequest {
             heading_turn_deg: r.heading_turn_deg,
             scores: (&r.scores).into(),
             ground,
+            on_target,
         };
         Ok(ClipAnswer {
             clip: out,
@@ -394,6 +418,9 @@ pub struct ConnectReport {
     /// Foot contacts, measures and foot locking (on one floor of both clips).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ground: Option<GroundOut>,
+    /// Present with `target`: the result was delivered on it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub on_target: Option<RetargetedOnto>,
 }
 
 /// One clip of a blend.
@@ -522,6 +549,8 @@ pub struct BlendRequest {
     #[serde(flatten)]
     pub ground: GroundParams,
     #[serde(flatten)]
+    pub target: TargetParams,
+    #[serde(flatten)]
     pub output: OutputOptions,
 }
 
@@ -544,6 +573,9 @@ pub struct BlendReport {
     /// Foot contacts, measures and foot locking (on one floor of all clips).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ground: Option<GroundOut>,
+    /// Present with `target`: the result was delivered on it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub on_target: Option<RetargetedOnto>,
 }
 
 impl BlendRequest {
@@ -572,6 +604,7 @@ impl BlendRequest {
                     .map_err(|e| e.in_field(&format!("motions[{k}].bvh")))
             })
             .collect::<Result<Vec<_>, Problem>>()?;
+        let target = self.target.parse(limits)?;
         let refs: Vec<(&Bvh, f64)> = clips.iter().map(|(c, w)| (c, *w)).collect();
         let (out, r) = edit::blend(&refs, &o)?;
         // With foot locking the blend has found the common floor already.
@@ -583,7 +616,13 @@ impl BlendRequest {
             }
             None => None,
         };
-        let (out, ground) = ground::apply(out, &plan, Ground::on(floor.as_ref()))?;
+        let (out, ground, on_target) = self.target.deliver(
+            target.as_ref(),
+            out,
+            None,
+            &plan,
+            Ground::on(floor.as_ref()),
+        )?;
         let report = BlendReport {
             frames: r.frames,
             weights: r.weights,
@@ -601,6 +640,7 @@ impl BlendRequest {
                 _ => Vec::new(),
             },
             ground,
+            on_target,
         };
         Ok(ClipAnswer {
             clip: out,

@@ -11,9 +11,12 @@ use utoipa::ToSchema;
 
 use super::analyze::CycleModeDoc;
 use super::answer::{ClipAnswer, OutputOptions};
-use super::ground::{self, Ground, GroundOut, GroundParams};
+use super::ground::{Ground, GroundOut, GroundParams};
 use super::parse_clip;
 use super::problem::Problem;
+use super::retarget::{
+    RetargetedInto, RetargetedOnto, TargetParams, into_skeleton_of, model_reference, parse_rest_of,
+};
 use crate::domain::bvh::BvhLimits;
 use crate::domain::contact;
 use crate::domain::gait::{
@@ -58,9 +61,16 @@ pub struct EmphasizeBody {
     #[serde(default)]
     #[schema(value_type = Option<Object>)]
     pub model: Option<GaitModel>,
-    /// The clip to emphasise; without it, the model's mean walk.
+    /// The clip to emphasise; without it, the model's mean walk. A clip on
+    /// another skeleton than the model's is retargeted into the model's
+    /// first (see `retargeted` in the report).
     #[serde(default)]
     pub bvh: Option<String>,
+    /// When `bvh` is on another skeleton: any clip on that skeleton whose
+    /// first frame is its rest pose (default `bvh`'s own first frame), as
+    /// in `POST /v1/retarget`.
+    #[serde(default)]
+    pub bvh_rest: Option<String>,
     #[serde(default)]
     pub features: Vec<FeatureShiftIn>,
     #[serde(default)]
@@ -84,6 +94,8 @@ pub struct EmphasizeBody {
     pub cycle: Option<CycleMode>,
     #[serde(flatten)]
     pub ground: GroundParams,
+    #[serde(flatten)]
+    pub target: TargetParams,
     #[serde(flatten)]
     pub output: OutputOptions,
 }
@@ -128,9 +140,20 @@ pub struct EmphasizeReport {
     pub input_cycle_frames: usize,
     pub output_cycle_frames: usize,
     pub cycles: usize,
-    /// Foot contacts, measures and foot locking (on the input's floor).
+    /// Foot contacts, measures and foot locking (on the input's floor, or
+    /// on the target's own).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ground: Option<GroundOut>,
+    /// Present when `bvh` was on another skeleton than the model's: it was
+    /// retargeted into the model's skeleton (its reference clip's first
+    /// frame the rest pose) before emphasis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub retargeted: Option<RetargetedInto>,
+    /// Present with `target`: the result was delivered on it, retargeted
+    /// from the model's skeleton (its reference clip's first frame the
+    /// rest pose).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub on_target: Option<RetargetedOnto>,
 }
 
 /// The score request.
@@ -142,6 +165,12 @@ pub struct ScoreBody {
     #[schema(value_type = Option<Object>)]
     pub model: Option<GaitModel>,
     pub bvh: String,
+    /// When `bvh` is on another skeleton: any clip on that skeleton whose
+    /// first frame is its rest pose (default `bvh`'s own first frame), as
+    /// in `POST /v1/retarget`. Give the `target` an emphasis was delivered
+    /// on to score it as the model's skeleton had it.
+    #[serde(default)]
+    pub bvh_rest: Option<String>,
     /// `auto` or `whole` (default: the model's training setting).
     #[serde(default)]
     #[schema(value_type = Option<CycleModeDoc>)]
@@ -161,7 +190,7 @@ pub struct ScoreResponse {
     /// was retargeted into the model's skeleton (its reference clip's first
     /// frame the rest pose) before scoring.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub retargeted: Option<super::retarget::RetargetedInto>,
+    pub retargeted: Option<RetargetedInto>,
 }
 
 impl EmphasizeBody {
@@ -175,10 +204,20 @@ impl EmphasizeBody {
         limits: &BvhLimits,
         interrupt: &dyn Interrupt,
     ) -> Result<ClipAnswer<EmphasizeReport>, Problem> {
-        let input = match &self.bvh {
-            Some(text) => Some(parse_clip(text, limits).map_err(|e| e.in_field("bvh"))?),
-            None => None,
+        let (input, retargeted) = match &self.bvh {
+            Some(text) => {
+                let clip = parse_clip(text, limits).map_err(|e| e.in_field("bvh"))?;
+                let rest = parse_rest_of(self.bvh_rest.as_deref(), &clip, "bvh_rest", limits)?;
+                let (clip, retargeted) = into_skeleton_of(clip, model, rest.as_ref())?;
+                (Some(clip), retargeted)
+            }
+            None => (None, None),
         };
+        let target = self.target.parse(limits)?;
+        let model_rest = target
+            .as_ref()
+            .map(|_| model_reference(model))
+            .transpose()?;
         let plan = self.ground.plan();
         let d = EmphasisRequest::default();
         let req = EmphasisRequest {
@@ -215,9 +254,13 @@ impl EmphasizeBody {
             floors: floor.as_ref(),
             cycle_frames: Some(out.output_cycle_frames as f64),
         };
-        let (clip, ground) = ground::apply(out.bvh, &plan, at)?;
+        let (clip, ground, on_target) =
+            self.target
+                .deliver(target.as_ref(), out.bvh, model_rest.as_ref(), &plan, at)?;
         let report = EmphasizeReport {
             ground,
+            retargeted,
+            on_target,
             features_before: values(&out.before.features),
             features_after: values(&out.after.features),
             scores_before: out.before.scores,
@@ -245,7 +288,8 @@ impl ScoreBody {
         interrupt: &dyn Interrupt,
     ) -> Result<ScoreResponse, Problem> {
         let clip = parse_clip(&self.bvh, limits).map_err(|e| e.in_field("bvh"))?;
-        let (clip, retargeted) = super::retarget::into_skeleton_of(clip, model)?;
+        let rest = parse_rest_of(self.bvh_rest.as_deref(), &clip, "bvh_rest", limits)?;
+        let (clip, retargeted) = into_skeleton_of(clip, model, rest.as_ref())?;
         let s = gait::score(model, &clip, self.cycle, interrupt)?;
         Ok(ScoreResponse {
             retargeted,

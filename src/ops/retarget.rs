@@ -10,10 +10,12 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::answer::{ClipAnswer, OutputOptions};
-use super::ground::{self, Ground, GroundOut, GroundParams};
+use super::ground::{self, Ground, GroundOut, GroundParams, GroundPlan};
 use super::parse_clip;
 use super::problem::Problem;
 use crate::domain::bvh::{Bvh, BvhLimits};
+use crate::domain::contact::{self, FeetSpec};
+use crate::domain::gait::GaitModel;
 use crate::domain::humanoid::{self, Bone, HumanoidMap, MapError, ResolvedMap};
 use crate::domain::retarget::{self, RestPose, RetargetError, RetargetOptions, RetargetReport};
 
@@ -139,6 +141,12 @@ pub struct RetargetBody {
     /// `first_frame` (default), `t` or `a`.
     #[serde(default)]
     pub rest: Option<RestPoseParam>,
+    /// Any clip on `bvh`'s skeleton whose first frame is that skeleton's
+    /// rest pose (default: `bvh`'s own first frame). Bone rolls are matched
+    /// between the two rest poses, so give each skeleton one rest pose: a
+    /// clip retargeted away and back with them returns unchanged.
+    #[serde(default)]
+    pub bvh_rest: Option<String>,
     /// Ground options; the target's ankle joints come from its map unless
     /// `left_foot`/`right_foot` name them.
     #[serde(flatten)]
@@ -187,12 +195,15 @@ pub struct Retargeted {
 
 /// `clip` onto `target` with the maps given or found (errors name `field`
 /// and `target_field`), no foot locking (the caller's ground plan does it).
+/// `source_rest` is a clip on `clip`'s skeleton whose first frame is that
+/// skeleton's rest pose (default `clip`'s first frame).
 pub fn retarget_clip(
     clip: &Bvh,
     map: Option<&HumanoidMap>,
     target: &Bvh,
     target_map: Option<&HumanoidMap>,
     rest: RestPose,
+    source_rest: Option<&Bvh>,
 ) -> Result<Retargeted, Problem> {
     let map = humanoid::resolve(clip, map)
         .map_err(|e| in_field_if_unset(map_problem(e, "map"), "bvh"))?;
@@ -201,6 +212,7 @@ pub fn retarget_clip(
     let o = RetargetOptions {
         rest,
         foot_lock: None,
+        source_rest: source_rest.map(|r| r.frame(0).to_vec()),
     };
     let (out, report) = retarget::retarget(clip, &map, target, &target_map, &o)?;
     Ok(Retargeted {
@@ -209,6 +221,28 @@ pub fn retarget_clip(
         target_map,
         report,
     })
+}
+
+/// The rest clip `text` of field `field`, which must be on `clip`'s
+/// skeleton and have a frame.
+pub fn parse_rest_of(
+    text: Option<&str>,
+    clip: &Bvh,
+    field: &str,
+    limits: &BvhLimits,
+) -> Result<Option<Bvh>, Problem> {
+    let Some(text) = text else {
+        return Ok(None);
+    };
+    let rest = parse_clip(text, limits).map_err(|e| e.in_field(field))?;
+    if !rest.same_skeleton(clip) || rest.frames == 0 {
+        return Err(Problem::unprocessable(format!(
+            "`{field}` must be a clip with a frame on the skeleton of the clip it is the rest pose of"
+        ))
+        .with_type("retarget/unusable-skeleton")
+        .in_field(field));
+    }
+    Ok(Some(rest))
 }
 
 /// `p` in `field` unless it names a field already.
@@ -227,17 +261,19 @@ impl RetargetBody {
         let clip = parse_clip(&self.bvh, limits).map_err(|e| e.in_field("bvh"))?;
         let target = parse_clip(&self.target, limits).map_err(|e| e.in_field("target"))?;
         let rest = self.rest.unwrap_or_default();
+        let source_rest = parse_rest_of(self.bvh_rest.as_deref(), &clip, "bvh_rest", limits)?;
         let done = retarget_clip(
             &clip,
             self.map.as_ref(),
             &target,
             self.target_map.as_ref(),
             rest.into(),
+            source_rest.as_ref(),
         )?;
         let mut plan = self.ground.plan();
-        let foot = |b: Bone| done.target_map.map.joint(b).map(str::to_string);
-        plan.feet.left = plan.feet.left.clone().or_else(|| foot(Bone::LeftFoot));
-        plan.feet.right = plan.feet.right.clone().or_else(|| foot(Bone::RightFoot));
+        let feet = feet_of(&done.target_map);
+        plan.feet.left = plan.feet.left.clone().or(feet.left);
+        plan.feet.right = plan.feet.right.clone().or(feet.right);
         let (out, ground) = ground::apply(done.clip, &plan, Ground::on(None))?;
         let r = &done.report;
         Ok(ClipAnswer {
@@ -273,34 +309,22 @@ pub struct RetargetedInto {
 }
 
 /// `clip` as is when it is on `model`'s skeleton, else retargeted into it
-/// (the model's reference cycle as target, its first frame the rest pose,
-/// feet locked) with what was done.
+/// (the model's reference cycle as target, its first frame the rest pose;
+/// `rest` the first frame of which is the rest pose of `clip`'s skeleton,
+/// default `clip`'s first frame; feet locked) with what was done.
 pub fn into_skeleton_of(
     clip: Bvh,
-    model: &crate::domain::gait::GaitModel,
+    model: &GaitModel,
+    rest: Option<&Bvh>,
 ) -> Result<(Bvh, Option<RetargetedInto>), Problem> {
-    let reference = model
-        .reference()
-        .map_err(|e| Problem::unprocessable(e.to_string()).with_type("models/invalid"))?;
+    let reference = model_reference(model)?;
     if clip.same_skeleton(&reference) {
         return Ok((clip, None));
     }
-    let done = retarget_clip(&clip, None, &reference, None, RestPose::FirstFrame)?;
-    let spec = crate::domain::contact::FeetSpec {
-        left: done
-            .target_map
-            .map
-            .joint(Bone::LeftFoot)
-            .map(str::to_string),
-        right: done
-            .target_map
-            .map
-            .joint(Bone::RightFoot)
-            .map(str::to_string),
-    };
+    let done = retarget_clip(&clip, None, &reference, None, RestPose::FirstFrame, rest)?;
     let clip = if done.clip.frames >= 3 {
-        let o = crate::domain::contact::FootLockOptions::default();
-        crate::domain::contact::foot_lock(&done.clip, &spec, None, None, &o)
+        let o = contact::FootLockOptions::default();
+        contact::foot_lock(&done.clip, &feet_of(&done.target_map), None, None, &o)
             .map(|(locked, _)| locked)
             .unwrap_or(done.clip)
     } else {
@@ -314,4 +338,110 @@ pub fn into_skeleton_of(
             map: done.map.map,
         }),
     ))
+}
+
+/// The model's reference cycle, whose first frame is the rest pose of the
+/// model's skeleton: score retargets into it and emphasize delivers from it.
+pub fn model_reference(model: &GaitModel) -> Result<Bvh, Problem> {
+    model
+        .reference()
+        .map_err(|e| Problem::unprocessable(e.to_string()).with_type("models/invalid"))
+}
+
+/// The ankle joints a map names.
+fn feet_of(map: &ResolvedMap) -> FeetSpec {
+    let foot = |b: Bone| map.map.joint(b).map(str::to_string);
+    FeetSpec {
+        left: foot(Bone::LeftFoot),
+        right: foot(Bone::RightFoot),
+    }
+}
+
+/// The skeleton an edit's result is delivered on: `target` on loop,
+/// connect, blend and emphasize.
+#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+pub struct TargetParams {
+    /// Deliver the result on this skeleton: any clip on it (BVH text). The
+    /// result is retargeted onto it as `POST /v1/retarget` does, then the
+    /// ground options run on the target (its feet from `target_map`, on its
+    /// own floor). Default: the input's skeleton.
+    #[serde(default)]
+    pub target: Option<String>,
+    /// The target's map, when its names are not recognised.
+    #[serde(default)]
+    #[schema(value_type = Option<HumanoidMapDoc>)]
+    pub target_map: Option<HumanoidMap>,
+    /// The target's rest pose: `first_frame` (default), `t` or `a`.
+    #[serde(default)]
+    pub target_rest: Option<RestPoseParam>,
+}
+
+/// How an edit's result was delivered on the `target` skeleton.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct RetargetedOnto {
+    /// Bones whose motion went onto the target.
+    pub transferred: Vec<String>,
+    /// Target joints kept at their rest rotation.
+    pub rest_joints: Vec<String>,
+    /// Target leg length over the input's: the root's travel and height
+    /// were multiplied by it.
+    pub scale: f64,
+    /// The target's map used.
+    #[schema(value_type = HumanoidMapDoc)]
+    pub target_map: HumanoidMap,
+}
+
+/// An edit's answer: the clip, its ground report and, with a target, how
+/// it got there.
+pub type Delivered = (Bvh, Option<GroundOut>, Option<RetargetedOnto>);
+
+impl TargetParams {
+    /// The target clip (field `target`), or `None` without one.
+    pub fn parse(&self, limits: &BvhLimits) -> Result<Option<Bvh>, Problem> {
+        self.target
+            .as_deref()
+            .map(|t| parse_clip(t, limits).map_err(|e| e.in_field("target")))
+            .transpose()
+    }
+
+    /// The last step of an edit: `clip` (its result on the input's
+    /// skeleton, whose rest pose is `source_rest`'s first frame, default
+    /// `clip`'s) onto `target` when there is one, then the ground `plan`:
+    /// on the target with its own feet and floor, else as `at` says.
+    pub fn deliver(
+        &self,
+        target: Option<&Bvh>,
+        clip: Bvh,
+        source_rest: Option<&Bvh>,
+        plan: &GroundPlan,
+        at: Ground<'_>,
+    ) -> Result<Delivered, Problem> {
+        let Some(target) = target else {
+            let (clip, ground) = ground::apply(clip, plan, at)?;
+            return Ok((clip, ground, None));
+        };
+        let rest = self.target_rest.unwrap_or_default();
+        let done = retarget_clip(
+            &clip,
+            None,
+            target,
+            self.target_map.as_ref(),
+            rest.into(),
+            source_rest,
+        )?;
+        // `left_foot`/`right_foot` name the input's joints.
+        let on_target = GroundPlan {
+            feet: feet_of(&done.target_map),
+            ..plan.clone()
+        };
+        let at = Ground { floors: None, ..at };
+        let (out, ground) = ground::apply(done.clip, &on_target, at)?;
+        let onto = RetargetedOnto {
+            transferred: names(&done.report.transferred),
+            rest_joints: done.report.rest_joints,
+            scale: done.report.scale,
+            target_map: done.target_map.map,
+        };
+        Ok((out, ground, Some(onto)))
+    }
 }

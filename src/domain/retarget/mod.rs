@@ -4,7 +4,9 @@
 //! bone mapped on both gets, at every frame, the source bone's world frame
 //! ([`frames`]: along the bone, rolled toward a body axis), so differing
 //! rest poses, joint axes and bone rolls cancel out: the target's bone
-//! points where the source's points. Target joints no bone names keep their
+//! points where the source's points; bone rolls are read in the two
+//! skeletons' rest poses (the source's first frame unless given), taken to
+//! be one pose. Target joints no bone names keep their
 //! rest rotation (the target's first frame, or a named T or A pose built
 //! from it). The hips' world position is the source's scaled by the ratio
 //! of leg lengths (hip to knee to ankle, left leg, at rest): the root's
@@ -50,6 +52,14 @@ pub struct RetargetOptions {
     /// Foot locking on the result; `None` leaves the feet as the bones put
     /// them.
     pub foot_lock: Option<FootLockOptions>,
+    /// The source skeleton's rest pose as one frame row (its channel
+    /// values); `None` reads it from the source's first frame. Bone rolls
+    /// are matched between the two rest poses, so a skeleton must keep one
+    /// rest pose whichever way it is retargeted: a clip retargeted away
+    /// and back with the same rest poses returns with its rotations
+    /// unchanged, while a motion frame as rest turns bones about their own
+    /// axes by the twist that frame happens to hold.
+    pub source_rest: Option<Vec<f64>>,
 }
 
 impl RetargetOptions {
@@ -58,6 +68,7 @@ impl RetargetOptions {
         RetargetOptions {
             rest,
             foot_lock: Some(FootLockOptions::default()),
+            source_rest: None,
         }
     }
 }
@@ -70,6 +81,8 @@ pub enum RetargetError {
     EmptyTarget,
     #[error("the source clip has no frame")]
     EmptySource,
+    #[error("the source's rest pose has {found} channel values; its skeleton has {expected}")]
+    SourceRestLength { expected: usize, found: usize },
     #[error(
         "target joint `{joint}` (bone `{bone}`) has no three rotation channels on distinct axes; retargeting writes them"
     )]
@@ -203,7 +216,18 @@ pub fn retarget(
     rest::pose_rest(target, target_map, &offsets, o.rest, &mut rest_row);
     let mut rest_clip = target.slice_frames(0, 1);
     rest_clip.values.clone_from(&rest_row);
-    let (Some(target_rest), Some(source_rest)) = (frame_pose(&rest_clip, 0), frame_pose(source, 0))
+    let mut source_rest_clip = source.slice_frames(0, 1);
+    if let Some(row) = &o.source_rest {
+        if row.len() != source_rest_clip.values.len() {
+            return Err(RetargetError::SourceRestLength {
+                expected: source_rest_clip.values.len(),
+                found: row.len(),
+            });
+        }
+        source_rest_clip.values.clone_from(row);
+    }
+    let (Some(target_rest), Some(source_rest)) =
+        (frame_pose(&rest_clip, 0), frame_pose(&source_rest_clip, 0))
     else {
         return Err(RetargetError::EmptySource);
     };

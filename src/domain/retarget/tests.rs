@@ -93,6 +93,7 @@ fn one_way_every_mapped_bone_points_where_the_sources_points() {
             &RetargetOptions {
                 rest,
                 foot_lock: None,
+                source_rest: None,
             },
         );
         assert_eq!(report.transferred.len(), 21);
@@ -268,4 +269,76 @@ fn targets_without_frames_or_channels_are_errors() {
             ..
         })
     ));
+}
+
+/// Largest angle (degrees) between the local rotations of the joints both
+/// clips' maps name, over every frame.
+fn largest_local_turn_deg(a: &Bvh, b: &Bvh) -> f64 {
+    use crate::domain::motion::rotation::{joint_quaternions, rotation_distance_deg};
+    let map = humanoid::find(a);
+    Bone::ALL
+        .into_iter()
+        .filter_map(|bone| map.index(bone))
+        .flat_map(|j| {
+            let (qa, qb) = (joint_quaternions(a, j), joint_quaternions(b, j));
+            qa.into_iter()
+                .zip(qb)
+                .map(|(x, y)| rotation_distance_deg(&x, &y))
+                .collect::<Vec<_>>()
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn away_and_back_with_each_skeletons_own_rest_returns_every_rotation() {
+    // A walker whose first frame is mid-stride, unlike its rest clip's.
+    let source = walker(&WalkerParams {
+        noise_deg: 2.0,
+        phase: 0.3,
+        ..WalkerParams::default()
+    })
+    .unwrap();
+    let bandai_rest = bandai_rest();
+    let mixamo = synth::mixamo_like();
+    let there = RetargetOptions {
+        source_rest: Some(bandai_rest.frame(0).to_vec()),
+        ..RetargetOptions::default()
+    };
+    let (away, _) = run(&source, &mixamo, &there);
+    let back_options = RetargetOptions {
+        source_rest: Some(mixamo.frame(0).to_vec()),
+        ..RetargetOptions::default()
+    };
+    let (back, _) = run(&away, &bandai_rest, &back_options);
+    let turn = largest_local_turn_deg(&source, &back);
+    assert!(turn < 1e-6, "{turn} degrees");
+    // Reading the rolls in motion frames instead turns bones about their
+    // own axes: the cause of the scores that moved after a round trip.
+    let (away, _) = run(&source, &mixamo, &RetargetOptions::default());
+    let (back, _) = run(&away, &bandai_rest, &RetargetOptions::default());
+    let turn = largest_local_turn_deg(&source, &back);
+    assert!(turn > 1.0, "{turn} degrees");
+}
+
+#[test]
+fn a_source_rest_of_the_wrong_length_is_an_error() {
+    let source = walker(&WalkerParams::default()).unwrap();
+    let o = RetargetOptions {
+        source_rest: Some(vec![0.0; 5]),
+        ..RetargetOptions::default()
+    };
+    let err = retarget(
+        &source,
+        &humanoid::find(&source),
+        &synth::mixamo_like(),
+        &humanoid::find(&synth::mixamo_like()),
+        &o,
+    );
+    assert_eq!(
+        err.unwrap_err(),
+        RetargetError::SourceRestLength {
+            expected: source.channel_count(),
+            found: 5
+        }
+    );
 }
