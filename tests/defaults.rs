@@ -74,7 +74,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
         FootModel::Planted => "planted",
         _ => "swinging",
     };
-    let table: [(&str, Vec<(&str, String)>); 12] = [
+    let table: [(&str, Vec<(&str, String)>); 13] = [
         (
             "extract-cycle",
             vec![
