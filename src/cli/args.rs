@@ -615,7 +615,7 @@ pub struct RetargetArgs {
     #[arg(long, value_parser = api_value::<RestPoseParam>)]
     pub rest: Option<RestPoseParam>,
     /// Any BVH file on the input's skeleton whose first frame is its rest
-    /// pose (default the input's first frame).
+    /// pose (default: the input's first frame).
     #[arg(long, value_name = "FILE")]
     pub bvh_rest: Option<PathBuf>,
     #[command(flatten)]

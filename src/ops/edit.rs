@@ -359,13 +359,9 @@ impl ConnectRequest {
         };
         // With a target the plot shows the connection on the input's skeleton.
         let connected = target.as_ref().map(|_| out.clone());
-        let (out, ground, on_target) = self.target.deliver(
-            target.as_ref(),
-            out,
-            None,
-            &plan,
-            Ground::on(floor.as_ref()),
-        )?;
+        let at = Ground::on(floor.as_ref());
+        let (out, ground, on_target) =
+            self.target.deliver(target.as_ref(), out, None, &plan, at)?;
         let svg = self
             .plot
             .unwrap_or(false)
@@ -616,13 +612,9 @@ impl BlendRequest {
             }
             None => None,
         };
-        let (out, ground, on_target) = self.target.deliver(
-            target.as_ref(),
-            out,
-            None,
-            &plan,
-            Ground::on(floor.as_ref()),
-        )?;
+        let at = Ground::on(floor.as_ref());
+        let (out, ground, on_target) =
+            self.target.deliver(target.as_ref(), out, None, &plan, at)?;
         let report = BlendReport {
             frames: r.frames,
             weights: r.weights,

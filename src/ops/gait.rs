@@ -67,7 +67,7 @@ pub struct EmphasizeBody {
     #[serde(default)]
     pub bvh: Option<String>,
     /// When `bvh` is on another skeleton: any clip on that skeleton whose
-    /// first frame is its rest pose (default `bvh`'s own first frame), as
+    /// first frame is its rest pose (default: `bvh`'s own first frame), as
     /// in `POST /v1/retarget`.
     #[serde(default)]
     pub bvh_rest: Option<String>,
@@ -166,7 +166,7 @@ pub struct ScoreBody {
     pub model: Option<GaitModel>,
     pub bvh: String,
     /// When `bvh` is on another skeleton: any clip on that skeleton whose
-    /// first frame is its rest pose (default `bvh`'s own first frame), as
+    /// first frame is its rest pose (default: `bvh`'s own first frame), as
     /// in `POST /v1/retarget`. Give the `target` an emphasis was delivered
     /// on to score it as the model's skeleton had it.
     #[serde(default)]

@@ -30,7 +30,9 @@ fn directions(
         .collect()
 }
 
-fn largest_angle_deg(a: &Bvh, am: &ResolvedMap, b: &Bvh, bm: &ResolvedMap) -> f64 {
+/// The angle (degrees) between each mapped bone's direction on `a` and on
+/// `b`, every bone of every frame.
+fn angles_deg(a: &Bvh, am: &ResolvedMap, b: &Bvh, bm: &ResolvedMap) -> Vec<f64> {
     let da = directions(a, am, bm);
     let db = directions(b, bm, am);
     assert_eq!(da.len(), db.len());
@@ -43,7 +45,11 @@ fn largest_angle_deg(a: &Bvh, am: &ResolvedMap, b: &Bvh, bm: &ResolvedMap) -> f6
                 vx.dot(vy).clamp(-1.0, 1.0).acos().to_degrees()
             })
         })
-        .fold(0.0, f64::max)
+        .collect()
+}
+
+fn largest_angle_deg(a: &Bvh, am: &ResolvedMap, b: &Bvh, bm: &ResolvedMap) -> f64 {
+    angles_deg(a, am, b, bm).into_iter().fold(0.0, f64::max)
 }
 
 fn run(source: &Bvh, target: &Bvh, o: &RetargetOptions) -> (Bvh, RetargetReport) {
@@ -73,6 +79,11 @@ fn bandai_rest() -> Bvh {
     })
     .unwrap()
 }
+
+/// The most foot locking turns a bone from the source's direction on these
+/// skeletons (measured: 12.8 degrees on the CMU-like and Mixamo-like
+/// skeletons, a median of 0 over all bones and frames).
+const LOCKED_MAX_DEG: f64 = 13.0;
 
 #[test]
 fn one_way_every_mapped_bone_points_where_the_sources_points() {
@@ -108,16 +119,19 @@ fn one_way_every_mapped_bone_points_where_the_sources_points() {
             "{rest:?} on {}: {worst} degrees",
             target.joints[1].name
         );
-        // Foot locking bends the legs to pin the feet of other proportions
-        // (13 degrees at most on these skeletons); it never touches the rest.
+        // Foot locking bends the legs to pin the feet of other proportions;
+        // it never touches the rest.
         let (locked, _) = run(&source, &target, &RetargetOptions::locked(rest));
-        let worst = largest_angle_deg(
+        let mut turned = angles_deg(
             &source,
             &humanoid::find(&source),
             &locked,
             &humanoid::find(&locked),
         );
-        assert!(worst < 15.0, "locked: {worst} degrees");
+        turned.sort_by(f64::total_cmp);
+        let (median, worst) = (turned[turned.len() / 2], turned[turned.len() - 1]);
+        eprintln!("locked on {}: median {median:.3} max {worst:.2} degrees", target.joints[1].name);
+        assert!(worst < LOCKED_MAX_DEG, "locked: {worst} degrees");
     }
 }
 
