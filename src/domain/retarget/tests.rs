@@ -81,9 +81,9 @@ fn bandai_rest() -> Bvh {
 }
 
 /// The most foot locking turns a bone from the source's direction on these
-/// skeletons (measured: 12.8 degrees on the CMU-like and Mixamo-like
-/// skeletons, a median of 0 over all bones and frames).
-const LOCKED_MAX_DEG: f64 = 13.0;
+/// skeletons (measured: 7.06 degrees on the CMU-like, 8.30 on the
+/// Mixamo-like, a median of 0 over all bones and frames).
+const LOCKED_MAX_DEG: f64 = 8.5;
 
 #[test]
 fn one_way_every_mapped_bone_points_where_the_sources_points() {
@@ -130,7 +130,10 @@ fn one_way_every_mapped_bone_points_where_the_sources_points() {
         );
         turned.sort_by(f64::total_cmp);
         let (median, worst) = (turned[turned.len() / 2], turned[turned.len() - 1]);
-        eprintln!("locked on {}: median {median:.3} max {worst:.2} degrees", target.joints[1].name);
+        eprintln!(
+            "locked on {}: median {median:.3} max {worst:.2} degrees",
+            target.joints[1].name
+        );
         assert!(worst < LOCKED_MAX_DEG, "locked: {worst} degrees");
     }
 }
