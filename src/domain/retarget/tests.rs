@@ -30,7 +30,9 @@ fn directions(
         .collect()
 }
 
-fn largest_angle_deg(a: &Bvh, am: &ResolvedMap, b: &Bvh, bm: &ResolvedMap) -> f64 {
+/// The angle (degrees) between each mapped bone's direction on `a` and on
+/// `b`, every bone of every frame.
+fn angles_deg(a: &Bvh, am: &ResolvedMap, b: &Bvh, bm: &ResolvedMap) -> Vec<f64> {
     let da = directions(a, am, bm);
     let db = directions(b, bm, am);
     assert_eq!(da.len(), db.len());
@@ -43,7 +45,11 @@ fn largest_angle_deg(a: &Bvh, am: &ResolvedMap, b: &Bvh, bm: &ResolvedMap) -> f6
                 vx.dot(vy).clamp(-1.0, 1.0).acos().to_degrees()
             })
         })
-        .fold(0.0, f64::max)
+        .collect()
+}
+
+fn largest_angle_deg(a: &Bvh, am: &ResolvedMap, b: &Bvh, bm: &ResolvedMap) -> f64 {
+    angles_deg(a, am, b, bm).into_iter().fold(0.0, f64::max)
 }
 
 fn run(source: &Bvh, target: &Bvh, o: &RetargetOptions) -> (Bvh, RetargetReport) {
@@ -74,6 +80,11 @@ fn bandai_rest() -> Bvh {
     .unwrap()
 }
 
+/// The most foot locking turns a bone from the source's direction on these
+/// skeletons (measured: 7.06 degrees on the CMU-like, 8.30 on the
+/// Mixamo-like, a median of 0 over all bones and frames).
+const LOCKED_MAX_DEG: f64 = 8.5;
+
 #[test]
 fn one_way_every_mapped_bone_points_where_the_sources_points() {
     let source = walker(&WalkerParams {
@@ -93,6 +104,7 @@ fn one_way_every_mapped_bone_points_where_the_sources_points() {
             &RetargetOptions {
                 rest,
                 foot_lock: None,
+                source_rest: None,
             },
         );
         assert_eq!(report.transferred.len(), 21);
@@ -107,16 +119,22 @@ fn one_way_every_mapped_bone_points_where_the_sources_points() {
             "{rest:?} on {}: {worst} degrees",
             target.joints[1].name
         );
-        // Foot locking bends the legs to pin the feet of other proportions
-        // (13 degrees at most on these skeletons); it never touches the rest.
+        // Foot locking bends the legs to pin the feet of other proportions;
+        // it never touches the rest.
         let (locked, _) = run(&source, &target, &RetargetOptions::locked(rest));
-        let worst = largest_angle_deg(
+        let mut turned = angles_deg(
             &source,
             &humanoid::find(&source),
             &locked,
             &humanoid::find(&locked),
         );
-        assert!(worst < 15.0, "locked: {worst} degrees");
+        turned.sort_by(f64::total_cmp);
+        let (median, worst) = (turned[turned.len() / 2], turned[turned.len() - 1]);
+        eprintln!(
+            "locked on {}: median {median:.3} max {worst:.2} degrees",
+            target.joints[1].name
+        );
+        assert!(worst < LOCKED_MAX_DEG, "locked: {worst} degrees");
     }
 }
 
@@ -268,4 +286,76 @@ fn targets_without_frames_or_channels_are_errors() {
             ..
         })
     ));
+}
+
+/// Largest angle (degrees) between the local rotations of the joints both
+/// clips' maps name, over every frame.
+fn largest_local_turn_deg(a: &Bvh, b: &Bvh) -> f64 {
+    use crate::domain::motion::rotation::{joint_quaternions, rotation_distance_deg};
+    let map = humanoid::find(a);
+    Bone::ALL
+        .into_iter()
+        .filter_map(|bone| map.index(bone))
+        .flat_map(|j| {
+            let (qa, qb) = (joint_quaternions(a, j), joint_quaternions(b, j));
+            qa.into_iter()
+                .zip(qb)
+                .map(|(x, y)| rotation_distance_deg(&x, &y))
+                .collect::<Vec<_>>()
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn away_and_back_with_each_skeletons_own_rest_returns_every_rotation() {
+    // A walker whose first frame is mid-stride, unlike its rest clip's.
+    let source = walker(&WalkerParams {
+        noise_deg: 2.0,
+        phase: 0.3,
+        ..WalkerParams::default()
+    })
+    .unwrap();
+    let bandai_rest = bandai_rest();
+    let mixamo = synth::mixamo_like();
+    let there = RetargetOptions {
+        source_rest: Some(bandai_rest.frame(0).to_vec()),
+        ..RetargetOptions::default()
+    };
+    let (away, _) = run(&source, &mixamo, &there);
+    let back_options = RetargetOptions {
+        source_rest: Some(mixamo.frame(0).to_vec()),
+        ..RetargetOptions::default()
+    };
+    let (back, _) = run(&away, &bandai_rest, &back_options);
+    let turn = largest_local_turn_deg(&source, &back);
+    assert!(turn < 1e-6, "{turn} degrees");
+    // Reading the rolls in motion frames instead turns bones about their
+    // own axes: the cause of the scores that moved after a round trip.
+    let (away, _) = run(&source, &mixamo, &RetargetOptions::default());
+    let (back, _) = run(&away, &bandai_rest, &RetargetOptions::default());
+    let turn = largest_local_turn_deg(&source, &back);
+    assert!(turn > 1.0, "{turn} degrees");
+}
+
+#[test]
+fn a_source_rest_of_the_wrong_length_is_an_error() {
+    let source = walker(&WalkerParams::default()).unwrap();
+    let o = RetargetOptions {
+        source_rest: Some(vec![0.0; 5]),
+        ..RetargetOptions::default()
+    };
+    let err = retarget(
+        &source,
+        &humanoid::find(&source),
+        &synth::mixamo_like(),
+        &humanoid::find(&synth::mixamo_like()),
+        &o,
+    );
+    assert_eq!(
+        err.unwrap_err(),
+        RetargetError::SourceRestLength {
+            expected: source.channel_count(),
+            found: 5
+        }
+    );
 }
