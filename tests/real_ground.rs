@@ -266,12 +266,11 @@ fn blended_walks_stay_on_one_floor() {
         let (after, before) = measures(&answer.report.ground, &what);
         tally.add(&what, input_slide(&[&a.0, &b.0]), &after, &before);
     }
-    // 3 of 7: two walks of different styles blended out of phase shuffle
-    // (a toe never slows below 5 cm/s). These are whole clips, not cycles,
-    // so blend's phase alignment does not apply, and `align: dtw` leaves the
-    // same 3 (measured); cut to cycles and phase-aligned, the same three
-    // style pairs still do not plant (tests/real_mirror.rs).
-    tally.report("blend", 3);
+    // Blend registers whole walks by their footsteps (each step mixes a
+    // stance of each input) and turns each onto the first one's heading:
+    // four of the seven pairs walk in opposite directions. Before either,
+    // 3 of 7 never planted a toe.
+    tally.report("blend", 0);
 }
 
 /// The floor the report measures against is the input's (emphasize, loop)

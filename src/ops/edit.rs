@@ -419,12 +419,18 @@ pub enum Rotation {
 #[serde(rename_all = "lowercase")]
 pub enum Align {
     /// Phase alignment when every clip is one cycle (it closes as a loop),
-    /// none otherwise.
+    /// else registration by footsteps when every clip's feet strike, else
+    /// none.
     #[default]
     Auto,
     /// Each clip shifted along its cycle to the first clip's phase (every
     /// clip must be one cycle).
     Phase,
+    /// Registration by footsteps: each clip's strikes paired in order with
+    /// the first clip's of the same foot and every clip warped piecewise
+    /// linearly onto their common timeline; the blend covers the stretch
+    /// every weighted clip has frames for.
+    Steps,
     /// Dynamic time warping onto the first clip's timeline (band: a tenth
     /// of the frames).
     Dtw,
@@ -437,6 +443,7 @@ impl From<Align> for BlendAlign {
         match a {
             Align::Auto => BlendAlign::Auto,
             Align::Phase => BlendAlign::Phase,
+            Align::Steps => BlendAlign::Steps,
             Align::Dtw => BlendAlign::Dtw,
             Align::Off => BlendAlign::Off,
         }
@@ -457,6 +464,22 @@ pub struct ClipAlignmentOut {
     /// `correlation` (of the rotation channels, for clips without strikes).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phase_from: Option<String>,
+    /// Aligned by phase or footsteps: how far the clip was turned about the
+    /// vertical onto the first clip's heading, degrees (it is also moved to
+    /// start where the first clip starts).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading_turn_deg: Option<f64>,
+    /// Registration by footsteps: strikes paired with the other clips'.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps_strikes: Option<usize>,
+    /// Registration by footsteps: the clip's frames used, `[first, last]`
+    /// (its own frame times; the blend's first and last frames).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps_frames: Option<[f64; 2]>,
+    /// Registration by footsteps: the slowest and fastest rate of the warp,
+    /// clip frames per blend frame, `[slowest, fastest]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps_rate: Option<[f64; 2]>,
     /// Time warping: mean distance (frames of the blend) between a frame
     /// and the clip frame matched to it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -475,6 +498,10 @@ impl From<&ClipAlignment> for ClipAlignmentOut {
             phase_fraction: None,
             phase_frames: None,
             phase_from: None,
+            heading_turn_deg: None,
+            steps_strikes: None,
+            steps_frames: None,
+            steps_rate: None,
             warp_mean_frames: None,
             warp_max_frames: None,
             warp_band_frames: None,
@@ -489,6 +516,17 @@ impl From<&ClipAlignment> for ClipAlignmentOut {
                 out.phase_fraction = Some(fraction);
                 out.phase_frames = Some(frames);
                 out.phase_from = Some(if by_strikes { "strikes" } else { "correlation" }.into());
+            }
+            ClipAlignment::Steps {
+                strikes,
+                from_frame,
+                to_frame,
+                rate_min,
+                rate_max,
+            } => {
+                out.steps_strikes = Some(strikes);
+                out.steps_frames = Some([from_frame, to_frame]);
+                out.steps_rate = Some([rate_min, rate_max]);
             }
             ClipAlignment::Warp {
                 mean_shift_frames,
@@ -510,13 +548,15 @@ pub struct BlendRequest {
     /// Two or more clips of one skeleton (fewer is a 422).
     #[schema(min_items = 2)]
     pub motions: Vec<BlendInput>,
-    /// Common frame count (default: the weighted mean length).
+    /// Common frame count (default: the weighted mean length; registered
+    /// by footsteps, the registered stretch at the mean step rate).
     #[serde(default)]
     pub frames: Option<usize>,
     #[serde(default)]
     pub rotation: Option<Rotation>,
-    /// `auto` (default: phase alignment when every clip is one cycle),
-    /// `phase`, `dtw` or `off`.
+    /// `auto` (default: phase alignment when every clip is one cycle, else
+    /// registration by footsteps when every clip's feet strike), `phase`,
+    /// `steps`, `dtw` or `off`.
     #[serde(default)]
     pub align: Option<Align>,
     #[serde(flatten)]
@@ -534,7 +574,8 @@ pub struct BlendReport {
     /// Frames of each input.
     pub source_frames: Vec<usize>,
     pub rotation: Rotation,
-    /// The alignment made (`phase` or `dtw`; left out when none was).
+    /// The alignment made (`phase`, `steps` or `dtw`; left out when none
+    /// was).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub align: Option<Align>,
     /// How each clip was moved in time, in input order (left out when
@@ -591,12 +632,20 @@ impl BlendRequest {
             rotation,
             align: match r.align {
                 BlendAlign::Phase => Some(Align::Phase),
+                BlendAlign::Steps => Some(Align::Steps),
                 BlendAlign::Dtw => Some(Align::Dtw),
                 _ => None,
             },
             alignment: match r.align {
-                BlendAlign::Phase | BlendAlign::Dtw => {
-                    r.alignment.iter().map(ClipAlignmentOut::from).collect()
+                BlendAlign::Phase | BlendAlign::Steps | BlendAlign::Dtw => {
+                    let mut out: Vec<ClipAlignmentOut> =
+                        r.alignment.iter().map(ClipAlignmentOut::from).collect();
+                    if r.align != BlendAlign::Dtw {
+                        for (a, &turn) in out.iter_mut().zip(&r.heading_turns_deg) {
+                            a.heading_turn_deg = Some(turn);
+                        }
+                    }
+                    out
                 }
                 _ => Vec::new(),
             },

@@ -11,16 +11,36 @@
 //!   quarter cycle off between different styles. Clips without legs or
 //!   strikes (a wave) fall back to circular cross-correlation of the
 //!   rotation channels off the body root.
+//! - Open clips whose feet strike (walks): registration by footsteps
+//!   (the default). Each clip's strikes are paired in order with the first
+//!   clip's strikes of the same foot; the paired strikes become knots of a
+//!   common timeline (each knot at the weighted mean of the clips' times),
+//!   and every clip is warped onto it piecewise linearly, so every step of
+//!   the blend mixes a step of each input, stance with stance. Before the
+//!   first and after the last knot each clip runs at the rate of its
+//!   first and last step, and the blend covers only the stretch every
+//!   weighted clip has frames for (a clip with more steps than another
+//!   loses those it cannot pair). Without it two walks of different
+//!   cadence drift out of step and the blend's feet never stop.
 //! - Open clips: optionally dynamic time warping of each clip onto the
 //!   first's timeline within a band of [`DTW_BAND`] of the frames.
 //!
+//! - Aligned by phase or by footsteps, each clip after the first is also
+//!   turned about the vertical onto the first clip's mean heading and
+//!   moved to start on the ground where the first starts: two walks in
+//!   opposite directions would otherwise mix into a body that barely
+//!   moves over walking legs (four of the seven blends of two shared
+//!   walks).
+//!
 //! Phases are fractions of a cycle; times are in frames.
 
-use crate::domain::bvh::{Bvh, ChannelKind};
+use crate::domain::bvh::{Axis, Bvh, ChannelKind};
 use crate::domain::contact::{ContactOptions, FeetSpec, ground_report};
 use crate::domain::cycle::SEAM_RATIO_LIMIT_DEFAULT;
 use crate::domain::cycle::seam::seam_ratio;
-use crate::domain::motion::{motion_root, resample_cycle_linear};
+use crate::domain::motion::{motion_root, resample_cycle_linear, root_position_channels};
+
+use super::connect::{mean_heading, turn_root};
 
 /// Largest seam ratio (see `extract-cycle`) of a clip that counts as one
 /// cycle for phase alignment.
@@ -39,11 +59,14 @@ const PHASE_SAMPLES: usize = 256;
 /// How blend aligns its clips in time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum BlendAlign {
-    /// Phase alignment when every clip is one cycle, none otherwise.
+    /// Phase alignment when every clip is one cycle, else registration by
+    /// footsteps when every clip has strikes to pair, else none.
     #[default]
     Auto,
     /// Phase alignment (every clip must be one cycle).
     Phase,
+    /// Registration by footsteps (open clips whose feet strike).
+    Steps,
     /// Dynamic time warping onto the first clip's timeline.
     Dtw,
     /// Linear time normalisation only.
@@ -62,6 +85,17 @@ pub enum ClipAlignment {
         fraction: f64,
         frames: f64,
         by_strikes: bool,
+    },
+    /// Registered by footsteps: `strikes` strikes paired with the other
+    /// clips', the clip's frames `from_frame..=to_frame` used (its own
+    /// frame times), and the slowest and fastest rate (clip frames per
+    /// blend frame) of its warp.
+    Steps {
+        strikes: usize,
+        from_frame: f64,
+        to_frame: f64,
+        rate_min: f64,
+        rate_max: f64,
     },
     /// Warped onto the first clip's timeline: the mean and largest
     /// distance (frames of the common timeline) between a frame and the
@@ -312,4 +346,205 @@ pub(super) fn sample_at(x: &[f64], times: &[f64]) -> Vec<f64> {
             x[i0] * (1.0 - w) + next * w
         })
         .collect()
+}
+
+/// Strikes of an open clip: (frame, side index 0 left / 1 right), in time
+/// order, without the clip's first frame (a stance the clip starts in has
+/// no strike). `None` without legs.
+pub(super) fn strike_events(bvh: &Bvh, feet: &FeetSpec) -> Option<Vec<(usize, usize)>> {
+    let r = ground_report(bvh, feet, &ContactOptions::default(), None, None).ok()?;
+    let mut events: Vec<(usize, usize)> = r
+        .stance
+        .iter()
+        .enumerate()
+        .flat_map(|(side, st)| {
+            st.strikes
+                .iter()
+                .filter(|&&f| f > 0)
+                .map(move |&f| (f, side))
+        })
+        .collect();
+    events.sort_unstable();
+    Some(events)
+}
+
+/// Pairs of strikes (index in `a`, index in `b`) of the same foot, in
+/// order, each later than the last in both: starting from the first or
+/// second strike of each (whichever pairing is longest; on a tie the one
+/// that skips fewer frames of the clips' heads), up to the first strike
+/// whose foot differs.
+pub(super) fn pair_strikes(a: &[(usize, usize)], b: &[(usize, usize)]) -> Vec<(usize, usize)> {
+    let mut best: Vec<(usize, usize)> = Vec::new();
+    let mut best_skip = usize::MAX;
+    for (i0, j0) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+        let mut pairs = Vec::new();
+        let (mut i, mut j) = (i0, j0);
+        while i < a.len() && j < b.len() && a[i].1 == b[j].1 {
+            pairs.push((i, j));
+            i += 1;
+            j += 1;
+        }
+        let skip = pairs.first().map_or(usize::MAX, |&(i, j)| a[i].0 + b[j].0);
+        if pairs.len() > best.len() || (pairs.len() == best.len() && skip < best_skip) {
+            best = pairs;
+            best_skip = skip;
+        }
+    }
+    best
+}
+
+/// A common timeline registered by footsteps: knot `i` is at blend time
+/// `knots[i]` and at time `clip_knots[k][i]` of clip `k` (frames); the
+/// blend runs from `start` to `end` (blend time).
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct StepTimeline {
+    knots: Vec<f64>,
+    clip_knots: Vec<Vec<f64>>,
+    start: f64,
+    end: f64,
+}
+
+/// Linear between knots `(u, t)`, extended beyond the first and last at
+/// the rate of the first and last segment (at least two knots, `u`
+/// strictly increasing).
+fn piecewise(u: &[f64], t: &[f64], x: f64) -> f64 {
+    let last = u.len() - 2;
+    let seg = u[1..=last].iter().take_while(|&&k| k <= x).count();
+    t[seg] + (x - u[seg]) * (t[seg + 1] - t[seg]) / (u[seg + 1] - u[seg])
+}
+
+impl StepTimeline {
+    /// The timeline of clips with strike `events`, `frames` long, weighted
+    /// `w` (summing to 1): `None` when fewer than two strikes pair up in
+    /// every clip.
+    pub(super) fn new(events: &[Vec<(usize, usize)>], frames: &[usize], w: &[f64]) -> Option<Self> {
+        let first = events.first()?;
+        // For each strike of the first clip, its partner in every clip.
+        let mut partners: Vec<Vec<Option<usize>>> = vec![vec![None; events.len()]; first.len()];
+        for (i, row) in partners.iter_mut().enumerate() {
+            row[0] = Some(i);
+        }
+        for (k, other) in events.iter().enumerate().skip(1) {
+            for (i, j) in pair_strikes(first, other) {
+                partners[i][k] = Some(j);
+            }
+        }
+        let clip_knots: Vec<Vec<f64>> = (0..events.len())
+            .map(|k| {
+                partners
+                    .iter()
+                    .filter(|row| row.iter().all(Option::is_some))
+                    .filter_map(|row| row[k].map(|j| events[k][j].0 as f64))
+                    .collect()
+            })
+            .collect();
+        let n = clip_knots[0].len();
+        // Pairing keeps every clip's strikes in order; two strikes of
+        // one frame (both feet at once) would leave no time between knots.
+        let increasing = clip_knots.iter().all(|t| t.windows(2).all(|p| p[1] > p[0]));
+        if n < 2 || !increasing {
+            return None;
+        }
+        let knots: Vec<f64> = (0..n)
+            .map(|i| clip_knots.iter().zip(w).map(|(t, wk)| t[i] * wk).sum())
+            .collect();
+        // The stretch every weighted clip has frames for, each at the rate
+        // of its first and last step beyond its first and last knot.
+        let (mut start, mut end) = (f64::NEG_INFINITY, f64::INFINITY);
+        for (k, t) in clip_knots.iter().enumerate() {
+            if w[k] <= 0.0 {
+                continue;
+            }
+            let head = (t[1] - t[0]) / (knots[1] - knots[0]);
+            let tail = (t[n - 1] - t[n - 2]) / (knots[n - 1] - knots[n - 2]);
+            start = start.max(knots[0] - t[0] / head);
+            end = end.min(knots[n - 1] + (frames[k].saturating_sub(1) as f64 - t[n - 1]) / tail);
+        }
+        (start.is_finite() && end.is_finite() && end >= start).then_some(StepTimeline {
+            knots,
+            clip_knots,
+            start,
+            end,
+        })
+    }
+
+    /// Frames of the blend at the inputs' mean step rate.
+    pub(super) fn frames(&self) -> usize {
+        (self.end - self.start).round() as usize + 1
+    }
+
+    /// Clip `k`'s time (frames, within `0..=last`) at each of `frames`
+    /// blend frames spread evenly over the timeline.
+    pub(super) fn times(&self, k: usize, frames: usize, last: usize) -> Vec<f64> {
+        let step = if frames > 1 {
+            (self.end - self.start) / (frames - 1) as f64
+        } else {
+            0.0
+        };
+        (0..frames)
+            .map(|f| {
+                let u = self.start + f as f64 * step;
+                piecewise(&self.knots, &self.clip_knots[k], u).clamp(0.0, last as f64)
+            })
+            .collect()
+    }
+
+    /// How clip `k` (of `frames` blend frames) was warped.
+    pub(super) fn alignment(&self, k: usize, times: &[f64]) -> ClipAlignment {
+        let span = (self.end - self.start).max(f64::MIN_POSITIVE);
+        let per_frame = span / times.len().saturating_sub(1).max(1) as f64;
+        let rates = self
+            .knots
+            .windows(2)
+            .zip(self.clip_knots[k].windows(2))
+            .map(|(u, t)| per_frame * (t[1] - t[0]) / (u[1] - u[0]));
+        let (rate_min, rate_max) = rates.fold((f64::INFINITY, 0.0_f64), |(lo, hi), r| {
+            (lo.min(r), hi.max(r))
+        });
+        ClipAlignment::Steps {
+            strikes: self.knots.len(),
+            from_frame: times.first().copied().unwrap_or(0.0),
+            to_frame: times.last().copied().unwrap_or(0.0),
+            rate_min,
+            rate_max,
+        }
+    }
+}
+
+/// Turns every clip of `sources` (continuous columns laid out as `layout`,
+/// on the blend's timeline) after the first about the vertical onto the
+/// first clip's mean heading, then moves its root horizontally so it
+/// starts where the first clip's does; returns each clip's turn, degrees
+/// (0 for the first, and where a heading is undefined).
+pub(super) fn match_headings(layout: &Bvh, sources: &mut [Vec<Vec<f64>>]) -> Vec<f64> {
+    let root = motion_root(layout);
+    let frames = sources.first().and_then(|s| s.first()).map_or(0, Vec::len);
+    let mut turns = vec![0.0; sources.len()];
+    let Some((first, rest)) = sources.split_first_mut() else {
+        return turns;
+    };
+    let lay = layout.channel_layout();
+    let ground: Vec<usize> = root_position_channels(layout)
+        .into_iter()
+        .filter(|&c| lay[c].1.axis != Axis::Y)
+        .collect();
+    let h0 = mean_heading(layout, first, root, 0..frames);
+    for (k, cols) in rest.iter_mut().enumerate() {
+        if let (Some(h0), Some(hk)) = (h0, mean_heading(layout, cols, root, 0..frames)) {
+            let turn = h0 - hk;
+            // A clip with itself has nothing to turn: its bits stay.
+            if turn != 0.0 {
+                turn_root(layout, cols, root, turn);
+                turns[k + 1] = crate::domain::motion::wrap_degrees(turn.to_degrees());
+            }
+        }
+        for &c in &ground {
+            let d =
+                first[c].first().copied().unwrap_or(0.0) - cols[c].first().copied().unwrap_or(0.0);
+            if d != 0.0 {
+                cols[c].iter_mut().for_each(|v| *v += d);
+            }
+        }
+    }
+    turns
 }

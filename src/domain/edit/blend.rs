@@ -7,7 +7,8 @@
 //! branch, so a clip blended with itself is that clip. Before the time
 //! normalisation the clips can be aligned in time ([`super::align`]):
 //! cycles by phase (the default for clips that are each one cycle), open
-//! clips by dynamic time warping.
+//! clips by their footsteps (the default for walks) or by dynamic time
+//! warping.
 
 use nalgebra::{Quaternion, UnitQuaternion};
 
@@ -19,8 +20,9 @@ use crate::domain::motion::{
 };
 
 use super::align::{
-    BlendAlign, ClipAlignment, DTW_BAND, DTW_MAX_CELLS, is_cycle, phase_offset, pose_channels,
-    sample_at, shift_cycle, strike_offset, strike_phases, warp_times,
+    BlendAlign, ClipAlignment, DTW_BAND, DTW_MAX_CELLS, StepTimeline, is_cycle, match_headings,
+    phase_offset, pose_channels, sample_at, shift_cycle, strike_events, strike_offset,
+    strike_phases, warp_times,
 };
 use super::connect::check_same_skeleton;
 use super::floor::{FloorReport, inputs_floor, lift_onto_floor};
@@ -40,7 +42,9 @@ pub enum BlendRotation {
 /// Settings of [`blend`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct BlendOptions {
-    /// Common frame count; default the weighted mean of the clips' lengths.
+    /// Common frame count; default the weighted mean of the clips' lengths
+    /// (registered by footsteps: the registered stretch at the clips' mean
+    /// step rate).
     pub frames: Option<usize>,
     pub rotation: BlendRotation,
     /// Largest output, frames.
@@ -78,11 +82,14 @@ pub struct BlendReport {
     /// How the blend was kept on the inputs' floor, when asked and the
     /// clips have legs.
     pub floor: Option<FloorReport>,
-    /// The alignment made: [`BlendAlign::Phase`], [`BlendAlign::Dtw`] or
-    /// [`BlendAlign::Off`].
+    /// The alignment made: [`BlendAlign::Phase`], [`BlendAlign::Steps`],
+    /// [`BlendAlign::Dtw`] or [`BlendAlign::Off`].
     pub align: BlendAlign,
     /// How each clip was moved in time (the first never is).
     pub alignment: Vec<ClipAlignment>,
+    /// How far each clip was turned about the vertical onto the first
+    /// clip's heading, degrees (aligned by phase or footsteps; else 0).
+    pub heading_turns_deg: Vec<f64>,
 }
 
 fn mix(qs: &[UnitQuaternion<f64>], w: &[f64], how: BlendRotation) -> UnitQuaternion<f64> {
@@ -118,29 +125,46 @@ fn mix(qs: &[UnitQuaternion<f64>], w: &[f64], how: BlendRotation) -> UnitQuatern
 }
 
 /// The alignment `asked` comes to for these clips (their continuous
-/// columns): `Auto` is phase alignment when every clip is one cycle.
+/// columns): `Auto` is phase alignment when every clip is one cycle, else
+/// registration by footsteps when `steps` (the clips' common timeline by
+/// footsteps, computed on demand) exists.
 fn resolve_align(
     asked: BlendAlign,
     conts: &[Vec<Vec<f64>>],
     channels: &[usize],
-) -> Result<BlendAlign, EditError> {
+    steps: &mut dyn FnMut() -> Option<StepTimeline>,
+) -> Result<(BlendAlign, Option<StepTimeline>), EditError> {
     let cyclic = |k: usize| is_cycle(&conts[k], channels);
+    let refuse = |reason: String| EditError::InvalidOption {
+        field: "align",
+        reason,
+    };
     Ok(match asked {
-        BlendAlign::Auto if (0..conts.len()).all(cyclic) => BlendAlign::Phase,
-        BlendAlign::Auto => BlendAlign::Off,
+        BlendAlign::Auto if (0..conts.len()).all(cyclic) => (BlendAlign::Phase, None),
+        BlendAlign::Auto => match steps() {
+            Some(t) => (BlendAlign::Steps, Some(t)),
+            None => (BlendAlign::Off, None),
+        },
         BlendAlign::Phase => match (0..conts.len()).find(|&k| !cyclic(k)) {
             Some(k) => {
-                return Err(EditError::InvalidOption {
-                    field: "align",
-                    reason: format!(
-                        "clip {k} is not one cycle (it does not close as a loop): \
-                         extract a cycle first, or use `dtw` or `off`"
-                    ),
-                });
+                return Err(refuse(format!(
+                    "clip {k} is not one cycle (it does not close as a loop): \
+                     extract a cycle first, or use `steps`, `dtw` or `off`"
+                )));
             }
-            None => BlendAlign::Phase,
+            None => (BlendAlign::Phase, None),
         },
-        other => other,
+        BlendAlign::Steps => match steps() {
+            Some(t) => (BlendAlign::Steps, Some(t)),
+            None => {
+                return Err(refuse(
+                    "`steps` needs legs and at least two strikes of the same feet, in the \
+                     same order, in every clip; use `dtw` or `off`"
+                        .into(),
+                ));
+            }
+        },
+        other => (other, None),
     })
 }
 
@@ -170,9 +194,22 @@ pub fn blend(clips: &[(&Bvh, f64)], o: &BlendOptions) -> Result<(Bvh, BlendRepor
         });
     }
     let w: Vec<f64> = clips.iter().map(|c| c.1 / total).collect();
-    let frames = match o.frames {
-        Some(f) => f,
-        None => bvhs
+    let feet = o.keep_floor.clone().unwrap_or_default();
+    let pose = pose_channels(bvhs[0]);
+    let mut conts: Vec<Vec<Vec<f64>>> = bvhs.iter().map(|b| continuous_euler(b)).collect();
+    let mut steps = || {
+        let events: Vec<Vec<(usize, usize)>> = bvhs
+            .iter()
+            .map(|b| strike_events(b, &feet))
+            .collect::<Option<_>>()?;
+        let lengths: Vec<usize> = bvhs.iter().map(|b| b.frames).collect();
+        StepTimeline::new(&events, &lengths, &w)
+    };
+    let (align, timeline) = resolve_align(o.align, &conts, &pose, &mut steps)?;
+    let frames = match (o.frames, &timeline) {
+        (Some(f), _) => f,
+        (None, Some(t)) => t.frames(),
+        (None, None) => bvhs
             .iter()
             .zip(&w)
             .map(|(b, wk)| b.frames as f64 * wk)
@@ -191,12 +228,8 @@ pub fn blend(clips: &[(&Bvh, f64)], o: &BlendOptions) -> Result<(Bvh, BlendRepor
             limit: o.max_frames,
         });
     }
-    let pose = pose_channels(bvhs[0]);
-    let mut conts: Vec<Vec<Vec<f64>>> = bvhs.iter().map(|b| continuous_euler(b)).collect();
-    let align = resolve_align(o.align, &conts, &pose)?;
     let mut alignment = vec![ClipAlignment::None; bvhs.len()];
     if align == BlendAlign::Phase {
-        let feet = o.keep_floor.clone().unwrap_or_default();
         let first_strikes = strike_phases(bvhs[0], &feet);
         for k in 1..bvhs.len() {
             let by_strikes =
@@ -213,9 +246,26 @@ pub fn blend(clips: &[(&Bvh, f64)], o: &BlendOptions) -> Result<(Bvh, BlendRepor
             };
         }
     }
+    // Each clip's time at each blend frame, when registered by footsteps
+    // (else linear time normalisation).
+    let step_times: Option<Vec<Vec<f64>>> = timeline.as_ref().map(|t| {
+        (0..bvhs.len())
+            .map(|k| t.times(k, frames, bvhs[k].frames - 1))
+            .collect()
+    });
+    let resample = |k: usize, c: &[f64]| match &step_times {
+        Some(times) => sample_at(c, &times[k]),
+        None => resample_linear(c, frames),
+    };
+    if let (Some(t), Some(times)) = (&timeline, &step_times) {
+        for (k, a) in alignment.iter_mut().enumerate() {
+            *a = t.alignment(k, &times[k]);
+        }
+    }
     let mut sources: Vec<Vec<Vec<f64>>> = conts
         .iter()
-        .map(|cols| cols.iter().map(|c| resample_linear(c, frames)).collect())
+        .enumerate()
+        .map(|(k, cols)| cols.iter().map(|c| resample(k, c)).collect())
         .collect();
     if align == BlendAlign::Dtw {
         let band = ((DTW_BAND * frames as f64).ceil() as usize).max(1);
@@ -243,12 +293,17 @@ pub fn blend(clips: &[(&Bvh, f64)], o: &BlendOptions) -> Result<(Bvh, BlendRepor
         }
     }
     let layout = bvhs[0];
+    let heading_turns_deg = if matches!(align, BlendAlign::Phase | BlendAlign::Steps) {
+        match_headings(layout, &mut sources)
+    } else {
+        vec![0.0; bvhs.len()]
+    };
     // Output triples follow the first clip's own representation (its file
     // triples, only unwrapped), so that blending a clip with itself gives the
     // file back even where its triples flip to the twin.
     let own: Vec<Vec<f64>> = unwrapped_columns(layout)
         .iter()
-        .map(|c| resample_linear(c, frames))
+        .map(|c| resample(0, c))
         .collect();
     let channels = layout.channel_count();
     // Weighted means first; rotation triples are overwritten below.
@@ -293,6 +348,7 @@ pub fn blend(clips: &[(&Bvh, f64)], o: &BlendOptions) -> Result<(Bvh, BlendRepor
         floor,
         align,
         alignment,
+        heading_turns_deg,
     };
     Ok((clip_from_columns(layout, out), report))
 }

@@ -128,7 +128,7 @@ pub(crate) fn check_same_skeleton(clips: &[&Bvh]) -> Result<(), EditError> {
 
 /// Turns clip 2's motion root about the vertical by `turn` (radians) around
 /// its first position.
-fn turn_root(layout: &Bvh, cols2: &mut [Vec<f64>], root: usize, turn: f64) {
+pub(super) fn turn_root(layout: &Bvh, cols2: &mut [Vec<f64>], root: usize, turn: f64) {
     let offsets = layout.channel_offsets();
     let joint = &layout.joints[root];
     let ry = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), turn);
@@ -176,7 +176,7 @@ fn root_quat(
 
 /// Circular mean over `frames` of the root's twist about the vertical,
 /// radians; `None` without a rotation order or when the mean is undefined.
-fn mean_heading(
+pub(super) fn mean_heading(
     layout: &Bvh,
     cols: &[Vec<f64>],
     root: usize,

@@ -482,9 +482,14 @@ fn dtw_leaves_a_clip_blended_with_itself_unwarped_and_open_clips_refuse_phase() 
         ClipAlignment::Warp { max_shift_frames, band_frames: 9, .. } if max_shift_frames == 0.0
     ));
     assert_eq!(out.values.len(), a.values.len());
-    // 87 frames of a 32-frame stride do not close: no phase to align.
-    let (_, auto) = blend(&[(&a, 1.0), (&a, 1.0)], &BlendOptions::default()).unwrap();
-    assert_eq!(auto.align, BlendAlign::Off);
+    // 87 frames of a 32-frame stride do not close: no phase to align, but
+    // footsteps to register, onto themselves.
+    let (same, auto) = blend(&[(&a, 1.0), (&a, 1.0)], &BlendOptions::default()).unwrap();
+    assert_eq!(auto.align, BlendAlign::Steps);
+    assert_eq!(same.frames, a.frames);
+    for (x, y) in same.values.iter().zip(&a.values) {
+        assert!((x - y).abs() < 1e-9, "{x} vs {y}");
+    }
     assert!(matches!(
         blend(
             &[(&a, 1.0), (&a, 1.0)],
@@ -495,4 +500,85 @@ fn dtw_leaves_a_clip_blended_with_itself_unwarped_and_open_clips_refuse_phase() 
         ),
         Err(EditError::InvalidOption { field: "align", .. })
     ));
+}
+
+/// Each toe's slowest horizontal speed (cm/s), the worse of the two, and
+/// each foot's strikes.
+fn toe_plant(clip: &Bvh) -> (f64, Vec<Vec<usize>>) {
+    use crate::domain::contact::{ContactOptions, FeetSpec, ground_report};
+    let r = ground_report(clip, &FeetSpec::default(), &ContactOptions::default(), None, None)
+        .unwrap();
+    let strikes = r.stance.iter().map(|s| s.strikes.clone()).collect();
+    (r.measures.slowest_toe_speed_worst_cycle, strikes)
+}
+
+#[test]
+fn footsteps_register_walks_of_another_cadence_and_direction() {
+    let open = |period: f64, frames: usize, heading_deg: f64, origin: [f64; 2]| {
+        walker(&WalkerParams {
+            frames,
+            period_frames: period,
+            heading_deg,
+            origin,
+            ..WalkerParams::default()
+        })
+        .unwrap()
+        .slice_frames(5, frames)
+    };
+    // 3.6 strides each (open clips); the second slower, walking the other way from
+    // elsewhere.
+    let a = open(32.0, 120, 0.0, [0.0, 0.0]);
+    let b = open(40.0, 150, 180.0, [300.0, 50.0]);
+    let (out, report) = blend(&[(&a, 1.0), (&b, 1.0)], &BlendOptions::default()).unwrap();
+    assert_eq!(report.align, BlendAlign::Steps);
+    let ClipAlignment::Steps {
+        strikes,
+        rate_min,
+        rate_max,
+        ..
+    } = report.alignment[1]
+    else {
+        panic!("{:?}", report.alignment);
+    };
+    // Three strides and a half pair up: seven strikes.
+    assert_eq!(strikes, 7);
+    // Clip b runs at 40 frames a stride against the blend's 36.
+    assert!((rate_min - 40.0 / 36.0).abs() < 0.01 && (rate_max - rate_min).abs() < 1e-9);
+    assert!((report.heading_turns_deg[1].abs() - 180.0).abs() < 0.01);
+    // Every strike of the blend falls at the mean of the inputs' times.
+    let (_, strikes_a) = toe_plant(&a);
+    let (_, strikes_b) = toe_plant(&b);
+    let (plant, strikes_out) = toe_plant(&out);
+    for side in 0..2 {
+        let wanted: Vec<f64> = strikes_a[side]
+            .iter()
+            .zip(&strikes_b[side])
+            .filter(|&(&x, _)| x > 0)
+            .map(|(&x, &y)| 0.5 * (x + y) as f64)
+            .collect();
+        let found: Vec<usize> = strikes_out[side].iter().copied().filter(|&f| f > 0).collect();
+        assert_eq!(found.len(), wanted.len(), "{found:?} vs {wanted:?}");
+        for (f, w) in found.iter().zip(&wanted) {
+            assert!((*f as f64 - w).abs() <= 1.0, "{found:?} vs {wanted:?}");
+        }
+    }
+    // Stance mixes with stance: the toes stop.
+    assert!(plant < 0.1, "{plant}");
+    // Linear time normalisation of walks out of step: they never stop.
+    let late = walker(&WalkerParams {
+        frames: 150,
+        period_frames: 40.0,
+        phase: 0.5,
+        ..WalkerParams::default()
+    })
+    .unwrap()
+    .slice_frames(5, 150);
+    let off = BlendOptions {
+        align: BlendAlign::Off,
+        ..BlendOptions::default()
+    };
+    let (unaligned, _) = blend(&[(&a, 1.0), (&late, 1.0)], &off).unwrap();
+    let (aligned, _) = blend(&[(&a, 1.0), (&late, 1.0)], &BlendOptions::default()).unwrap();
+    assert!(toe_plant(&unaligned).0 > 5.0, "{}", toe_plant(&unaligned).0);
+    assert!(toe_plant(&aligned).0 < 0.1, "{}", toe_plant(&aligned).0);
 }
