@@ -12,7 +12,10 @@ mod common;
 use std::path::Path;
 
 use motionsmith::domain::bvh::{self, Bvh, BvhLimits};
-use motionsmith::domain::contact::{ContactOptions, FeetSpec, foot_tracks, ground_report_of};
+use motionsmith::domain::contact::{
+    ContactOptions, FeetSpec, FootLockOptions, common_floor, foot_lock, foot_tracks,
+    ground_report_of,
+};
 use motionsmith::domain::cycle::{CycleOptions, extract_cycle, find_cycle};
 use motionsmith::domain::edit::{BlendAlign, BlendOptions, ClipAlignment, blend};
 use motionsmith::domain::gait::{self, CycleMode};
@@ -190,6 +193,16 @@ fn cycle_and_half_later(clip: &Bvh, o: &CycleOptions) -> (Bvh, Bvh) {
     (cycle, clip.slice_frames(start, start + t))
 }
 
+/// `blend` foot-locked on both inputs' floor, as `POST /v1/blend` answers
+/// by default.
+fn locked(blend: &Bvh, a: &Bvh, b: &Bvh) -> Bvh {
+    let feet = FeetSpec::default();
+    let floor = common_floor(&[a, b], &feet).expect("feet");
+    let (out, _) = foot_lock(blend, &feet, Some(&floor), None, &FootLockOptions::default())
+        .expect("foot lock");
+    out
+}
+
 fn blend_two(a: &Bvh, b: &Bvh, align: BlendAlign) -> (Bvh, Option<(f64, bool)>) {
     let o = BlendOptions {
         align,
@@ -212,6 +225,7 @@ fn walks_started_half_a_cycle_apart_blend_with_planted_feet_once_aligned() {
     let Some(root) = data_dir() else { return };
     let o = CycleOptions::default();
     let (mut same_on, mut same_off, mut two_on, mut two_off) = (vec![], vec![], vec![], vec![]);
+    let mut two_locked = vec![];
     let (mut plants_off, mut two_plants, mut two_plants_off) = (0, 0, 0);
     for (k, style) in STYLES.iter().enumerate() {
         let other = STYLES[(k + 1) % STYLES.len()];
@@ -255,15 +269,17 @@ fn walks_started_half_a_cycle_apart_blend_with_planted_feet_once_aligned() {
         two_plants_off += usize::from(feet(&off).1);
         two_on.push(slide(&on) / input);
         two_off.push(slide(&off) / input);
+        two_locked.push(slide(&locked(&on, &a_cycle, &b_late)) / input);
     }
     let worst = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
     eprintln!(
         "slide over the inputs', worst: one walk {:.2}x aligned, {:.2}x unaligned; \
-         two styles {:.2}x aligned, {:.2}x unaligned",
+         two styles {:.2}x aligned, {:.2}x unaligned, {:.2}x aligned and foot-locked",
         worst(&same_on),
         worst(&same_off),
         worst(&two_on),
-        worst(&two_off)
+        worst(&two_off),
+        worst(&two_locked)
     );
     eprintln!(
         "blends that plant: one walk 7 of 7 aligned, {plants_off} of 7 unaligned; \
@@ -273,7 +289,16 @@ fn walks_started_half_a_cycle_apart_blend_with_planted_feet_once_aligned() {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
+    // The issue's bound, on the worst pair: a walk and itself half a cycle
+    // later, as blended (the shifted clip's wrap lands mid-clip and keeps
+    // its stance on its footprint); two styles as answered (foot-locked).
+    // Unlocked, active + elderly slides 2.1x: the elderly walk keeps its
+    // heel down twice as long, so the blend's heel rises at half speed.
+    assert!(worst(&same_on) <= 1.5, "one walk: {same_on:?}");
+    assert!(worst(&two_locked) <= 1.5, "two styles, locked: {two_locked:?}");
     assert!(median(&mut same_on) <= 1.5, "one walk: {same_on:?}");
     assert!(median(&mut two_on) <= 1.5, "two styles: {two_on:?}");
+    // Turned onto one heading, every pair plants (3 of 7 did, unturned).
+    assert_eq!(two_plants, 7);
     assert!(two_plants > two_plants_off);
 }

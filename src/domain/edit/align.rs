@@ -35,7 +35,9 @@
 //! Phases are fractions of a cycle; times are in frames.
 
 use crate::domain::bvh::{Axis, Bvh, ChannelKind};
-use crate::domain::contact::{ContactOptions, FeetSpec, ground_report};
+use crate::domain::contact::{
+    ContactOptions, FeetSpec, foot_tracks, ground_report, ground_report_of,
+};
 use crate::domain::cycle::SEAM_RATIO_LIMIT_DEFAULT;
 use crate::domain::cycle::seam::seam_ratio;
 use crate::domain::motion::{motion_root, resample_cycle_linear, root_position_channels};
@@ -235,16 +237,56 @@ fn cycle_at(x: &[f64], t: f64, drift: f64) -> f64 {
     x[i0] * (1.0 - w) + next * w + turns * drift
 }
 
-/// The clip's columns started `fraction` of a cycle later (same frames).
-pub(super) fn shift_cycle(layout: &Bvh, cols: &[Vec<f64>], fraction: f64) -> Vec<Vec<f64>> {
+/// The horizontal travel per cycle (X, Z, clip units) that keeps the
+/// stance spanning a one-cycle clip's wrap on its footprint: the mean over
+/// the foot points in contact in both the first and the last frame of how
+/// far they lie apart. A clip cut a frame longer or shorter than its stride
+/// travels a frame's worth (about 4.7 cm at a walk) more or less by its
+/// root than by its feet, and the root's own travel would make the
+/// planted foot jump where the wrap lands mid-clip. `None` without legs or
+/// such a stance.
+pub(super) fn footprint_drift(bvh: &Bvh, feet: &FeetSpec) -> Option<[f64; 2]> {
+    let tracks = foot_tracks(bvh, feet).ok()?;
+    let r = ground_report_of(&tracks, &ContactOptions::default(), None, None, None).ok()?;
+    let last = tracks.frames().checked_sub(1)?;
+    let (mut sum, mut count) = ([0.0, 0.0], 0);
+    for s in 0..2 {
+        for p in 0..2 {
+            let on = r.contacts.feet[s].point(p);
+            if on[0] && on[last] {
+                let (a, b) = (tracks.points[s][p][0], tracks.points[s][p][last]);
+                sum[0] += b[0] - a[0];
+                sum[1] += b[2] - a[2];
+                count += 1;
+            }
+        }
+    }
+    (count > 0).then(|| sum.map(|v| v / count as f64))
+}
+
+/// The clip's columns started `fraction` of a cycle later (same frames);
+/// `ground_drift` (X, Z) replaces the motion root's horizontal travel per
+/// cycle (see [`footprint_drift`]).
+pub(super) fn shift_cycle(
+    layout: &Bvh,
+    cols: &[Vec<f64>],
+    fraction: f64,
+    ground_drift: Option<[f64; 2]>,
+) -> Vec<Vec<f64>> {
     let kinds = layout.channel_layout();
+    let root = motion_root(layout);
     cols.iter()
         .zip(&kinds)
-        .map(|(x, (_, ch))| {
+        .map(|(x, (j, ch))| {
             if x.is_empty() {
                 return Vec::new();
             }
-            let drift = cycle_drift(x, ch.kind == ChannelKind::Position);
+            let position = ch.kind == ChannelKind::Position;
+            let drift = match (ground_drift, *j == root && position, ch.axis) {
+                (Some(d), true, Axis::X) => d[0],
+                (Some(d), true, Axis::Z) => d[1],
+                _ => cycle_drift(x, position),
+            };
             let start = fraction * x.len() as f64;
             (0..x.len())
                 .map(|f| cycle_at(x, f as f64 + start, drift))

@@ -20,9 +20,9 @@ use crate::domain::motion::{
 };
 
 use super::align::{
-    BlendAlign, ClipAlignment, DTW_BAND, DTW_MAX_CELLS, StepTimeline, is_cycle, match_headings,
-    phase_offset, pose_channels, sample_at, shift_cycle, strike_events, strike_offset,
-    strike_phases, warp_times,
+    BlendAlign, ClipAlignment, DTW_BAND, DTW_MAX_CELLS, StepTimeline, footprint_drift, is_cycle,
+    match_headings, phase_offset, pose_channels, sample_at, shift_cycle, strike_events,
+    strike_offset, strike_phases, warp_times,
 };
 use super::connect::check_same_skeleton;
 use super::floor::{FloorReport, inputs_floor, lift_onto_floor};
@@ -237,7 +237,12 @@ pub fn blend(clips: &[(&Bvh, f64)], o: &BlendOptions) -> Result<(Bvh, BlendRepor
             let fraction = by_strikes.unwrap_or_else(|| phase_offset(&conts[0], &conts[k], &pose));
             // An exact match (a clip with itself) is left untouched.
             if fraction != 0.0 {
-                conts[k] = shift_cycle(bvhs[k], &conts[k], fraction);
+                conts[k] = shift_cycle(
+                    bvhs[k],
+                    &conts[k],
+                    fraction,
+                    footprint_drift(bvhs[k], &feet),
+                );
             }
             alignment[k] = ClipAlignment::Phase {
                 fraction,

@@ -506,8 +506,14 @@ fn dtw_leaves_a_clip_blended_with_itself_unwarped_and_open_clips_refuse_phase() 
 /// each foot's strikes.
 fn toe_plant(clip: &Bvh) -> (f64, Vec<Vec<usize>>) {
     use crate::domain::contact::{ContactOptions, FeetSpec, ground_report};
-    let r = ground_report(clip, &FeetSpec::default(), &ContactOptions::default(), None, None)
-        .unwrap();
+    let r = ground_report(
+        clip,
+        &FeetSpec::default(),
+        &ContactOptions::default(),
+        None,
+        None,
+    )
+    .unwrap();
     let strikes = r.stance.iter().map(|s| s.strikes.clone()).collect();
     (r.measures.slowest_toe_speed_worst_cycle, strikes)
 }
@@ -556,7 +562,11 @@ fn footsteps_register_walks_of_another_cadence_and_direction() {
             .filter(|&(&x, _)| x > 0)
             .map(|(&x, &y)| 0.5 * (x + y) as f64)
             .collect();
-        let found: Vec<usize> = strikes_out[side].iter().copied().filter(|&f| f > 0).collect();
+        let found: Vec<usize> = strikes_out[side]
+            .iter()
+            .copied()
+            .filter(|&f| f > 0)
+            .collect();
         assert_eq!(found.len(), wanted.len(), "{found:?} vs {wanted:?}");
         for (f, w) in found.iter().zip(&wanted) {
             assert!((*f as f64 - w).abs() <= 1.0, "{found:?} vs {wanted:?}");
@@ -581,4 +591,22 @@ fn footsteps_register_walks_of_another_cadence_and_direction() {
     let (aligned, _) = blend(&[(&a, 1.0), (&late, 1.0)], &BlendOptions::default()).unwrap();
     assert!(toe_plant(&unaligned).0 > 5.0, "{}", toe_plant(&unaligned).0);
     assert!(toe_plant(&aligned).0 < 0.1, "{}", toe_plant(&aligned).0);
+}
+
+#[test]
+fn a_cycle_cut_a_frame_long_travels_by_its_footprints() {
+    use crate::domain::contact::FeetSpec;
+    let p = WalkerParams {
+        frames: 33,
+        period_frames: 32.0,
+        ..WalkerParams::default()
+    };
+    let clip = walker(&p).unwrap();
+    let stride = p.speed * 32.0 / p.fps;
+    let [dx, dz] = super::align::footprint_drift(&clip, &FeetSpec::default()).unwrap();
+    // The planted foot's stride, not the root's 33 frames of travel.
+    assert!((dx.hypot(dz) - stride).abs() < 1e-6 * stride, "{dx} {dz} vs {stride}");
+    let root = root_z(&clip);
+    let own = (clip.value(32, root) - clip.value(0, root)).abs() * 33.0 / 32.0;
+    assert!((own - stride).abs() > 0.9 * p.speed / p.fps, "{own} vs {stride}");
 }
