@@ -53,6 +53,7 @@ fn code_defaults() -> BTreeMap<(&'static str, &'static str), String> {
     let align = match BlendOptions::default().align {
         BlendAlign::Auto => Align::Auto,
         BlendAlign::Phase => Align::Phase,
+        BlendAlign::Steps => Align::Steps,
         BlendAlign::Dtw => Align::Dtw,
         _ => Align::Off,
     };

@@ -420,8 +420,9 @@ pub struct BlendArgs {
     /// Rotation mixing: slerp (default) or average.
     #[arg(long, value_parser = api_value::<Rotation>)]
     pub rotation: Option<Rotation>,
-    /// auto (default: phase alignment when every clip is one cycle),
-    /// phase, dtw or off.
+    /// auto (default: phase alignment when every clip is one cycle, else
+    /// registration by footsteps when every clip's feet strike), phase,
+    /// steps, dtw or off.
     #[arg(long, value_parser = api_value::<Align>)]
     pub align: Option<Align>,
     #[command(flatten)]

@@ -465,8 +465,9 @@ pub struct ClipAlignmentOut {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phase_from: Option<String>,
     /// Aligned by phase or footsteps: how far the clip was turned about the
-    /// vertical onto the first clip's heading, degrees (it is also moved to
-    /// start where the first clip starts).
+    /// vertical onto the first clip's heading, degrees (left out when it was
+    /// not turned; every clip is also moved to start where the first clip
+    /// starts).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub heading_turn_deg: Option<f64>,
     /// Registration by footsteps: strikes paired with the other clips'.
@@ -642,7 +643,7 @@ impl BlendRequest {
                         r.alignment.iter().map(ClipAlignmentOut::from).collect();
                     if r.align != BlendAlign::Dtw {
                         for (a, &turn) in out.iter_mut().zip(&r.heading_turns_deg) {
-                            a.heading_turn_deg = Some(turn);
+                            a.heading_turn_deg = (turn != 0.0).then_some(turn);
                         }
                     }
                     out

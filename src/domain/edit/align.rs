@@ -574,8 +574,9 @@ pub(super) fn match_headings(layout: &Bvh, sources: &mut [Vec<Vec<f64>>]) -> Vec
     for (k, cols) in rest.iter_mut().enumerate() {
         if let (Some(h0), Some(hk)) = (h0, mean_heading(layout, cols, root, 0..frames)) {
             let turn = h0 - hk;
-            // A clip with itself has nothing to turn: its bits stay.
-            if turn != 0.0 {
+            // Headings a billionth of a radian apart (a clip with itself,
+            // rounding) are one: the clip keeps its bits.
+            if turn.abs() > 1e-9 {
                 turn_root(layout, cols, root, turn);
                 turns[k + 1] = crate::domain::motion::wrap_degrees(turn.to_degrees());
             }
