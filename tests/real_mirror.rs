@@ -198,8 +198,14 @@ fn cycle_and_half_later(clip: &Bvh, o: &CycleOptions) -> (Bvh, Bvh) {
 fn locked(blend: &Bvh, a: &Bvh, b: &Bvh) -> Bvh {
     let feet = FeetSpec::default();
     let floor = common_floor(&[a, b], &feet).expect("feet");
-    let (out, _) = foot_lock(blend, &feet, Some(&floor), None, &FootLockOptions::default())
-        .expect("foot lock");
+    let (out, _) = foot_lock(
+        blend,
+        &feet,
+        Some(&floor),
+        None,
+        &FootLockOptions::default(),
+    )
+    .expect("foot lock");
     out
 }
 
@@ -295,7 +301,10 @@ fn walks_started_half_a_cycle_apart_blend_with_planted_feet_once_aligned() {
     // Unlocked, active + elderly slides 2.1x: the elderly walk keeps its
     // heel down twice as long, so the blend's heel rises at half speed.
     assert!(worst(&same_on) <= 1.5, "one walk: {same_on:?}");
-    assert!(worst(&two_locked) <= 1.5, "two styles, locked: {two_locked:?}");
+    assert!(
+        worst(&two_locked) <= 1.5,
+        "two styles, locked: {two_locked:?}"
+    );
     assert!(median(&mut same_on) <= 1.5, "one walk: {same_on:?}");
     assert!(median(&mut two_on) <= 1.5, "two styles: {two_on:?}");
     // Turned onto one heading, every pair plants (3 of 7 did, unturned).

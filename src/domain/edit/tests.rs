@@ -605,8 +605,14 @@ fn a_cycle_cut_a_frame_long_travels_by_its_footprints() {
     let stride = p.speed * 32.0 / p.fps;
     let [dx, dz] = super::align::footprint_drift(&clip, &FeetSpec::default()).unwrap();
     // The planted foot's stride, not the root's 33 frames of travel.
-    assert!((dx.hypot(dz) - stride).abs() < 1e-6 * stride, "{dx} {dz} vs {stride}");
+    assert!(
+        (dx.hypot(dz) - stride).abs() < 1e-6 * stride,
+        "{dx} {dz} vs {stride}"
+    );
     let root = root_z(&clip);
     let own = (clip.value(32, root) - clip.value(0, root)).abs() * 33.0 / 32.0;
-    assert!((own - stride).abs() > 0.9 * p.speed / p.fps, "{own} vs {stride}");
+    assert!(
+        (own - stride).abs() > 0.9 * p.speed / p.fps,
+        "{own} vs {stride}"
+    );
 }
