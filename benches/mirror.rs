@@ -69,7 +69,11 @@ fn bench(c: &mut Criterion) {
             bench.iter(|| black_box(blend(&[(&ca, 1.0), (&cb, 1.0)], &o).expect("blend")))
         });
     }
-    for (name, align) in [("dtw", BlendAlign::Dtw), ("off", BlendAlign::Off)] {
+    for (name, align) in [
+        ("steps", BlendAlign::Steps),
+        ("dtw", BlendAlign::Dtw),
+        ("off", BlendAlign::Off),
+    ] {
         let o = with(align);
         group.bench_function(
             format!(
