@@ -289,9 +289,10 @@ fn corrections(
             // The rule's own correction at frame `g` (<= f).
             let wanted = |c: &[Vec<Vector3<f64>>; 2], pin: &Vector3<f64>, g: usize| match rule {
                 // The pin holds the point's ground position and keeps it
-                // from sinking; a point rising in contact (the heel
-                // rolling off) keeps its own height, so lift-off does not
-                // have to catch it up.
+                // from sinking; a point rising in contact for good (the
+                // heel rolling off) keeps its own height, so lift-off does
+                // not have to catch it up, while a rise it comes back down
+                // from (a bob) is held at the lowest height still ahead.
                 Rule::Pinned => {
                     let mut w = pin - orig(p, g);
                     w.y = pin.y.max(lowest_ahead[p][g]) - orig(p, g).y;

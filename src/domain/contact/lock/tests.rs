@@ -109,11 +109,14 @@ fn a_sliding_walk_is_pinned_where_each_foot_struck() {
     // Every contact frame is pinned, and so is a toe flat on the floor
     // while its heel is in contact.
     let (input, contacts) = input_contacts(&b, &r.floors, &o);
-    let toe_top = |s: usize| {
-        r.floors.toe[s] + super::TOE_DOWN * Thresholds::scaled(&o.contact, input.leg_length).height
-    };
+    let toe_down = super::TOE_DOWN * Thresholds::scaled(&o.contact, input.leg_length).height;
     let toe_pinned = [0, 1].map(|s| {
-        super::toe_down_on_pinned_heel(&input.points[s][1], &contacts.feet[s], toe_top(s)).toe
+        let c = &contacts.feet[s];
+        (0..input.frames())
+            .map(|f| {
+                c.toe[f] || (c.ankle[f] && input.points[s][1][f][1] <= r.floors.toe[s] + toe_down)
+            })
+            .collect::<Vec<bool>>()
     });
     let toe_down_on_heel: usize = (0..2)
         .map(|s| {
@@ -135,7 +138,6 @@ fn a_sliding_walk_is_pinned_where_each_foot_struck() {
     // During each ankle contact the ankle stays where it was at the strike
     // (horizontally: a toe under its floor lifts the foot), but for the heel
     // rolling off about a pinned toe.
-    let (before, contacts) = input_contacts(&b, &r.floors, &o);
     let tracks = foot_tracks(&out, &FeetSpec::default()).unwrap();
     let mut runs_seen = 0;
     let mut rolled = 0;
@@ -145,7 +147,7 @@ fn a_sliding_walk_is_pinned_where_each_foot_struck() {
             // The pin is where the output's ankle is at the strike (it may
             // have been following a toe already pinned).
             let strike = tracks.points[s][0][run.start];
-            assert!(strike[1] >= before.points[s][0][run.start][1] - 1e-9);
+            assert!(strike[1] >= input.points[s][0][run.start][1] - 1e-9);
             for f in run {
                 let p = tracks.points[s][0][f];
                 let off = (p[0] - strike[0]).hypot(p[2] - strike[2]);
@@ -159,7 +161,7 @@ fn a_sliding_walk_is_pinned_where_each_foot_struck() {
                     };
                     let (now, own) = (
                         foot(&tracks.points[s][1], &tracks.points[s][0]),
-                        foot(&before.points[s][1], &before.points[s][0]),
+                        foot(&input.points[s][1], &input.points[s][0]),
                     );
                     assert!(
                         (now - own).abs() < 1e-6,
