@@ -35,11 +35,11 @@ use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use crate::domain::bvh::Bvh;
 use crate::domain::edit::inertialize::decaying_offset;
 use crate::domain::motion::fk::Pose;
+use crate::domain::motion::ik::{SOFT_REACH, TwoBoneSolution, two_bone_ik};
 use crate::domain::motion::rotation::{EulerOrder, joint_rotation_order, quat_to_euler};
 
 use super::detect::{FootTracks, PointContacts, foot_tracks_visiting};
 use super::feet::Leg;
-use super::ik::{TwoBoneSolution, two_bone_ik};
 use super::measure::GroundMeasures;
 use super::{ContactError, ContactOptions, FeetSpec, Floors, ground_report_of};
 
@@ -390,6 +390,7 @@ fn solve_leg(
         lp.ankle_at,
         ankle,
         lp.knee * Vector3::x(),
+        SOFT_REACH,
     );
     let reached = [ik.ankle, ik.ankle + foot_turn * foot];
     Some((LegSolution { ik, foot_turn }, reached))

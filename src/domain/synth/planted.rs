@@ -24,12 +24,12 @@
 //! from two-bone IK ([`crate::domain::motion::ik`]) and the feet's world
 //! orientations, written in the skeleton's own Euler channels.
 
-use nalgebra::{Rotation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion, Vector3};
 
 use super::tables::SynthJoint;
 use super::{SkeletonKind, SynthError, SynthMotion, WalkerParams};
 use crate::domain::bvh::Axis;
-use crate::domain::motion::ik::{TwoBoneChain, TwoBonePose, two_bone_ik};
+use crate::domain::motion::ik::two_bone_ik;
 use crate::domain::motion::rotation::{EulerOrder, euler_to_quat, quat_to_euler};
 
 /// Height of the ankle joint over the floor while the foot is flat
@@ -140,11 +140,63 @@ struct Standing {
     forward: f64,
 }
 
+/// A leg's two bones: lengths (length units) and directions in their own
+/// frames. The thigh points along `bone_axis` in the hip's frame and the
+/// shin the same way in the knee's; the knee is a hinge about
+/// `hinge_axis`, perpendicular to it (as BVH legs are built).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LegBones {
+    upper_len: f64,
+    lower_len: f64,
+    bone_axis: Vector3<f64>,
+    hinge_axis: Vector3<f64>,
+}
+
+impl LegBones {
+    /// The hip's world orientation and the knee's bend (degrees, >= 0, a
+    /// right-handed turn about `hinge_axis`) that put the ankle of a leg
+    /// hanging from `hip` on `ankle`, the knee towards `ahead` (world
+    /// positions). `None` when the ankle is out of reach or an axis is
+    /// degenerate.
+    fn solve(
+        &self,
+        hip: &Vector3<f64>,
+        ankle: &Vector3<f64>,
+        ahead: &Vector3<f64>,
+    ) -> Option<(Rotation3<f64>, f64)> {
+        let b = self.bone_axis.try_normalize(1e-12)?;
+        let h = self.hinge_axis.try_normalize(1e-12)?;
+        let up = Vector3::y();
+        let ahead = (ahead - up * ahead.dot(&up)).try_normalize(1e-12)?;
+        if b.dot(&h).abs() > 1e-9 {
+            return None;
+        }
+        // The shared solver turns a leg it is given and keeps the knee in
+        // the plane of the hip, the target and that leg's knee. The
+        // nominal leg here has its thigh level and ahead and its shin
+        // hanging down (a right angle about the hinge, which turns b onto
+        // h x b), so that plane holds `ahead` and the knee bends forward.
+        let down = -up;
+        let local = Matrix3::from_columns(&[b, h.cross(&b), h]);
+        let world = Matrix3::from_columns(&[ahead, down, ahead.cross(&down)]);
+        let nominal = Rotation3::from_matrix_unchecked(world * local.transpose());
+        let knee = hip + ahead * self.upper_len;
+        let shin_end = knee + down * self.lower_len;
+        let solved = two_bone_ik(*hip, knee, shin_end, *ankle, nominal * h, 0.0);
+        if !solved.reached {
+            return None;
+        }
+        let upper = solved.hip_turn.to_rotation_matrix() * nominal;
+        let bend = (solved.knee - hip).angle(&(solved.ankle - solved.knee));
+        Some((upper, bend.to_degrees()))
+    }
+}
+
 #[derive(Debug, Clone)]
 struct Leg {
     /// Table indices of hip, knee, ankle, toe.
     joints: [usize; 4],
-    chain: TwoBoneChain,
+    chain: LegBones,
     /// The hip joint in the moving root's frame.
     hip_in_root: Vector3<f64>,
     /// The hip's parent frame in the moving root's frame (constant joints
@@ -279,7 +331,7 @@ impl PlantedLegs {
                 j = table[k].parent;
             }
             let bone = vec3(table[lower].offset);
-            let chain = TwoBoneChain {
+            let chain = LegBones {
                 upper_len: bone.norm(),
                 lower_len: vec3(table[foot].offset).norm(),
                 bone_axis: bone,
@@ -574,14 +626,17 @@ impl PlantedLegs {
         for (side, leg) in self.legs.iter().enumerate() {
             let (ankle, foot, toe) = self.foot_pose(leg, &self.foot_state(leg, sigma));
             let hip = root_pos + root_rot * leg.hip_in_root;
-            let TwoBonePose {
-                upper, bend_deg, ..
-            } = two_bone_ik(&leg.chain, &hip, &ankle, &self.forward_dir).ok_or_else(|| {
-                invalid(
-                    "speed",
-                    format!("frame {f}: the legs cannot reach the feet at this speed and period"),
-                )
-            })?;
+            let (upper, bend_deg) = leg
+                .chain
+                .solve(&hip, &ankle, &self.forward_dir)
+                .ok_or_else(|| {
+                    invalid(
+                        "speed",
+                        format!(
+                            "frame {f}: the legs cannot reach the feet at this speed and period"
+                        ),
+                    )
+                })?;
             let hinge = Rotation3::from_axis_angle(
                 &Unit::new_normalize(leg.chain.hinge_axis),
                 bend_deg.to_radians(),
@@ -610,5 +665,89 @@ impl PlantedLegs {
     /// The flat foot's floors: ankle and toe point heights (length units).
     pub(super) fn floors(&self) -> (f64, f64) {
         (ANKLE_FLOOR * self.unit, TOE_FLOOR * self.unit)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bones(bone: Vector3<f64>, hinge: Vector3<f64>) -> LegBones {
+        LegBones {
+            upper_len: 39.0,
+            lower_len: 41.0,
+            bone_axis: bone,
+            hinge_axis: hinge,
+        }
+    }
+
+    #[test]
+    fn a_solved_leg_puts_its_ankle_on_the_target_with_the_knee_ahead() {
+        let hip = Vector3::new(3.0, 88.0, -2.0);
+        let ahead = Vector3::z();
+        let legs = [
+            bones(Vector3::x(), Vector3::y()),
+            bones(-Vector3::x(), Vector3::y()),
+            bones(-Vector3::y(), Vector3::x()),
+            bones(Vector3::new(0.0, 0.0, 2.0), -Vector3::x()),
+        ];
+        let targets = [
+            Vector3::new(5.0, 20.0, 25.0),
+            Vector3::new(2.0, 20.0, -30.0),
+            Vector3::new(6.0, 60.0, 10.0),
+            Vector3::new(3.0, 8.5, -2.0),
+        ];
+        for leg in &legs {
+            for target in &targets {
+                let (upper, bend_deg) = leg.solve(&hip, target, &ahead).unwrap();
+                // Forward kinematics of the solved leg: the knee a hinge.
+                let b = leg.bone_axis.normalize();
+                let hinge = Rotation3::from_axis_angle(
+                    &Unit::new_normalize(leg.hinge_axis),
+                    bend_deg.to_radians(),
+                );
+                let knee = hip + upper * (b * leg.upper_len);
+                let ankle = knee + upper * hinge * (b * leg.lower_len);
+                assert!((ankle - target).norm() < 1e-9, "{:?}", ankle - target);
+                assert!((upper.matrix().determinant() - 1.0).abs() < 1e-12);
+                assert!((0.0..180.0).contains(&bend_deg));
+                assert!(knee.z > hip.z.min(target.z), "the knee bends ahead");
+                // The knee lies in the plane of the hip, the target and `ahead`.
+                let normal = (target - hip).cross(&ahead).normalize();
+                assert!(normal.dot(&(knee - hip)).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn an_ankle_out_of_reach_or_a_skew_hinge_has_no_leg() {
+        let leg = bones(-Vector3::y(), Vector3::x());
+        let hip = Vector3::zeros();
+        let ahead = Vector3::z();
+        assert!(
+            leg.solve(&hip, &Vector3::new(0.0, -80.5, 0.0), &ahead)
+                .is_none()
+        );
+        assert!(
+            leg.solve(&hip, &Vector3::new(0.0, -1.0, 0.0), &ahead)
+                .is_none()
+        );
+        assert!(
+            leg.solve(&hip, &Vector3::new(f64::NAN, -60.0, 0.0), &ahead)
+                .is_none()
+        );
+        let skew = bones(-Vector3::y(), Vector3::new(1.0, 1.0, 0.0));
+        assert!(
+            skew.solve(&hip, &Vector3::new(0.0, -60.0, 0.0), &ahead)
+                .is_none()
+        );
+        // The full length is still reached (no soft zone here).
+        let (upper, bend) = leg
+            .solve(&hip, &Vector3::new(0.0, -80.0, 0.0), &ahead)
+            .unwrap();
+        assert!(bend.abs() < 1e-6);
+        assert!(
+            (upper * Vector3::new(0.0, -80.0, 0.0) - Vector3::new(0.0, -80.0, 0.0)).norm() < 1e-6
+        );
     }
 }
