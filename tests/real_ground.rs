@@ -175,10 +175,7 @@ fn emphasised_walks_keep_their_feet_on_the_ground() {
             tally.add(&what, input, &after, &before);
         }
     }
-    // 1 of 1050: exhausted_018 toward old slides 1.57x its input's 0.068 cm
-    // per contact frame (0.106, a third of the 0.30 cap): its emphasised
-    // toe strikes before the heel and the heel then rolls down about it.
-    tally.report("emphasize", 1);
+    tally.report("emphasize", 0);
 }
 
 #[test]

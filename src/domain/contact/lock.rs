@@ -169,6 +169,7 @@ enum Rule {
 /// release.
 struct PointState {
     rule: Rule,
+    rule_before: Rule,
     pin: Vector3<f64>,
     offset: Vector3<f64>,
     offset_velocity: Vector3<f64>,
@@ -263,6 +264,7 @@ fn corrections(
     let mut c: [Vec<Vector3<f64>>; 2] = [Vec::with_capacity(n), Vec::with_capacity(n)];
     let mut state = [0, 1].map(|_| PointState {
         rule: Rule::Free,
+        rule_before: Rule::Free,
         pin: Vector3::zeros(),
         offset: Vector3::zeros(),
         offset_velocity: Vector3::zeros(),
@@ -312,10 +314,20 @@ fn corrections(
                 };
                 let heading = last + velocity;
                 let s = &mut state[p];
+                s.rule_before = s.rule;
                 s.rule = rule;
                 s.since = f;
                 if rule == Rule::Pinned {
                     s.pin = orig(p, f) + heading;
+                    if s.rule_before == Rule::Follow {
+                        // The foot already stands on its other point: this
+                        // one strikes where the foot put it, not where the
+                        // clip's own turn of the foot about that point would
+                        // carry it this frame.
+                        let at = orig(p, f - 1) + c[p][f - 1];
+                        s.pin.x = at.x;
+                        s.pin.z = at.z;
+                    }
                     s.pin.y = s.pin.y.max(floor[p]);
                     s.offset = Vector3::zeros();
                     s.offset_velocity = Vector3::zeros();

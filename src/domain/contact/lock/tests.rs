@@ -366,3 +366,61 @@ fn bad_options_and_legs_without_three_rotations_are_refused() {
         Err(ContactError::NoRotationChannels { joint }) if joint == "LowerLeg_L"
     ));
 }
+
+/// A toe-first strike: the toe is down from frame 4, the heel from frame
+/// 10, and between them the clip turns the foot about the toe (10 degrees
+/// of yaw a frame) while the heel comes down. The heel's pin starts where
+/// the foot stood a frame before, not a frame's turn away: the foot keeps
+/// that frame's heading on the ground and only its last pitch down (the
+/// rigid foot's heel moving back over the toe) moves the heel.
+#[test]
+fn a_heel_striking_after_its_toe_is_pinned_where_the_foot_stood() {
+    let (n, length) = (24, 15.0);
+    let toe = [20.0, 4.0, 50.0];
+    let yaw = |f: usize| (f.min(12) as f64 * 10.0).to_radians();
+    let ankle: Vec<[f64; 3]> = (0..n)
+        .map(|f| {
+            let height = 8.0 + (10.0 - f.min(10) as f64) * 0.5;
+            let flat = (length * length - (height - 4.0).powi(2)).sqrt();
+            [
+                toe[0] - flat * yaw(f).sin(),
+                height,
+                toe[2] - flat * yaw(f).cos(),
+            ]
+        })
+        .collect();
+    let points = [ankle, vec![toe; n]];
+    let on = PointContacts {
+        ankle: (0..n).map(|f| f >= 10).collect(),
+        toe: (0..n).map(|f| f >= 4).collect(),
+    };
+    let mut as_wanted = |_: usize, a: Vector3<f64>, t: Vector3<f64>| [a, t];
+    let (c, _) = corrections(&points, &on, [8.0, 4.0], 6.0, &mut as_wanted);
+    let at = |f: usize| Vector3::from(points[0][f]) + c[0][f];
+    let horizontal = |d: Vector3<f64>| d.x.hypot(d.z);
+    // The clip's own ankle turns 2.6 cm about the toe into frame 10.
+    assert!(horizontal(Vector3::from(points[0][10]) - Vector3::from(points[0][9])) > 2.5);
+    let heading = |f: usize| {
+        let d = at(f) - Vector3::from(toe);
+        d.x.atan2(d.z)
+    };
+    for f in 10..n {
+        assert!((heading(f) - heading(9)).abs() < 1e-9, "frame {f}");
+        assert!(((at(f) - Vector3::from(toe)).norm() - length).abs() < 1e-9);
+        assert!(
+            horizontal(at(f) - at(9)) < 0.15,
+            "frame {f}: {:?}",
+            at(f) - at(9)
+        );
+    }
+    for f in 11..n {
+        assert!(
+            horizontal(at(f) - at(10)) < 1e-9,
+            "frame {f}: the pin holds"
+        );
+    }
+    // The toe stays where it struck throughout.
+    for f in 4..n {
+        assert!((Vector3::from(points[1][f]) + c[1][f] - Vector3::from(toe)).norm() < 1e-9);
+    }
+}
