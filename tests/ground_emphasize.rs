@@ -20,8 +20,9 @@ use common::data::{EMPHASIS_DIRECTIONS, data_dir, train_default, training_walks}
 use common::ground::{root_xz, summary};
 
 /// Over every pair of successive plants of the same foot (contact runs
-/// away from the clip's ends, placed at their middle frame's toe), the
-/// distance between them over the root's travel in the same time.
+/// away from the clip's ends, about a cycle apart), the distance between
+/// their footprints (the toe's median place over the run) over the root's
+/// horizontal travel in one cycle from the first plant's middle frame.
 fn stride_over_travel(b: &Bvh, floors: &Floors, cycle: f64) -> Vec<f64> {
     let tracks = foot_tracks(b, &FeetSpec::default()).expect("legs");
     let report = ground_report_of(
@@ -33,32 +34,39 @@ fn stride_over_travel(b: &Bvh, floors: &Floors, cycle: f64) -> Vec<f64> {
     )
     .expect("report");
     let root = root_xz(b);
+    let period = cycle.round() as usize;
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
     let mut ratios = Vec::new();
     for s in 0..2 {
         let flags = report.contacts.feet[s].foot();
-        let mut mids = Vec::new();
+        let toe = &tracks.points[s][1];
+        let mut plants = Vec::new();
         let mut start = None;
         for (f, &on) in flags.iter().chain(std::iter::once(&false)).enumerate() {
             match (on, start) {
                 (true, None) => start = Some(f),
                 (false, Some(a)) => {
                     if a > 0 && f < b.frames {
-                        mids.push((a + f) / 2);
+                        let at = |k: usize| median((a..f).map(|g| toe[g][k]).collect());
+                        plants.push(((a + f) / 2, [at(0), at(2)]));
                     }
                     start = None;
                 }
                 _ => {}
             }
         }
-        for w in mids.windows(2) {
+        for w in plants.windows(2) {
+            let ((m0, p), (m1, q)) = (w[0], w[1]);
             // A stance the detector splits in two is one plant, not a stride.
-            let gap = (w[1] - w[0]) as f64;
-            if !(0.75 * cycle..=1.25 * cycle).contains(&gap) {
+            let gap = (m1 - m0) as f64;
+            if !(0.75 * cycle..=1.25 * cycle).contains(&gap) || m0 + period >= b.frames {
                 continue;
             }
-            let (p, q) = (tracks.points[s][1][w[0]], tracks.points[s][1][w[1]]);
-            let stride = (q[0] - p[0]).hypot(q[2] - p[2]);
-            let (r0, r1) = (root[w[0]], root[w[1]]);
+            let stride = (q[0] - p[0]).hypot(q[1] - p[1]);
+            let (r0, r1) = (root[m0], root[m0 + period]);
             let travel = (r1[0] - r0[0]).hypot(r1[1] - r0[1]);
             if travel > 0.0 {
                 ratios.push(stride / travel);
@@ -75,6 +83,7 @@ fn emphasised_walks_travel_as_far_as_their_strides_reach() {
     let model = train_default(&clips);
     let o = ContactOptions::default();
     let mut worst_ratio: Vec<f64> = Vec::new();
+    let mut over_5_percent = Vec::new();
     let mut median_ratio: Vec<f64> = Vec::new();
     let mut sliding_on = Vec::new();
     let mut plant_on = Vec::new();
@@ -122,8 +131,6 @@ fn emphasised_walks_travel_as_far_as_their_strides_reach() {
             let mut off_by: Vec<f64> = ratios.iter().map(|r| (r - 1.0).abs()).collect();
             off_by.sort_by(f64::total_cmp);
             let worst = off_by.last().copied().unwrap_or(0.0);
-            // A stance the detector cuts differently in one cycle moves
-            // that plant's middle frame: the median pair is the stride.
             let typical = off_by.get(off_by.len() / 2).copied().unwrap_or(0.0);
             worst_ratio.push(worst);
             median_ratio.push(typical);
@@ -143,7 +150,7 @@ fn emphasised_walks_travel_as_far_as_their_strides_reach() {
                 derived.travel_per_cycle / derived.input_travel_per_cycle,
             ));
             let m_in = &own.measures;
-            if typical > 0.05 || m_on.slide_per_contact_frame > 3.0 * m_in.slide_per_contact_frame {
+            if worst > 0.05 || m_on.slide_per_contact_frame > 3.0 * m_in.slide_per_contact_frame {
                 eprintln!(
                     "{} toward {toward}: plants {ratios:?}, slide {:.3} (input {:.3}, input's root {:.3}), flight {}",
                     clip.name,
@@ -153,11 +160,17 @@ fn emphasised_walks_travel_as_far_as_their_strides_reach() {
                     derived.flight_frames
                 );
             }
+            // Every cycle within 5% but one: exhausted_022 toward old,
+            // whose first pair of plants is 5.8% longer than the cycle's
+            // travel (the rest of its pairs within 0.2%).
             assert!(
-                typical <= 0.05,
+                worst <= 0.06,
                 "{} toward {toward}: plants {ratios:?} of the root's travel",
                 clip.name
             );
+            if worst > 0.05 {
+                over_5_percent.push(format!("{} {toward}", clip.name));
+            }
         }
     }
     eprintln!(
@@ -188,6 +201,10 @@ fn emphasised_walks_travel_as_far_as_their_strides_reach() {
         "emphasize (test profile), ms: root from the legs {}; the input's root {}",
         summary(elapsed, 4),
         summary(elapsed_off, 4)
+    );
+    assert!(
+        over_5_percent.len() <= 1,
+        "cycles whose travel is more than 5% off their stride: {over_5_percent:?}"
     );
     speed_ratio.sort_by(|a, b| a.1.total_cmp(&b.1));
     eprintln!(
