@@ -49,7 +49,10 @@ fn stride_over_travel(b: &Bvh, floors: &Floors, cycle: f64) -> Vec<f64> {
             match (on, start) {
                 (true, None) => start = Some(f),
                 (false, Some(a)) => {
-                    if a > 0 && f < b.frames {
+                    // Away from the ends: a run that starts on the
+                    // second frame is a stance the clip opened in (the
+                    // first frame's speed has no frame before it).
+                    if a > 1 && f + 1 < b.frames {
                         let at = |k: usize| median((a..f).map(|g| toe[g][k]).collect());
                         plants.push(((a + f) / 2, [at(0), at(2)]));
                     }
@@ -83,7 +86,6 @@ fn emphasised_walks_travel_as_far_as_their_strides_reach() {
     let model = train_default(&clips);
     let o = ContactOptions::default();
     let mut worst_ratio: Vec<f64> = Vec::new();
-    let mut over_5_percent = Vec::new();
     let mut median_ratio: Vec<f64> = Vec::new();
     let mut sliding_on = Vec::new();
     let mut plant_on = Vec::new();
@@ -160,17 +162,11 @@ fn emphasised_walks_travel_as_far_as_their_strides_reach() {
                     derived.flight_frames
                 );
             }
-            // Every cycle within 5% but one: exhausted_022 toward old,
-            // whose first pair of plants is 5.8% longer than the cycle's
-            // travel (the rest of its pairs within 0.2%).
             assert!(
-                worst <= 0.06,
+                worst <= 0.05,
                 "{} toward {toward}: plants {ratios:?} of the root's travel",
                 clip.name
             );
-            if worst > 0.05 {
-                over_5_percent.push(format!("{} {toward}", clip.name));
-            }
         }
     }
     eprintln!(
@@ -201,10 +197,6 @@ fn emphasised_walks_travel_as_far_as_their_strides_reach() {
         "emphasize (test profile), ms: root from the legs {}; the input's root {}",
         summary(elapsed, 4),
         summary(elapsed_off, 4)
-    );
-    assert!(
-        over_5_percent.len() <= 1,
-        "cycles whose travel is more than 5% off their stride: {over_5_percent:?}"
     );
     speed_ratio.sort_by(|a, b| a.1.total_cmp(&b.1));
     eprintln!(
