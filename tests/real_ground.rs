@@ -79,6 +79,7 @@ struct Tally {
     before: Vec<f64>,
     plants: Vec<f64>,
     sinks: Vec<f64>,
+    floats: Vec<f64>,
     failures: Vec<String>,
 }
 
@@ -90,6 +91,7 @@ impl Tally {
         self.before.push(before.slide_per_contact_frame);
         self.plants.push(after.slowest_toe_speed_worst_cycle);
         self.sinks.push(after.deepest_toe_below_floor);
+        self.floats.push(after.stance_float);
         if after.slide_per_contact_frame > SLIDE_CAP_CM || ratio > SLIDE_RATIO {
             self.failures.push(format!(
                 "{what}: slide {:.3} cm per contact frame ({ratio:.2}x the input's {input:.3})",
@@ -131,13 +133,15 @@ impl Tally {
         };
         eprintln!(
             "[{name}] {} answers; min / median / max: slide {} cm/contact frame (before locking {}), \
-             slide over input {}, worst-cycle slowest toe {} cm/s, deepest toe {} cm",
+             slide over input {}, worst-cycle slowest toe {} cm/s, deepest toe {} cm, \
+             stance float {} cm",
             self.slides.len(),
             spread(&self.slides),
             spread(&self.before),
             spread(&self.ratios),
             spread(&self.plants),
             spread(&self.sinks),
+            spread(&self.floats),
         );
         for failure in &self.failures {
             eprintln!("[{name}] open: {failure}");
