@@ -31,7 +31,7 @@ use super::features::{AttributeFeature, GroupAxis};
 use super::legs_root::legs_root;
 use super::model::{CycleMode, GaitModel, TrainingError};
 use super::score::{ClipScore, EmphasisError, clip_score};
-use super::vectorise::{roll, to_euler};
+use super::vectorise::{phased, roll, series_phase, to_euler};
 
 /// Most looped cycles in one output.
 pub const MAX_CYCLES: usize = 100;
@@ -229,12 +229,17 @@ pub fn emphasize(
             reason: format!("{} is outside 1..={MAX_CYCLES}", req.cycles),
         });
     }
-    let (cycle, x, shift) = match input {
+    let f = model.frames;
+    // The input's own vector on its own phase (None for the mean walk),
+    // its vector on the model's phase and that phase (frames of F).
+    let (cycle, own, x, phase) = match input {
         Some(bvh) => {
             let mode = req.cycle.unwrap_or(model.options.cycle);
             let c = cycle_of("input", bvh, mode, interrupt)?;
-            let (x, shift) = model.vectorise_with_phase(&c.bvh, "input")?;
-            (c, x, shift)
+            let series = model.cycle_series(&c.bvh, "input")?;
+            let phase = series_phase(&series, &model.mean_vector, f);
+            let own = phased(&series, f, 0.0);
+            (c, Some(own), phased(&series, f, phase), phase)
         }
         None => {
             let reference = model.reference()?;
@@ -242,8 +247,8 @@ pub fn emphasize(
             // The mean walk lasts the mean training cycle and is played on
             // the reference clip's phase.
             c.duration_s = model.speed.mean_s;
-            let (_, shift) = model.vectorise_with_phase(&c.bvh, "reference")?;
-            (c, model.mean_vector.clone(), shift)
+            let (_, phase) = model.vectorise_with_phase(&c.bvh, "reference")?;
+            (c, None, model.mean_vector.clone(), phase)
         }
     };
     let before = clip_score(model, &x, cycle.duration_s)?;
@@ -268,9 +273,17 @@ pub fn emphasize(
         });
     }
     let after = clip_score(model, &x_new, out_frames as f64 * frame_time)?;
-    // Back from the model's phase to the input's.
-    let f = model.frames;
-    let x_input_phase = roll(&x_new, f, (f - shift % f) % f);
+    // Back from the model's phase to the input's: the change, un-rolled by
+    // the same (fractional) phase, on the input's own vector, so that an
+    // input left unchanged keeps its own samples.
+    let x_input_phase = match own {
+        Some(own) => {
+            let change: Vec<f64> = x_new.iter().zip(&x).map(|(a, b)| a - b).collect();
+            let change = roll(&change, f, -phase);
+            own.iter().zip(&change).map(|(a, b)| a + b).collect()
+        }
+        None => roll(&x_new, f, -phase),
+    };
     let (bvh, root_from_legs) = synthesise(
         model,
         &cycle.bvh,

@@ -19,7 +19,7 @@ use super::model::{
     Representation, SpeedStats, TrainingClip, TrainingError, TrainingOptions, Variable,
 };
 use super::vectorise::{
-    aligned_triples, best_phase, coordinates, flatten, locate, quat_array, roll,
+    aligned_triples, coordinates, locate, phased, quat_array, series_phase, variable_series,
 };
 
 /// Fewest clips a model is trained on.
@@ -198,8 +198,17 @@ fn normalised_frames(
     Ok(frames)
 }
 
-/// Stage 4: every cycle's vector, all on one phase: each is lined up with
-/// the first, then with the mean of those.
+/// Most passes of the phase alignment of the training cycles.
+const ALIGNMENT_PASSES: usize = 12;
+/// The alignment stops when no cycle's phase moved more than this (frames
+/// of F) in a pass.
+const ALIGNMENT_TOLERANCE: f64 = 1e-7;
+
+/// Stage 4: every cycle's vector, all on one phase: each is read from the
+/// phase (a real number of frames, see [`series_phase`]) that lines it up
+/// with the first, then with the mean of those, again until the phases
+/// stop moving, so that every row is on the phase of the rows' mean (the
+/// model's mean walk), as scoring reads a cycle.
 fn phase_aligned_vectors(
     cycles: &[(String, CycleClip)],
     joints: &[JointBasis],
@@ -207,21 +216,44 @@ fn phase_aligned_vectors(
     frames: usize,
     interrupt: &dyn Interrupt,
 ) -> Result<Vec<Vec<f64>>, TrainingError> {
-    let raw: Vec<Vec<f64>> = cycles
+    let series: Vec<Vec<Vec<f64>>> = cycles
         .iter()
         .map(|(name, c)| {
             check(interrupt)?;
-            coordinates(&c.bvh, name, joints, options.representation).map(|co| flatten(&co, frames))
+            coordinates(&c.bvh, name, joints, options.representation).map(|co| variable_series(&co))
         })
         .collect::<Result<_, _>>()?;
-    let align = |reference: &[f64]| -> Vec<Vec<f64>> {
-        raw.iter()
-            .map(|x| roll(x, frames, best_phase(x, reference, frames)))
-            .collect()
-    };
-    let first_pass = align(&raw[0]);
-    check(interrupt)?;
-    Ok(align(&column_mean(&first_pass)))
+    let mut reference = phased(&series[0], frames, 0.0);
+    let mut phases = vec![f64::NAN; series.len()];
+    let mut rows = Vec::new();
+    for _ in 0..ALIGNMENT_PASSES {
+        check(interrupt)?;
+        let next: Vec<f64> = parallel_map(&series, |s| series_phase(s, &reference, frames));
+        let moved = phases
+            .iter()
+            .zip(&next)
+            .map(|(a, b)| circular_distance(*a, *b, frames))
+            .fold(0.0, f64::max);
+        rows = series
+            .iter()
+            .zip(&next)
+            .map(|(s, &p)| phased(s, frames, p))
+            .collect();
+        reference = column_mean(&rows);
+        phases = next;
+        if moved <= ALIGNMENT_TOLERANCE {
+            break;
+        }
+    }
+    Ok(rows)
+}
+
+/// How far apart two phases are around a cycle of `frames` (NaN: never
+/// set, infinitely far).
+fn circular_distance(a: f64, b: f64, frames: usize) -> f64 {
+    let d = (a - b).rem_euclid(frames as f64);
+    let d = d.min(frames as f64 - d);
+    if d.is_nan() { f64::INFINITY } else { d }
 }
 
 /// Stage 5: the PCA of the vectors, and their mean (the mean walk, whatever

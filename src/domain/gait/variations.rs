@@ -29,8 +29,9 @@ pub struct WalkBase<'m> {
     model: &'m GaitModel,
     /// The reference cycle (skeleton, channels outside the model).
     cycle: Bvh,
-    /// The reference cycle's phase against the model's (frames of F).
-    shift: usize,
+    /// The reference cycle's phase against the model's, to the nearest
+    /// whole frame of F.
+    phase: f64,
     /// The mean walk's part outside the kept components (zero with mean
     /// centring), kept so that zero deviation gives the mean walk.
     residual: Vec<f64>,
@@ -58,7 +59,12 @@ impl<'m> WalkBase<'m> {
     pub fn new(model: &'m GaitModel) -> Result<Self, EmphasisError> {
         let reference = model.reference()?;
         let cycle = cycle_of("reference", &reference, CycleMode::Whole, &Never)?.bvh;
-        let (_, shift) = model.vectorise_with_phase(&cycle, "reference")?;
+        // Rounded to whole frames of F: the walk's kept joints are then
+        // the draw's own samples (a walk of F frames reads back its report
+        // exactly), and the reference's other channels (toes, fingers) are
+        // less than half a frame of F off them.
+        let (_, phase) = model.vectorise_with_phase(&cycle, "reference")?;
+        let phase = phase.round() % model.frames as f64;
         let (_, residual) = model
             .pca
             .decompose(&model.mean_vector)
@@ -66,7 +72,7 @@ impl<'m> WalkBase<'m> {
         Ok(WalkBase {
             model,
             cycle,
-            shift,
+            phase,
             residual,
         })
     }
@@ -107,16 +113,12 @@ impl<'m> WalkBase<'m> {
             });
         }
         let f = model.frames;
-        // The walk scored as score reads it back: scoring rolls a cycle onto
-        // the model's phase by the whole-frame shift that best matches the
-        // mean walk, and a Gaussian draw is not held to that phase as the
-        // training rows are (174 of the 175 real walks' rows are on it, 9
-        // of 50 draws are a frame of F off). On the model's phase those 9
-        // score differently on the components that carry timing (RMS over
-        // the 50: 0.75 SD on component 10, 1.1 SD on component 12).
+        // The walk scored as score reads it back: on the model's phase (see
+        // `vectorise::series_phase`). Draws from the components of rows on
+        // that phase are on it too, up to the alignment's tolerance.
         let on_phase = roll(&x, f, best_phase(&x, &model.mean_vector, f));
         let score = clip_score(model, &on_phase, frames as f64 * frame_time)?;
-        let x_reference_phase = roll(&x, f, (f - self.shift % f) % f);
+        let x_reference_phase = roll(&x, f, -self.phase);
         let offset = ((individual.phase.clamp(0.0, 1.0) * frames as f64) as usize) % frames;
         // One cycle more than asked, cut at the offset: still whole cycles.
         let extra = usize::from(offset > 0);

@@ -15,7 +15,7 @@ use crate::domain::bvh::Bvh;
 use crate::domain::motion::rotation::{
     EulerOrder, euler_to_quat, joint_rotation_order, quat_to_euler,
 };
-use crate::domain::motion::{resample_cycle_linear, unwrap_degrees, unwrap_removing_twins};
+use crate::domain::motion::{unwrap_degrees, unwrap_removing_twins};
 
 use super::model::{GaitModel, JointBasis, Representation, TrainingError};
 
@@ -111,33 +111,88 @@ pub(super) fn coordinates(
         .collect()
 }
 
-/// Flattens per-joint coordinates of a cycle into the model's vector layout,
-/// time-normalised to `frames`.
-pub(super) fn flatten(coords: &[Vec<[f64; 3]>], frames: usize) -> Vec<f64> {
-    let mut out = Vec::with_capacity(coords.len() * 3 * frames);
-    for joint in coords {
-        for axis in 0..3 {
-            let mut col: Vec<f64> = joint.iter().map(|t| t[axis]).collect();
-            // Rotation vectors can cross the pi shell; keep them continuous too.
-            unwrap_degrees(&mut col);
-            out.extend(resample_cycle_linear(&col, frames, 0.0));
-        }
-    }
-    out
-}
-
-/// Circularly shifts every variable block of a vector by `shift` frames:
-/// `out[f] = x[(f + shift) % frames]`.
-pub fn roll(x: &[f64], frames: usize, shift: usize) -> Vec<f64> {
-    x.chunks(frames)
-        .flat_map(|block| (0..frames).map(move |f| block[(f + shift) % frames]))
+/// One series per variable of the model's layout (joint-major, three
+/// coordinates each), over the cycle's own frames, each continuous along
+/// time.
+pub(super) fn variable_series(coords: &[Vec<[f64; 3]>]) -> Vec<Vec<f64>> {
+    coords
+        .iter()
+        .flat_map(|joint| {
+            (0..3).map(move |axis| {
+                let mut col: Vec<f64> = joint.iter().map(|t| t[axis]).collect();
+                // Rotation vectors can cross the pi shell; keep them continuous too.
+                unwrap_degrees(&mut col);
+                col
+            })
+        })
         .collect()
 }
 
-/// The circular shift (frames) that best lines a cycle vector up with
-/// `reference`: cycles cut by autocorrelation start at arbitrary phases,
-/// and comparing clips needs them on one phase.
-pub fn best_phase(x: &[f64], reference: &[f64], frames: usize) -> usize {
+/// Samples one period of a circular series at `frames` evenly spaced
+/// phases from `start` (frames of the series): output frame `i` is the
+/// series at `start + i * len / frames`, linear between neighbouring
+/// frames, the frame after the last being the first.
+fn sample_cycle(series: &[f64], frames: usize, start: f64) -> Vec<f64> {
+    let len = series.len();
+    (0..frames)
+        .map(|i| {
+            let t = (start + i as f64 * len as f64 / frames as f64).rem_euclid(len as f64);
+            let i0 = (t.floor() as usize).min(len - 1);
+            let w = t - i0 as f64;
+            series[i0] * (1.0 - w) + series[(i0 + 1) % len] * w
+        })
+        .collect()
+}
+
+/// The model-layout vector of a cycle's variable series, time-normalised to
+/// `frames` samples and read from `phase` (frames of `frames`, any real
+/// number) on: sample `f` is the cycle at `(f + phase) / frames` of its
+/// period, interpolated from the cycle's own frames.
+pub(super) fn phased<S: AsRef<[f64]>>(series: &[S], frames: usize, phase: f64) -> Vec<f64> {
+    series
+        .iter()
+        .flat_map(|s| {
+            let s = s.as_ref();
+            sample_cycle(s, frames, phase * s.len() as f64 / frames as f64)
+        })
+        .collect()
+}
+
+/// Circularly shifts every variable block of a vector by `shift` frames
+/// (any real number): `out[f] = x[f + shift]`, linear between samples.
+pub fn roll(x: &[f64], frames: usize, shift: f64) -> Vec<f64> {
+    let blocks: Vec<&[f64]> = x.chunks(frames).collect();
+    phased(&blocks, frames, shift)
+}
+
+/// The phase (frames of `frames`, in `[0, frames)`) from which a vector
+/// best lines up with `reference`: cycles cut by autocorrelation start at
+/// arbitrary phases, and comparing clips needs them on one phase. See
+/// [`series_phase`].
+pub fn best_phase(x: &[f64], reference: &[f64], frames: usize) -> f64 {
+    let blocks: Vec<&[f64]> = x.chunks(frames).collect();
+    series_phase(&blocks, reference, frames)
+}
+
+/// Largest bracketing steps of the sub-frame phase search; each at least
+/// halves the bracket, so 60 reach the limits of f64 on a two-frame one.
+const PHASE_STEPS: usize = 60;
+/// The sub-frame phase search stops within this many frames.
+const PHASE_TOLERANCE: f64 = 1e-10;
+
+/// The phase (frames of `frames`, in `[0, frames)`) from which a cycle's
+/// variable series (each over its own frames) best line up with
+/// `reference` (a vector of `frames` samples per variable).
+///
+/// First the whole-frame shift `s` of largest correlation with the centred
+/// reference, then, between `s - 1` and `s + 1`, the real phase at which
+/// the cycle read from there correlates equally with the reference one
+/// frame either way (the central difference of the correlation is zero).
+/// That condition is linear in the vector, so vectors on the reference's
+/// phase stay on it when added or averaged: the training rows' mean, and
+/// any draw from their principal components, are on the model's phase.
+/// The cycle is read from its own frames at the phase (one interpolation).
+pub fn series_phase<S: AsRef<[f64]>>(series: &[S], reference: &[f64], frames: usize) -> f64 {
     let centred: Vec<f64> = reference
         .chunks(frames)
         .flat_map(|b| {
@@ -145,8 +200,10 @@ pub fn best_phase(x: &[f64], reference: &[f64], frames: usize) -> usize {
             b.iter().map(move |v| v - m)
         })
         .collect();
+    let at_zero = phased(series, frames, 0.0);
     let score = |s: usize| -> f64 {
-        x.chunks(frames)
+        at_zero
+            .chunks(frames)
             .zip(centred.chunks(frames))
             .map(|(xb, rb)| {
                 (0..frames)
@@ -155,28 +212,103 @@ pub fn best_phase(x: &[f64], reference: &[f64], frames: usize) -> usize {
             })
             .sum()
     };
-    (0..frames)
+    let whole = (0..frames)
         .max_by(|&a, &b| score(a).total_cmp(&score(b)).then(b.cmp(&a)))
-        .unwrap_or(0)
+        .unwrap_or(0);
+    // The correlation's central difference is the vector against the
+    // reference's: d[f] = r[f - 1] - r[f + 1].
+    let difference: Vec<f64> = centred
+        .chunks(frames)
+        .flat_map(|b| (0..frames).map(move |f| b[(f + frames - 1) % frames] - b[(f + 1) % frames]))
+        .collect();
+    let slope = |phase: f64| -> f64 {
+        phased(series, frames, phase)
+            .iter()
+            .zip(&difference)
+            .map(|(a, b)| a * b)
+            .sum()
+    };
+    let s = whole as f64;
+    let refined = refine_phase(&slope, s).unwrap_or(s);
+    refined.rem_euclid(frames as f64)
+}
+
+/// The root of the correlation's slope next to the whole-frame peak `s`,
+/// where it falls through zero, by the Illinois variant of regula falsi;
+/// `None` when the slope does not change sign within a frame of `s`.
+fn refine_phase(slope: &dyn Fn(f64) -> f64, s: f64) -> Option<f64> {
+    let at_s = slope(s);
+    if at_s == 0.0 {
+        return Some(s);
+    }
+    // Rising at s: the peak lies after it; falling: before it.
+    let (mut a, mut b) = if at_s > 0.0 {
+        (s, s + 1.0)
+    } else {
+        (s - 1.0, s)
+    };
+    let (mut ga, mut gb) = (slope(a), slope(b));
+    if !(ga >= 0.0 && gb <= 0.0) {
+        return None;
+    }
+    let mut side = 0i8;
+    for _ in 0..PHASE_STEPS {
+        if b - a <= PHASE_TOLERANCE || ga == gb {
+            break;
+        }
+        let c = (a * gb - b * ga) / (gb - ga);
+        let gc = slope(c);
+        if gc == 0.0 {
+            return Some(c);
+        }
+        if gc > 0.0 {
+            a = c;
+            ga = gc;
+            if side == 1 {
+                gb *= 0.5;
+            }
+            side = 1;
+        } else {
+            b = c;
+            gb = gc;
+            if side == -1 {
+                ga *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    Some(if ga.abs() < gb.abs() { a } else { b })
 }
 
 impl GaitModel {
-    /// The vector of one cycle (already cut) in this model's layout, on the
-    /// model's phase, with the shift applied (frames of F).
-    pub fn vectorise_with_phase(
+    /// The variable series of one cycle (already cut) in this model's
+    /// layout, over the cycle's own frames.
+    pub(super) fn cycle_series(
         &self,
         cycle: &Bvh,
         clip: &str,
-    ) -> Result<(Vec<f64>, usize), TrainingError> {
+    ) -> Result<Vec<Vec<f64>>, TrainingError> {
         let coords = coordinates(cycle, clip, &self.joints, self.options.representation)?;
-        let raw = flatten(&coords, self.frames);
-        if raw.len() != self.mean_vector.len() {
+        let series = variable_series(&coords);
+        if series.len() * self.frames != self.mean_vector.len() {
             return Err(TrainingError::BadModel {
                 reason: "vector length does not match the model".into(),
             });
         }
-        let shift = best_phase(&raw, &self.mean_vector, self.frames);
-        Ok((roll(&raw, self.frames, shift), shift))
+        Ok(series)
+    }
+
+    /// The vector of one cycle (already cut) in this model's layout, on the
+    /// model's phase, with the phase it was read from (frames of F, in
+    /// `[0, F)`; see [`series_phase`]).
+    pub fn vectorise_with_phase(
+        &self,
+        cycle: &Bvh,
+        clip: &str,
+    ) -> Result<(Vec<f64>, f64), TrainingError> {
+        let series = self.cycle_series(cycle, clip)?;
+        let phase = series_phase(&series, &self.mean_vector, self.frames);
+        Ok((phased(&series, self.frames, phase), phase))
     }
 
     /// The vector of one cycle (already cut), on the model's phase.
@@ -217,4 +349,65 @@ pub(super) fn to_euler(
                 .collect()
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three variables of one smooth cycle (two harmonics each), at `t`
+    /// periods.
+    fn signal(t: f64) -> [f64; 3] {
+        let w = std::f64::consts::TAU * t;
+        [
+            (w).sin() + 0.5 * (2.0 * w + 1.0).sin(),
+            (w + 2.0).cos() + 10.0,
+            0.3 * (2.0 * w).sin() - (w - 0.5).sin(),
+        ]
+    }
+
+    fn cycle(frames: usize, start: f64) -> Vec<Vec<f64>> {
+        (0..3)
+            .map(|v| {
+                (0..frames)
+                    .map(|i| signal(start + i as f64 / frames as f64)[v])
+                    .collect()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_phase_of_a_cycle_started_anywhere_is_found_to_a_fraction_of_a_frame() {
+        let f = 31;
+        let reference = phased(&cycle(f, 0.0), f, 0.0);
+        for start in [0.0, 0.013, 0.25, 0.5 + 0.5 / 37.0, 0.9] {
+            // 37 input frames starting `start` periods in: sample `f` of the
+            // model's phase is at `f - start * F` of the cycle's.
+            let found = series_phase(&cycle(37, start), &reference, f);
+            let want = (-start * f as f64).rem_euclid(f as f64);
+            let d = (found - want).rem_euclid(f as f64);
+            assert!(
+                d.min(f as f64 - d) < 0.01,
+                "start {start}: {found} vs {want}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_vector_rolled_a_whole_or_part_frame_rolls_back() {
+        let f = 31;
+        let x = phased(&cycle(f, 0.0), f, 0.0);
+        // Whole frames: exact, and found exactly.
+        let rolled = roll(&x, f, 5.0);
+        assert_eq!(roll(&rolled, f, -5.0), x);
+        let found = best_phase(&rolled, &x, f);
+        assert!((found - 26.0).abs() < 1e-9, "{found}");
+        assert!(best_phase(&x, &x, f).min(f as f64 - best_phase(&x, &x, f)) < 1e-9);
+        // Part of a frame: linear between samples.
+        let half = roll(&x, f, 0.5);
+        for (i, v) in half.iter().enumerate() {
+            let (a, b) = (x[i], x[if i % f == f - 1 { i + 1 - f } else { i + 1 }]);
+            assert!((v - 0.5 * (a + b)).abs() < 1e-12);
+        }
+    }
 }
