@@ -12,10 +12,11 @@
 //!
 //! Standard normals come from a Latin hypercube (each of the `count`
 //! draws of one dimension falls in its own of `count` equal-probability
-//! strata, the strata shuffled per dimension): each draw is still a draw
-//! of the distribution, but a batch spans it evenly, so the variance of
-//! each component over a batch of 50 lands within a few percent of the
-//! model's instead of within the +-20% that independent draws give.
+//! strata, the strata shuffled per dimension), a batch spanning it evenly,
+//! then each dimension's batch is centred and scaled to unit variance, so
+//! the variance of each component over a batch is the model's (a Latin
+//! hypercube's own batch of 50 still varies by up to +-60% on a component
+//! of 16, from its tail strata).
 //!
 //! Conditioning on features fixes linear functions of the draw (the
 //! position on an attribute axis, in standard deviations; the speed): each
@@ -150,6 +151,28 @@ fn stratified_normals(rng: &mut SplitMix64, count: usize, dims: usize) -> Vec<Ve
         }
     }
     out
+}
+
+/// The draws of each dimension centred and scaled to mean 0 and variance 1
+/// (N - 1) over the batch (left as they are for fewer than two draws): a
+/// Latin hypercube's batch of 50 still has a sample variance anywhere in
+/// about 0.8..1.6 per dimension (its tail strata reach to infinity), which
+/// is then the model's variance exactly. The order, and so the strata, are
+/// kept.
+fn moment_matched(mut z: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
+    let n = z.len();
+    if n < 2 {
+        return z;
+    }
+    for d in 0..z[0].len() {
+        let mean = z.iter().map(|row| row[d]).sum::<f64>() / n as f64;
+        let var = z.iter().map(|row| (row[d] - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+        let sd = if var > 0.0 { var.sqrt() } else { 1.0 };
+        for row in &mut z {
+            row[d] = (row[d] - mean) / sd;
+        }
+    }
+    z
 }
 
 /// Lower-triangular `l` with `l l' = s` for a symmetric positive
@@ -369,7 +392,7 @@ pub fn sample(model: &GaitModel, req: &SampleRequest) -> Result<Vec<Individual>,
         });
     }
     let mut rng = SplitMix64::new(req.seed);
-    let z = stratified_normals(&mut rng, req.count, m + conds.len());
+    let z = moment_matched(stratified_normals(&mut rng, req.count, m + conds.len()));
     let (low, high) = (
         model.speed.mean_s / SPEED_RANGE.1,
         model.speed.mean_s / SPEED_RANGE.0,
@@ -437,6 +460,28 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn moment_matched_draws_have_mean_zero_and_variance_one_in_their_order() {
+        let mut rng = SplitMix64::new(3);
+        let z = stratified_normals(&mut rng, 50, 4);
+        let matched = moment_matched(z.clone());
+        for d in 0..4 {
+            let col: Vec<f64> = matched.iter().map(|row| row[d]).collect();
+            let mean = col.iter().sum::<f64>() / 50.0;
+            let var = col.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 49.0;
+            assert!(
+                mean.abs() < 1e-12 && (var - 1.0).abs() < 1e-12,
+                "{mean} {var}"
+            );
+            // An increasing map of each dimension: the strata keep their order.
+            for (i, j) in (0..50).zip(1..50) {
+                let before = z[i][d].total_cmp(&z[j][d]);
+                assert_eq!(before, matched[i][d].total_cmp(&matched[j][d]));
+            }
+        }
+        assert_eq!(moment_matched(vec![vec![0.3]]), vec![vec![0.3]]);
     }
 
     #[test]
@@ -610,7 +655,6 @@ mod tests {
         let f = model.frames;
         let frame_time = base.reference_cycle().frame_time;
         let feet = crate::domain::contact::FeetSpec::default();
-        let mut off_phase = 0;
         for p in &people {
             // One cycle of F frames from phase zero: no resampling, so the
             // walk scored whole is the walk's vector exactly.
@@ -631,17 +675,14 @@ mod tests {
             for (a, b) in walk.score.scores.iter().zip(&read.scores) {
                 assert!((a - b).abs() < 1e-6 * (1.0 + b.abs()), "{a} {b}");
             }
+            // Draws from the components of rows on the model's phase are on
+            // it (the phase condition is linear), so the report is the draw.
             let drawn = model.pca.reconstruct(&p.scores).expect("reconstruct");
-            if super::super::best_phase(&drawn, &model.mean_vector, f) != 0 {
-                off_phase += 1;
-            } else {
-                for (a, b) in walk.score.scores.iter().zip(&p.scores) {
-                    assert!((a - b).abs() < 1e-6 * (1.0 + b.abs()), "{a} {b}");
-                }
+            let phase = super::super::best_phase(&drawn, &model.mean_vector, f);
+            assert!(phase.min(f as f64 - phase) < 1e-5, "phase {phase}");
+            for (a, b) in walk.score.scores.iter().zip(&p.scores) {
+                assert!((a - b).abs() < 1e-6 * (1.0 + b.abs()), "{a} {b}");
             }
         }
-        // Draws that best match the mean walk a frame off exist, and are
-        // reported on the model's phase.
-        assert!(off_phase > 0, "no draw off the model's phase");
     }
 }
