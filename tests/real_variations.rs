@@ -1,7 +1,8 @@
 //! Sampled individuals of the model of the 175 real walks
 //! (`$MOTIONSMITH_DATA`; issue 16): 50 walkers pairwise distinct by more
 //! than the closest two training walks, their component variances (drawn,
-//! and scored back from the written walks) within 30% of the model's, every one on the ground (slide at most 0.30 cm per
+//! and scored back from the written walks) within 30% of the model's (and,
+//! without foot locking, within 10% on three seeds), every one on the ground (slide at most 0.30 cm per
 //! contact frame, each toe slower than 5 cm/s in every cycle, no toe more
 //! than 1 cm under the floor), the same seed giving the same bytes, and
 //! sampling conditioned toward female at 1.5 standard deviations with a
@@ -126,20 +127,17 @@ fn fifty_walkers_are_distinct_spread_like_the_training_set_and_on_the_ground() {
     );
 
     // The spread of each component as drawn, and as the written walks
-    // score back. The report gives each walk's scores on the model's
-    // phase, as score reads it; score then differs from the report by the
-    // noise printed (RMS over the 50, in SD of the component). Most of it
-    // is score's own: it aligns a cycle to the model to the nearest of F =
-    // 31 frames, and the timing components are that sensitive to the
-    // rest (a training walk's own cut, half an input frame later, moves by
-    // 0.88 SD RMS on component 10, 1.24 on 12, 0.55 on 14). Foot locking's
-    // leg changes add 0.4 to 0.9 SD (in quadrature) on components 8, 10,
-    // 12, 13 and 15.
-    // Writing the decimals, the cycle re-cut (it finds each walk's own
-    // cycle length) and the root from the legs (outside the model) add
-    // nothing measurable. The variances stay near the model's; with other
-    // seeds one of the timing components can land outside 30% (1.35 on
-    // component 10 with seed 2, 1.70 on component 12 with seed 9).
+    // score back. The report gives each walk's drawn scores, on the model's
+    // phase as score reads it (scoring aligns a cycle to the model at a
+    // real phase, see `gait::vectorise::series_phase`); score then differs
+    // from the report by the noise printed (RMS over the 50, in SD of the
+    // component). Nearly all of it is foot locking's: without it the noise
+    // is at most 0.1 SD (see the test below); with it the legs' changes
+    // shift component 10 by about -1.0 SD on average and scatter it by
+    // 0.6-0.8 SD, components 8, 12, 14 and 16 by 0.4-0.5 SD, which adds
+    // 0.2-0.45 to component 10's variance ratio: this seed's 1.29 is near
+    // the 30% bound, and over seeds 1..=12 it lands outside on 6 of them
+    // (`tests/real_phase.rs`, `measure`).
     let k = model.pca.components.len();
     let drawn = gait::sample(
         model,
@@ -245,6 +243,51 @@ fn fifty_walkers_are_distinct_spread_like_the_training_set_and_on_the_ground() {
         phases.len()
     );
     assert!(lengths.len() >= 5 && phases.len() >= 10);
+}
+
+#[test]
+fn without_foot_locking_the_written_walks_score_back_their_drawn_spread() {
+    let Some(root) = data_dir() else { return };
+    let (_, model) = walks_model(&root);
+    let k = model.pca.components.len();
+    for seed in [1, 2, 7] {
+        let mut unlocked = body(50, seed, Vec::new());
+        unlocked.ground.foot_lock = Some(false);
+        let answer = run(model, &unlocked);
+        let scored: Vec<Vec<f64>> = answer
+            .variations
+            .iter()
+            .map(|v| {
+                gait::score(model, &parse(&v.bvh), None, &Never)
+                    .expect("score")
+                    .scores
+            })
+            .collect();
+        let mut worst: f64 = 0.0;
+        for c in 0..k {
+            let want = model.pca.explained_variance[c];
+            let reported: Vec<f64> = answer
+                .variations
+                .iter()
+                .map(|v| v.report.scores[c])
+                .collect();
+            let written: Vec<f64> = scored.iter().map(|s| s[c]).collect();
+            // The draws are moment-matched: their variance is the model's.
+            assert!(
+                (variance(&reported) / want - 1.0).abs() < 1e-9,
+                "component {}",
+                c + 1
+            );
+            let r = variance(&written) / want;
+            worst = worst.max((r - 1.0).abs());
+            assert!(
+                (r - 1.0).abs() <= 0.10,
+                "seed {seed} component {}: {r:.3}",
+                c + 1
+            );
+        }
+        eprintln!("seed {seed}, no foot lock: largest written variance ratio error {worst:.3}");
+    }
 }
 
 #[test]
