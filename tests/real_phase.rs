@@ -59,18 +59,16 @@ fn half_frame_later_cycle(cycle: &Bvh) -> Bvh {
 }
 
 /// Per component, the RMS over the walks of the score change (standard
-/// deviations of the component) when each walk's cut cycle is read half a
-/// frame later, the same length: the phase alignment's own noise.
-fn half_frame_cycle_moves(model: &GaitModel, clips: &[Bvh]) -> Vec<f64> {
+/// deviations of the component) between the two scores `pair` gives each.
+fn rms_moves(
+    model: &GaitModel,
+    clips: &[Bvh],
+    pair: impl Fn(&Bvh) -> (gait::ClipScore, gait::ClipScore),
+) -> Vec<f64> {
     let k = model.pca.components.len();
     let mut sum = vec![0.0; k];
     for clip in clips {
-        let cycle = gait::cycle_of("walk", clip, model.options.cycle, &Never)
-            .expect("cycle")
-            .bvh;
-        let whole = Some(CycleMode::Whole);
-        let a = gait::score(model, &cycle, whole, &Never).expect("score");
-        let b = gait::score(model, &half_frame_later_cycle(&cycle), whole, &Never).expect("score");
+        let (a, b) = pair(clip);
         for (c, total) in sum.iter_mut().enumerate() {
             let d = a.scores[c] - b.scores[c];
             *total += d * d / model.pca.explained_variance[c];
@@ -81,22 +79,27 @@ fn half_frame_cycle_moves(model: &GaitModel, clips: &[Bvh]) -> Vec<f64> {
         .collect()
 }
 
-/// Per component, the RMS over the walks of the score change (standard
-/// deviations of the component) when each walk is cut half a frame later.
+/// Each walk's cut cycle, and it read half a frame later, the same length,
+/// scored whole: the phase alignment's own noise.
+fn half_frame_cycle_moves(model: &GaitModel, clips: &[Bvh]) -> Vec<f64> {
+    rms_moves(model, clips, |clip| {
+        let cycle = gait::cycle_of("walk", clip, model.options.cycle, &Never)
+            .expect("cycle")
+            .bvh;
+        let whole = Some(CycleMode::Whole);
+        let a = gait::score(model, &cycle, whole, &Never).expect("score");
+        let b = gait::score(model, &half_frame_later_cycle(&cycle), whole, &Never).expect("score");
+        (a, b)
+    })
+}
+
+/// Each walk, and it half a frame later, cut and scored as score does.
 fn half_frame_moves(model: &GaitModel, clips: &[Bvh]) -> Vec<f64> {
-    let k = model.pca.components.len();
-    let mut sum = vec![0.0; k];
-    for clip in clips {
+    rms_moves(model, clips, |clip| {
         let a = gait::score(model, clip, None, &Never).expect("score");
         let b = gait::score(model, &half_frame_later(clip), None, &Never).expect("score");
-        for (c, total) in sum.iter_mut().enumerate() {
-            let d = a.scores[c] - b.scores[c];
-            *total += d * d / model.pca.explained_variance[c];
-        }
-    }
-    sum.iter()
-        .map(|s| (s / clips.len() as f64).sqrt())
-        .collect()
+        (a, b)
+    })
 }
 
 fn variance(v: &[f64]) -> f64 {
@@ -208,15 +211,23 @@ fn a_walk_cut_half_a_frame_later_scores_alike() {
 }
 
 #[test]
-#[ignore = "diagnostic: prints the numbers, minutes in a test build"]
+#[ignore = "diagnostic: prints the numbers, about a second per seed in a test build"]
 fn measure() {
     let Some(root) = data_dir() else { return };
-    let (clips, model) = walks_model(&root);
-    let bvhs: Vec<Bvh> = clips.iter().map(|c| c.bvh.clone()).collect();
-    let moves = half_frame_moves(model, &bvhs);
+    let (_, model) = walks_model(&root);
+    // The cost of one sub-frame phase search on a vector of F samples.
+    let f = model.frames;
+    let rolled = gait::roll(&model.mean_vector, f, 0.37);
+    let started = std::time::Instant::now();
+    let mut found = 0.0;
+    for _ in 0..1000 {
+        found = gait::best_phase(&rolled, &model.mean_vector, f);
+    }
     eprintln!(
-        "half-frame cut RMS move (sd) per component: {}",
-        show(&moves)
+        "phase search on {} samples: {:.1} us each (test build), found {found:.4} (want {:.4})",
+        model.mean_vector.len(),
+        started.elapsed().as_secs_f64() * 1e3,
+        f as f64 - 0.37
     );
     let seeds: u64 = std::env::var("PHASE_SEEDS")
         .ok()

@@ -89,6 +89,29 @@ fn pair_distances(model: &GaitModel, vectors: &[Vec<f64>]) -> Vec<f64> {
     d
 }
 
+/// The scores of each written walk of an answer, cut and read as score
+/// reads a clip.
+fn written_scores(model: &GaitModel, answer: &VariationsResponse) -> Vec<Vec<f64>> {
+    answer
+        .variations
+        .iter()
+        .map(|v| {
+            gait::score(model, &parse(&v.bvh), None, &Never)
+                .expect("score")
+                .scores
+        })
+        .collect()
+}
+
+/// Component `c` (from 0) of each walk's reported scores.
+fn reported(answer: &VariationsResponse, c: usize) -> Vec<f64> {
+    answer
+        .variations
+        .iter()
+        .map(|v| v.report.scores[c])
+        .collect()
+}
+
 fn variance(v: &[f64]) -> f64 {
     let m = v.iter().sum::<f64>() / v.len() as f64;
     v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64
@@ -148,19 +171,12 @@ fn fifty_walkers_are_distinct_spread_like_the_training_set_and_on_the_ground() {
         },
     )
     .expect("sample");
-    let scored: Vec<Vec<f64>> = walks
-        .iter()
-        .map(|w| gait::score(model, w, None, &Never).expect("score").scores)
-        .collect();
+    let scored = written_scores(model, &answer);
     let (mut worst_drawn, mut worst_written): (f64, f64) = (0.0, 0.0);
     for c in 0..k {
         let want = model.pca.explained_variance[c];
         let draws: Vec<f64> = drawn.iter().map(|i| i.scores[c]).collect();
-        let reported: Vec<f64> = answer
-            .variations
-            .iter()
-            .map(|v| v.report.scores[c])
-            .collect();
+        let reported = reported(&answer, c);
         let written: Vec<f64> = scored.iter().map(|s| s[c]).collect();
         let noise = (reported
             .iter()
@@ -254,23 +270,11 @@ fn without_foot_locking_the_written_walks_score_back_their_drawn_spread() {
         let mut unlocked = body(50, seed, Vec::new());
         unlocked.ground.foot_lock = Some(false);
         let answer = run(model, &unlocked);
-        let scored: Vec<Vec<f64>> = answer
-            .variations
-            .iter()
-            .map(|v| {
-                gait::score(model, &parse(&v.bvh), None, &Never)
-                    .expect("score")
-                    .scores
-            })
-            .collect();
+        let scored = written_scores(model, &answer);
         let mut worst: f64 = 0.0;
         for c in 0..k {
             let want = model.pca.explained_variance[c];
-            let reported: Vec<f64> = answer
-                .variations
-                .iter()
-                .map(|v| v.report.scores[c])
-                .collect();
+            let reported = reported(&answer, c);
             let written: Vec<f64> = scored.iter().map(|s| s[c]).collect();
             // The draws are moment-matched: their variance is the model's.
             assert!(

@@ -134,9 +134,14 @@ pub(super) fn variable_series(coords: &[Vec<[f64; 3]>]) -> Vec<Vec<f64>> {
 /// frames, the frame after the last being the first.
 fn sample_cycle(series: &[f64], frames: usize, start: f64) -> Vec<f64> {
     let len = series.len();
+    let period = len as f64;
+    let start = start.rem_euclid(period);
     (0..frames)
         .map(|i| {
-            let t = (start + i as f64 * len as f64 / frames as f64).rem_euclid(len as f64);
+            let mut t = start + i as f64 * period / frames as f64;
+            if t >= period {
+                t -= period;
+            }
             let i0 = (t.floor() as usize).min(len - 1);
             let w = t - i0 as f64;
             series[i0] * (1.0 - w) + series[(i0 + 1) % len] * w
@@ -206,9 +211,8 @@ pub fn series_phase<S: AsRef<[f64]>>(series: &[S], reference: &[f64], frames: us
             .chunks(frames)
             .zip(centred.chunks(frames))
             .map(|(xb, rb)| {
-                (0..frames)
-                    .map(|f| xb[(f + s) % frames] * rb[f])
-                    .sum::<f64>()
+                let rolled = xb[s..].iter().chain(&xb[..s]);
+                rolled.zip(rb).map(|(a, b)| a * b).sum::<f64>()
             })
             .sum()
     };
@@ -252,15 +256,18 @@ fn refine_phase(slope: &dyn Fn(f64) -> f64, s: f64) -> Option<f64> {
         return None;
     }
     let mut side = 0i8;
+    let mut last = f64::NAN;
     for _ in 0..PHASE_STEPS {
         if b - a <= PHASE_TOLERANCE || ga == gb {
             break;
         }
         let c = (a * gb - b * ga) / (gb - ga);
         let gc = slope(c);
-        if gc == 0.0 {
+        // Settled: one end of the bracket may stay put for good.
+        if gc == 0.0 || (c - last).abs() <= PHASE_TOLERANCE {
             return Some(c);
         }
+        last = c;
         if gc > 0.0 {
             a = c;
             ga = gc;
