@@ -247,7 +247,9 @@ type Realize<'a> = dyn FnMut(usize, Vector3<f64>, Vector3<f64>) -> [Vector3<f64>
 /// The corrections (clip units, per frame) of one foot's ankle and toe
 /// (`points[0]`, `points[1]`) with contacts `on`, pins raised to `floor`
 /// (ankle's, toe's), released over `release_frames`; and the point-frames
-/// pinned. Each frame's corrections are those of the positions `realize`
+/// pinned. With `guide` (per point, per frame) a pin moves over the ground
+/// as its guide moves from the contact's first frame, and the point keeps
+/// its own height (see [`foot_lock_following`]). Each frame's corrections are those of the positions `realize`
 /// gives, so a rule change fades from where the foot really was (a
 /// stretched leg's ankle short of its pin), not from where it was wanted.
 fn corrections(
@@ -255,6 +257,7 @@ fn corrections(
     on: &PointContacts,
     floor: [f64; 2],
     release_frames: f64,
+    guide: Option<&[Vec<[f64; 3]>; 2]>,
     realize: &mut Realize<'_>,
 ) -> ([Vec<Vector3<f64>>; 2], usize) {
     let n = points[0].len();
@@ -287,19 +290,29 @@ fn corrections(
             let other = 1 - p;
             let rule = rules[p];
             // The rule's own correction at frame `g` (<= f).
-            let wanted = |c: &[Vec<Vector3<f64>>; 2], pin: &Vector3<f64>, g: usize| match rule {
+            let wanted = |c: &[Vec<Vector3<f64>>; 2],
+                          pin: &Vector3<f64>,
+                          since: usize,
+                          g: usize| match (rule, guide) {
+                (Rule::Pinned, Some(path)) => {
+                    let mut w = pin + Vector3::from(path[p][g])
+                        - Vector3::from(path[p][since])
+                        - orig(p, g);
+                    w.y = pin.y - orig(p, since).y;
+                    w
+                }
                 // The pin holds the point's ground position and keeps it
                 // from sinking; a point rising in contact for good (the
                 // heel rolling off) keeps its own height, so lift-off does
                 // not have to catch it up, while a rise it comes back down
                 // from (a bob) is held at the lowest height still ahead.
-                Rule::Pinned => {
+                (Rule::Pinned, None) => {
                     let mut w = pin - orig(p, g);
                     w.y = pin.y.max(lowest_ahead[p][g]) - orig(p, g).y;
                     w
                 }
-                Rule::Follow => c[other][g],
-                Rule::Free => Vector3::zeros(),
+                (Rule::Follow, _) => c[other][g],
+                (Rule::Free, _) => Vector3::zeros(),
             };
             if f == 0 || rule != state[p].rule {
                 // Where the realized path was heading: its last correction
@@ -320,8 +333,10 @@ fn corrections(
                     s.offset = Vector3::zeros();
                     s.offset_velocity = Vector3::zeros();
                 } else {
-                    let now = wanted(&c, &s.pin, f);
-                    let before = f.checked_sub(1).map_or(now, |g| wanted(&c, &s.pin, g));
+                    let now = wanted(&c, &s.pin, s.since, f);
+                    let before = f
+                        .checked_sub(1)
+                        .map_or(now, |g| wanted(&c, &s.pin, s.since, g));
                     s.offset = heading - now;
                     s.offset_velocity = velocity - (now - before);
                 }
@@ -333,7 +348,7 @@ fn corrections(
                 (f - s.since) as f64,
                 release_frames,
             );
-            let value = wanted(&c, &s.pin, f) + fade;
+            let value = wanted(&c, &s.pin, s.since, f) + fade;
             c[p].push(value);
             if rule == Rule::Pinned {
                 pinned += 1;
@@ -406,6 +421,50 @@ pub fn foot_lock(
     cycle_frames: Option<f64>,
     o: &FootLockOptions,
 ) -> Result<(Bvh, FootLockReport), ContactError> {
+    lock_feet(bvh, spec, floors, cycle_frames, o, None)
+}
+
+/// [`foot_lock`] with pins that follow `paths` instead of standing still:
+/// `paths[side][point][frame]` (side 0 left, 1 right; point 0 ankle, 1 toe;
+/// world, clip units, one entry per frame) is where each foot point should
+/// go over the ground, up to a constant. A point in contact moves
+/// horizontally as its path moves from the contact's first frame and keeps
+/// its own height (over the floor); release and everything else is as in
+/// [`foot_lock`]. Paths that stand still during contacts pin as
+/// [`foot_lock`] does, bar the heights. Retargeting passes the source's
+/// feet scaled onto the target, so the target's feet move where the
+/// source's did instead of the legs bending to hold what the target's
+/// other proportions would make of them.
+pub fn foot_lock_following(
+    bvh: &Bvh,
+    spec: &FeetSpec,
+    floors: Option<&Floors>,
+    cycle_frames: Option<f64>,
+    o: &FootLockOptions,
+    paths: &[[Vec<[f64; 3]>; 2]; 2],
+) -> Result<(Bvh, FootLockReport), ContactError> {
+    if let Some(found) = paths
+        .iter()
+        .flatten()
+        .map(Vec::len)
+        .find(|&n| n != bvh.frames)
+    {
+        return Err(ContactError::InvalidOption {
+            name: "paths",
+            reason: format!("{found} frames of foot path for a clip of {}", bvh.frames),
+        });
+    }
+    lock_feet(bvh, spec, floors, cycle_frames, o, Some(paths))
+}
+
+fn lock_feet(
+    bvh: &Bvh,
+    spec: &FeetSpec,
+    floors: Option<&Floors>,
+    cycle_frames: Option<f64>,
+    o: &FootLockOptions,
+    paths: Option<&[[Vec<[f64; 3]>; 2]; 2]>,
+) -> Result<(Bvh, FootLockReport), ContactError> {
     o.validate()?;
     let mut poses: [Vec<LegPose>; 2] = [Vec::new(), Vec::new()];
     let tracks = foot_tracks_visiting(bvh, spec, |_, legs, pose| {
@@ -455,7 +514,14 @@ pub fn foot_lock(
             &before.contacts.feet[s],
             floor[1] + TOE_DOWN * before.thresholds.height,
         );
-        let (c, pinned) = corrections(&tracks.points[s], &on, floor, release_frames, &mut realize);
+        let (c, pinned) = corrections(
+            &tracks.points[s],
+            &on,
+            floor,
+            release_frames,
+            paths.map(|g| &g[s]),
+            &mut realize,
+        );
         pinned_frames += pinned;
         for (f, (lp, solution)) in poses[s].iter().zip(&solved).enumerate() {
             let Some(LegSolution { ik, foot_turn }) = solution else {

@@ -11,9 +11,13 @@
 //! from it). The hips' world position is the source's scaled by the ratio
 //! of leg lengths (hip to knee to ankle, left leg, at rest): the root's
 //! travel and height both scale, so stride over leg length and cadence are
-//! kept. Last, foot locking ([`crate::domain::contact::foot_lock`]) pins
-//! the target's stance feet, whose different proportions would otherwise
-//! slide. Frame time and frame count are the source's; lengths the
+//! kept. Last, foot locking
+//! ([`crate::domain::contact::foot_lock_following`]) makes the target's
+//! stance feet, whose different proportions would otherwise drift over
+//! the ground, move as the source's feet scaled by the same ratio move: a
+//! planted source foot stays planted, and the legs bend only by what the
+//! proportions need (a few degrees), not to undo the source's own slide.
+//! Frame time and frame count are the source's; lengths the
 //! target's unit; angles degrees.
 //!
 //! ```
@@ -189,6 +193,44 @@ fn root_carrier(
     })
 }
 
+/// The paths foot locking makes the target's feet follow: per side, the
+/// source's ankle scaled by `scale` (as the root is), and the target's toe
+/// kept where the target's own foot puts it from that ankle, so the lock
+/// moves each foot as one piece and turns no foot bone; `None` when either
+/// clip's feet are not found.
+fn source_feet_on_target(
+    source: &Bvh,
+    source_map: &ResolvedMap,
+    target: &Bvh,
+    target_feet: &FeetSpec,
+    scale: f64,
+) -> Option<[[Vec<[f64; 3]>; 2]; 2]> {
+    let source_feet = FeetSpec {
+        left: source_map.map.joint(Bone::LeftFoot).map(str::to_string),
+        right: source_map.map.joint(Bone::RightFoot).map(str::to_string),
+    };
+    let from = contact::foot_tracks(source, &source_feet).ok()?;
+    let own = contact::foot_tracks(target, target_feet).ok()?;
+    Some([0, 1].map(|s| {
+        let ankle: Vec<Vector3<f64>> = from.points[s][0]
+            .iter()
+            .map(|q| Vector3::from(*q) * scale)
+            .collect();
+        let shifted = |p: usize| -> Vec<[f64; 3]> {
+            own.points[s][p]
+                .iter()
+                .zip(&own.points[s][0])
+                .zip(&ankle)
+                .map(|((q, own_ankle), a)| {
+                    let v = Vector3::from(*q) - Vector3::from(*own_ankle) + a;
+                    [v.x, v.y, v.z]
+                })
+                .collect()
+        };
+        [shifted(0), shifted(1)]
+    }))
+}
+
 /// `source` played by `target`'s skeleton (see the module docs). The maps
 /// must be `source`'s and `target`'s, with their required bones
 /// ([`crate::domain::humanoid::resolve`]).
@@ -325,7 +367,13 @@ pub fn retarget(
                 left: target_map.map.joint(Bone::LeftFoot).map(str::to_string),
                 right: target_map.map.joint(Bone::RightFoot).map(str::to_string),
             };
-            let (locked, report) = contact::foot_lock(&out, &spec, None, None, lock)?;
+            let (locked, report) =
+                match source_feet_on_target(source, source_map, &out, &spec, scale) {
+                    Some(paths) => {
+                        contact::foot_lock_following(&out, &spec, None, None, lock, &paths)?
+                    }
+                    None => contact::foot_lock(&out, &spec, None, None, lock)?,
+                };
             out = locked;
             Some(report)
         }

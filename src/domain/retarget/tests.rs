@@ -80,10 +80,11 @@ fn bandai_rest() -> Bvh {
     .unwrap()
 }
 
-/// The most foot locking turns a bone from the source's direction on these
-/// skeletons (measured: 7.06 degrees on the CMU-like, 8.30 on the
-/// Mixamo-like, a median of 0 over all bones and frames).
-const LOCKED_MAX_DEG: f64 = 8.5;
+/// The most foot locking may turn a bone from the source's direction
+/// (issue 14: 5 degrees; measured, the feet following the source's: 2.23
+/// on the CMU-like, 2.41 on the Mixamo-like, a median of 0 over all bones
+/// and frames).
+const LOCKED_MAX_DEG: f64 = 5.0;
 
 #[test]
 fn one_way_every_mapped_bone_points_where_the_sources_points() {
