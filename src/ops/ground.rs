@@ -12,8 +12,8 @@ use utoipa::ToSchema;
 use super::problem::Problem;
 use crate::domain::bvh::Bvh;
 use crate::domain::contact::{
-    self, ContactError, ContactOptions, FeetSpec, Floors, FootLockOptions, GroundMeasures,
-    GroundReport, RootMotion, foot_tracks, ground_report_of,
+    self, ContactError, ContactOptions, FeetSpec, Floors, FootLockOptions, FootPaths,
+    GroundMeasures, GroundReport, RootMotion, foot_tracks, ground_report_of,
 };
 
 impl From<ContactError> for Problem {
@@ -371,7 +371,7 @@ pub fn report(clip: &Bvh, plan: &GroundPlan, at: Ground<'_>) -> Result<Option<Gr
         ..plan.clone()
     };
     let mut out = GroundOut::default();
-    match feet(clip, &only_contacts, at) {
+    match feet(clip, &only_contacts, at, None) {
         Ok((_, contacts, _)) => out.contacts = contacts,
         Err(e) if plan.explicit => return Err(e.into()),
         Err(e) => out.unavailable = Some(e.to_string()),
@@ -387,6 +387,18 @@ pub fn apply(
     plan: &GroundPlan,
     at: Ground<'_>,
 ) -> Result<(Bvh, Option<GroundOut>), Problem> {
+    apply_following(clip, plan, at, None)
+}
+
+/// [`apply`] with the stance feet locked onto `paths` when given
+/// ([`contact::foot_lock_following`]: a retargeted clip's feet follow the
+/// source's).
+pub fn apply_following(
+    clip: Bvh,
+    plan: &GroundPlan,
+    at: Ground<'_>,
+    paths: Option<&FootPaths>,
+) -> Result<(Bvh, Option<GroundOut>), Problem> {
     let in_place = plan.root_motion == RootMotion::InPlace;
     if !plan.contacts && !plan.foot_lock && !in_place {
         return Ok((clip, None));
@@ -394,7 +406,7 @@ pub fn apply(
     let mut out = GroundOut::default();
     let mut clip = clip;
     if plan.wants_feet() {
-        match feet(&clip, plan, at) {
+        match feet(&clip, plan, at, paths) {
             Ok((locked, contacts, lock)) => {
                 if let Some(locked) = locked {
                     clip = locked;
@@ -417,14 +429,24 @@ pub fn apply(
 type FeetWork = (Option<Bvh>, Option<ContactsOut>, Option<FootLockOut>);
 
 /// Foot locking and the contact report of `clip`, as the plan asks.
-fn feet(clip: &Bvh, plan: &GroundPlan, at: Ground<'_>) -> Result<FeetWork, ContactError> {
+fn feet(
+    clip: &Bvh,
+    plan: &GroundPlan,
+    at: Ground<'_>,
+    paths: Option<&FootPaths>,
+) -> Result<FeetWork, ContactError> {
     let options = ContactOptions::default();
     let (locked, lock) = if plan.foot_lock {
         let o = FootLockOptions {
             contact: options.clone(),
             ..FootLockOptions::default()
         };
-        let (locked, r) = contact::foot_lock(clip, &plan.feet, at.floors, at.cycle_frames, &o)?;
+        let (locked, r) = match paths {
+            Some(p) => {
+                contact::foot_lock_following(clip, &plan.feet, at.floors, at.cycle_frames, &o, p)?
+            }
+            None => contact::foot_lock(clip, &plan.feet, at.floors, at.cycle_frames, &o)?,
+        };
         let out = FootLockOut {
             before: (&r.before).into(),
             pinned_frames: r.pinned_frames,

@@ -14,7 +14,7 @@ use super::ground::{self, Ground, GroundOut, GroundParams, GroundPlan};
 use super::parse_clip;
 use super::problem::Problem;
 use crate::domain::bvh::{Bvh, BvhLimits};
-use crate::domain::contact::{self, FeetSpec};
+use crate::domain::contact::{self, FeetSpec, FootPaths};
 use crate::domain::gait::GaitModel;
 use crate::domain::humanoid::{self, Bone, HumanoidMap, MapError, ResolvedMap};
 use crate::domain::retarget::{self, RestPose, RetargetError, RetargetOptions, RetargetReport};
@@ -193,6 +193,21 @@ pub struct Retargeted {
     pub report: RetargetReport,
 }
 
+impl Retargeted {
+    /// Where foot locking on the target (feet `target_feet`) makes its
+    /// feet go: the feet of `source` (the clip retargeted) scaled onto it
+    /// ([`retarget::source_feet_on_target`]).
+    pub fn source_feet(&self, source: &Bvh, target_feet: &FeetSpec) -> Option<FootPaths> {
+        retarget::source_feet_on_target(
+            source,
+            &self.map,
+            &self.clip,
+            target_feet,
+            self.report.scale,
+        )
+    }
+}
+
 /// `clip` onto `target` with the maps given or found (errors name `field`
 /// and `target_field`), no foot locking (the caller's ground plan does it).
 /// `source_rest` is a clip on `clip`'s skeleton whose first frame is that
@@ -274,7 +289,9 @@ impl RetargetBody {
         let feet = feet_of(&done.target_map);
         plan.feet.left = plan.feet.left.clone().or(feet.left);
         plan.feet.right = plan.feet.right.clone().or(feet.right);
-        let (out, ground) = ground::apply(done.clip, &plan, Ground::on(None))?;
+        let paths = done.source_feet(&clip, &plan.feet);
+        let (out, ground) =
+            ground::apply_following(done.clip, &plan, Ground::on(None), paths.as_ref())?;
         let r = &done.report;
         Ok(ClipAnswer {
             clip: out,
@@ -324,9 +341,12 @@ pub fn into_skeleton_of(
     let done = retarget_clip(&clip, None, &reference, None, RestPose::FirstFrame, rest)?;
     let clip = if done.clip.frames >= 3 {
         let o = contact::FootLockOptions::default();
-        contact::foot_lock(&done.clip, &feet_of(&done.target_map), None, None, &o)
-            .map(|(locked, _)| locked)
-            .unwrap_or(done.clip)
+        let feet = feet_of(&done.target_map);
+        let locked = match done.source_feet(&clip, &feet) {
+            Some(paths) => contact::foot_lock_following(&done.clip, &feet, None, None, &o, &paths),
+            None => contact::foot_lock(&done.clip, &feet, None, None, &o),
+        };
+        locked.map(|(locked, _)| locked).unwrap_or(done.clip)
     } else {
         done.clip
     };
@@ -435,7 +455,8 @@ impl TargetParams {
             ..plan.clone()
         };
         let at = Ground { floors: None, ..at };
-        let (out, ground) = ground::apply(done.clip, &on_target, at)?;
+        let paths = done.source_feet(&clip, &on_target.feet);
+        let (out, ground) = ground::apply_following(done.clip, &on_target, at, paths.as_ref())?;
         let onto = RetargetedOnto {
             transferred: names(&done.report.transferred),
             rest_joints: done.report.rest_joints,

@@ -424,10 +424,13 @@ pub fn foot_lock(
     lock_feet(bvh, spec, floors, cycle_frames, o, None)
 }
 
+/// Where each foot point goes, per frame: `[side][point][frame]` (side 0
+/// left, 1 right; point 0 ankle, 1 toe; world, clip units).
+pub type FootPaths = [[Vec<[f64; 3]>; 2]; 2];
+
 /// [`foot_lock`] with pins that follow `paths` instead of standing still:
-/// `paths[side][point][frame]` (side 0 left, 1 right; point 0 ankle, 1 toe;
-/// world, clip units, one entry per frame) is where each foot point should
-/// go over the ground, up to a constant. A point in contact moves
+/// where each foot point should go over the ground, up to a constant (one
+/// entry per frame). A point in contact moves
 /// horizontally as its path moves from the contact's first frame and keeps
 /// its own height (over the floor); release and everything else is as in
 /// [`foot_lock`]. Paths that stand still during contacts pin as
@@ -441,7 +444,7 @@ pub fn foot_lock_following(
     floors: Option<&Floors>,
     cycle_frames: Option<f64>,
     o: &FootLockOptions,
-    paths: &[[Vec<[f64; 3]>; 2]; 2],
+    paths: &FootPaths,
 ) -> Result<(Bvh, FootLockReport), ContactError> {
     if let Some(found) = paths
         .iter()
@@ -463,7 +466,7 @@ fn lock_feet(
     floors: Option<&Floors>,
     cycle_frames: Option<f64>,
     o: &FootLockOptions,
-    paths: Option<&[[Vec<[f64; 3]>; 2]; 2]>,
+    paths: Option<&FootPaths>,
 ) -> Result<(Bvh, FootLockReport), ContactError> {
     o.validate()?;
     let mut poses: [Vec<LegPose>; 2] = [Vec::new(), Vec::new()];

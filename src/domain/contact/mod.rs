@@ -35,7 +35,7 @@ mod root;
 pub use detect::{Contacts, FootTracks, PointContacts, Stance, detect, foot_tracks, runs, stance};
 pub use feet::{FeetSpec, Leg, Side, ToePoint, find_legs};
 pub use ik::{TwoBoneSolution, two_bone_ik};
-pub use lock::{FootLockOptions, FootLockReport, foot_lock, foot_lock_following};
+pub use lock::{FootLockOptions, FootLockReport, FootPaths, foot_lock, foot_lock_following};
 pub use measure::{GroundMeasures, measure};
 pub use root::{RootMotion, RootVelocity, in_place};
 

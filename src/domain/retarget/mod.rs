@@ -38,7 +38,9 @@ mod rest;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 use crate::domain::bvh::{Bvh, ChannelKind};
-use crate::domain::contact::{self, ContactError, FeetSpec, FootLockOptions, FootLockReport};
+use crate::domain::contact::{
+    self, ContactError, FeetSpec, FootLockOptions, FootLockReport, FootPaths,
+};
 use crate::domain::humanoid::{Bone, ResolvedMap};
 use crate::domain::motion::fk::{Pose, frame_pose};
 use crate::domain::motion::rotation::{
@@ -197,14 +199,15 @@ fn root_carrier(
 /// source's ankle scaled by `scale` (as the root is), and the target's toe
 /// kept where the target's own foot puts it from that ankle, so the lock
 /// moves each foot as one piece and turns no foot bone; `None` when either
-/// clip's feet are not found.
-fn source_feet_on_target(
+/// clip's feet are not found. `target` is the retargeted clip (unlocked),
+/// `scale` the report's.
+pub fn source_feet_on_target(
     source: &Bvh,
     source_map: &ResolvedMap,
     target: &Bvh,
     target_feet: &FeetSpec,
     scale: f64,
-) -> Option<[[Vec<[f64; 3]>; 2]; 2]> {
+) -> Option<FootPaths> {
     let source_feet = FeetSpec {
         left: source_map.map.joint(Bone::LeftFoot).map(str::to_string),
         right: source_map.map.joint(Bone::RightFoot).map(str::to_string),

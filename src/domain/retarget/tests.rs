@@ -360,3 +360,30 @@ fn a_source_rest_of_the_wrong_length_is_an_error() {
         }
     );
 }
+
+#[test]
+fn foot_paths_come_one_per_frame_or_the_lock_refuses_them() {
+    let source = walker(&WalkerParams::default()).unwrap();
+    let target = synth::mixamo_like();
+    let (out, report) = run(&source, &target, &RetargetOptions::default());
+    let map = humanoid::find(&out);
+    let feet = FeetSpec {
+        left: map.map.joint(Bone::LeftFoot).map(str::to_string),
+        right: map.map.joint(Bone::RightFoot).map(str::to_string),
+    };
+    let mut paths =
+        source_feet_on_target(&source, &humanoid::find(&source), &out, &feet, report.scale)
+            .unwrap();
+    // The ankle path is the source's scaled by the root's ratio.
+    let source_feet = contact::foot_tracks(&source, &contact::FeetSpec::default()).unwrap();
+    let a = Vector3::from(source_feet.points[0][0][7]) * report.scale;
+    assert!((Vector3::from(paths[0][0][7]) - a).norm() < 1e-9);
+    let o = FootLockOptions::default();
+    assert!(contact::foot_lock_following(&out, &feet, None, None, &o, &paths).is_ok());
+    paths[1][1].pop();
+    let e = contact::foot_lock_following(&out, &feet, None, None, &o, &paths).unwrap_err();
+    assert!(
+        matches!(e, ContactError::InvalidOption { name: "paths", .. }),
+        "{e}"
+    );
+}
