@@ -195,6 +195,14 @@ fn root_carrier(
     })
 }
 
+/// The feet `map` names.
+fn feet_of(map: &ResolvedMap) -> FeetSpec {
+    FeetSpec {
+        left: map.map.joint(Bone::LeftFoot).map(str::to_string),
+        right: map.map.joint(Bone::RightFoot).map(str::to_string),
+    }
+}
+
 /// The paths foot locking makes the target's feet follow: per side, the
 /// source's ankle scaled by `scale` (as the root is), and the target's toe
 /// kept where the target's own foot puts it from that ankle, so the lock
@@ -208,11 +216,7 @@ pub fn source_feet_on_target(
     target_feet: &FeetSpec,
     scale: f64,
 ) -> Option<FootPaths> {
-    let source_feet = FeetSpec {
-        left: source_map.map.joint(Bone::LeftFoot).map(str::to_string),
-        right: source_map.map.joint(Bone::RightFoot).map(str::to_string),
-    };
-    let from = contact::foot_tracks(source, &source_feet).ok()?;
+    let from = contact::foot_tracks(source, &feet_of(source_map)).ok()?;
     let own = contact::foot_tracks(target, target_feet).ok()?;
     Some([0, 1].map(|s| {
         let ankle: Vec<Vector3<f64>> = from.points[s][0]
@@ -366,10 +370,7 @@ pub fn retarget(
     };
     let foot_lock = match &o.foot_lock {
         Some(lock) if out.frames >= 3 => {
-            let spec = FeetSpec {
-                left: target_map.map.joint(Bone::LeftFoot).map(str::to_string),
-                right: target_map.map.joint(Bone::RightFoot).map(str::to_string),
-            };
+            let spec = feet_of(target_map);
             let (locked, report) =
                 match source_feet_on_target(source, source_map, &out, &spec, scale) {
                     Some(paths) => {
