@@ -80,10 +80,11 @@ fn bandai_rest() -> Bvh {
     .unwrap()
 }
 
-/// The most foot locking turns a bone from the source's direction on these
-/// skeletons (measured: 7.06 degrees on the CMU-like, 8.30 on the
-/// Mixamo-like, a median of 0 over all bones and frames).
-const LOCKED_MAX_DEG: f64 = 8.5;
+/// The most foot locking may turn a bone from the source's direction
+/// (issue 14: 5 degrees; measured, the feet following the source's: 2.23
+/// on the CMU-like, 2.41 on the Mixamo-like, a median of 0 over all bones
+/// and frames).
+const LOCKED_MAX_DEG: f64 = 5.0;
 
 #[test]
 fn one_way_every_mapped_bone_points_where_the_sources_points() {
@@ -357,5 +358,32 @@ fn a_source_rest_of_the_wrong_length_is_an_error() {
             expected: source.channel_count(),
             found: 5
         }
+    );
+}
+
+#[test]
+fn foot_paths_come_one_per_frame_or_the_lock_refuses_them() {
+    let source = walker(&WalkerParams::default()).unwrap();
+    let target = synth::mixamo_like();
+    let (out, report) = run(&source, &target, &RetargetOptions::default());
+    let map = humanoid::find(&out);
+    let feet = FeetSpec {
+        left: map.map.joint(Bone::LeftFoot).map(str::to_string),
+        right: map.map.joint(Bone::RightFoot).map(str::to_string),
+    };
+    let mut paths =
+        source_feet_on_target(&source, &humanoid::find(&source), &out, &feet, report.scale)
+            .unwrap();
+    // The ankle path is the source's scaled by the root's ratio.
+    let source_feet = contact::foot_tracks(&source, &contact::FeetSpec::default()).unwrap();
+    let a = Vector3::from(source_feet.points[0][0][7]) * report.scale;
+    assert!((Vector3::from(paths[0][0][7]) - a).norm() < 1e-9);
+    let o = FootLockOptions::default();
+    assert!(contact::foot_lock_following(&out, &feet, None, None, &o, &paths).is_ok());
+    paths[1][1].pop();
+    let e = contact::foot_lock_following(&out, &feet, None, None, &o, &paths).unwrap_err();
+    assert!(
+        matches!(e, ContactError::InvalidOption { name: "paths", .. }),
+        "{e}"
     );
 }

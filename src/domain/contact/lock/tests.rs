@@ -395,7 +395,7 @@ fn a_heel_striking_after_its_toe_is_pinned_where_the_foot_stood() {
         toe: (0..n).map(|f| f >= 4).collect(),
     };
     let mut as_wanted = |_: usize, a: Vector3<f64>, t: Vector3<f64>| [a, t];
-    let (c, _) = corrections(&points, &on, [8.0, 4.0], 6.0, &mut as_wanted);
+    let (c, _) = corrections(&points, &on, [8.0, 4.0], 6.0, None, &mut as_wanted);
     let at = |f: usize| Vector3::from(points[0][f]) + c[0][f];
     let horizontal = |d: Vector3<f64>| d.x.hypot(d.z);
     // The clip's own ankle turns 2.6 cm about the toe into frame 10.
