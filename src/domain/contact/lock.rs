@@ -333,11 +333,12 @@ fn corrections(
                 s.since = f;
                 if rule == Rule::Pinned {
                     s.pin = orig(p, f) + heading;
-                    if s.rule_before == Rule::Follow {
+                    if guide.is_none() && s.rule_before == Rule::Follow {
                         // The foot already stands on its other point: this
                         // one strikes where the foot put it, not where the
                         // clip's own turn of the foot about that point would
-                        // carry it this frame.
+                        // carry it this frame. (A guided pin moves as its
+                        // guide does, that turn included.)
                         let at = orig(p, f - 1) + c[p][f - 1];
                         s.pin.x = at.x;
                         s.pin.z = at.z;
