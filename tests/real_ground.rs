@@ -264,6 +264,7 @@ fn blended_walks_stay_on_one_floor() {
             align: None,
             ground: Default::default(),
             target: Default::default(),
+            rest: Default::default(),
             output: Default::default(),
         };
         let what = format!("{style} + {}", STYLES[(k + 1) % STYLES.len()]);

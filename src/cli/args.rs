@@ -337,6 +337,16 @@ pub struct TargetArgs {
     pub target_rest: Option<RestPoseParam>,
 }
 
+/// The input skeleton's rest pose for an edit delivered on `--target` (the
+/// endpoints' `bvh_rest` on loop, connect and blend).
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct SourceRestArgs {
+    /// With --target: any BVH file on the input's skeleton whose first
+    /// frame is its rest pose (default: the result's own first frame).
+    #[arg(long, value_name = "FILE")]
+    pub bvh_rest: Option<PathBuf>,
+}
+
 /// The seam chart of loop and connect (the endpoints' `plot` and
 /// `plot_channel`).
 #[derive(Debug, Clone, PartialEq, Args)]
@@ -388,6 +398,8 @@ pub struct LoopArgs {
     pub ground: GroundArgs,
     #[command(flatten)]
     pub target: TargetArgs,
+    #[command(flatten)]
+    pub rest: SourceRestArgs,
 }
 
 /// `motionsmith connect`.
@@ -422,6 +434,8 @@ pub struct ConnectArgs {
     pub ground: GroundArgs,
     #[command(flatten)]
     pub target: TargetArgs,
+    #[command(flatten)]
+    pub rest: SourceRestArgs,
 }
 
 /// `motionsmith blend`.
@@ -453,6 +467,8 @@ pub struct BlendArgs {
     pub ground: GroundArgs,
     #[command(flatten)]
     pub target: TargetArgs,
+    #[command(flatten)]
+    pub rest: SourceRestArgs,
 }
 
 /// `motionsmith evaluate`.

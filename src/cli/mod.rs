@@ -424,6 +424,7 @@ fn loop_clip(a: LoopArgs) -> Result<(), Failure> {
         plot_channel: a.seam_plot.plot_channel.clone(),
         ground: a.ground.params(),
         target: skeletons::target_params(&mut reader, &a.target, &limits)?,
+        rest: skeletons::source_rest(&mut reader, &a.rest, &limits)?,
     };
     let answer = params
         .loop_clip(clip, &limits, &Never)
@@ -446,6 +447,7 @@ fn connect(a: ConnectArgs) -> Result<(), Failure> {
         plot_channel: a.seam_plot.plot_channel.clone(),
         ground: a.ground.params(),
         target: skeletons::target_params(&mut reader, &a.target, &limits)?,
+        rest: skeletons::source_rest(&mut reader, &a.rest, &limits)?,
         output: a.out.encoding.options(),
     };
     let sources = Sources::fields(vec![
@@ -484,6 +486,7 @@ fn blend(a: BlendArgs) -> Result<(), Failure> {
         align: a.align,
         ground: a.ground.params(),
         target: skeletons::target_params(&mut reader, &a.target, &limits)?,
+        rest: skeletons::source_rest(&mut reader, &a.rest, &limits)?,
         output: a.out.encoding.options(),
     };
     let sources = Sources::motions(&a.inputs);

@@ -3,11 +3,11 @@
 
 use std::path::Path;
 
-use super::args::{RetargetArgs, SkeletonMapArgs, TargetArgs};
+use super::args::{RetargetArgs, SkeletonMapArgs, SourceRestArgs, TargetArgs};
 use super::{Failure, Reader, Sources, display, emit_clip, emit_json};
 use crate::domain::bvh::BvhLimits;
 use crate::ops::problem::Problem;
-use crate::ops::retarget::{RetargetBody, SkeletonMapBody, TargetParams};
+use crate::ops::retarget::{RetargetBody, SkeletonMapBody, SourceRestParam, TargetParams};
 
 /// A humanoid map file (JSON), or none.
 fn read_map(
@@ -79,5 +79,16 @@ pub(super) fn target_params(
         target: optional_text(reader, a.target.as_deref(), limits)?,
         target_map: read_map(reader, a.target_map.as_deref())?,
         target_rest: a.target_rest,
+    })
+}
+
+/// The edits' `bvh_rest` from `--bvh-rest` (the file read here).
+pub(super) fn source_rest(
+    reader: &mut Reader,
+    a: &SourceRestArgs,
+    limits: &BvhLimits,
+) -> Result<SourceRestParam, Failure> {
+    Ok(SourceRestParam {
+        bvh_rest: optional_text(reader, a.bvh_rest.as_deref(), limits)?,
     })
 }

@@ -10,7 +10,7 @@ use super::answer::{ClipAnswer, OutputOptions};
 use super::ground::{self, ContactParams, Ground, GroundOut, GroundParams};
 use super::parse_clip;
 use super::problem::Problem;
-use super::retarget::{RetargetedOnto, TargetParams};
+use super::retarget::{RetargetedOnto, SourceRestParam, TargetParams};
 use crate::domain::bvh::{Bvh, BvhLimits};
 use crate::domain::contact;
 use crate::domain::cycle::{CycleOptions, extract_cycle};
@@ -180,6 +180,8 @@ pub struct LoopParams {
     pub ground: GroundParams,
     #[serde(flatten)]
     pub target: TargetParams,
+    #[serde(flatten)]
+    pub rest: SourceRestParam,
 }
 
 impl LoopParams {
@@ -204,6 +206,7 @@ impl LoopParams {
             ..d
         };
         let target = self.target.parse(limits)?;
+        let rest = self.rest.parse(&clip, limits)?;
         let (cycle, start) = if self.extract_cycle.unwrap_or(false) {
             let (cycle, report) = extract_cycle(&clip, &CycleOptions::default(), interrupt)
                 .map_err(|e| Problem::unprocessable(e.to_string()).with_type("cycle/not-found"))?;
@@ -224,7 +227,8 @@ impl LoopParams {
         // With a target the plot shows the loop on the input's skeleton.
         let looped = target.as_ref().map(|_| out.clone());
         let (out, ground, on_target) =
-            self.target.deliver(target.as_ref(), out, None, &plan, at)?;
+            self.target
+                .deliver(target.as_ref(), out, rest.as_ref(), &plan, at)?;
         let svg = self
             .plot
             .unwrap_or(false)
@@ -326,6 +330,8 @@ pub struct ConnectRequest {
     #[serde(flatten)]
     pub target: TargetParams,
     #[serde(flatten)]
+    pub rest: SourceRestParam,
+    #[serde(flatten)]
     pub output: OutputOptions,
 }
 
@@ -350,6 +356,7 @@ impl ConnectRequest {
         let first = parse_clip(&self.first, limits).map_err(|e| e.in_field("first"))?;
         let second = parse_clip(&self.second, limits).map_err(|e| e.in_field("second"))?;
         let target = self.target.parse(limits)?;
+        let rest = self.rest.parse(&first, limits)?;
         let (out, r) = edit::connect(&first, &second, &o)?;
         // With foot locking the connect has found the common floor already.
         let floor = match &r.floor {
@@ -361,7 +368,8 @@ impl ConnectRequest {
         let connected = target.as_ref().map(|_| out.clone());
         let at = Ground::on(floor.as_ref());
         let (out, ground, on_target) =
-            self.target.deliver(target.as_ref(), out, None, &plan, at)?;
+            self.target
+                .deliver(target.as_ref(), out, rest.as_ref(), &plan, at)?;
         let svg = self
             .plot
             .unwrap_or(false)
@@ -588,6 +596,8 @@ pub struct BlendRequest {
     #[serde(flatten)]
     pub target: TargetParams,
     #[serde(flatten)]
+    pub rest: SourceRestParam,
+    #[serde(flatten)]
     pub output: OutputOptions,
 }
 
@@ -643,6 +653,10 @@ impl BlendRequest {
             })
             .collect::<Result<Vec<_>, Problem>>()?;
         let target = self.target.parse(limits)?;
+        let rest = match clips.first() {
+            Some((first, _)) => self.rest.parse(first, limits)?,
+            None => None,
+        };
         let refs: Vec<(&Bvh, f64)> = clips.iter().map(|(c, w)| (c, *w)).collect();
         let (out, r) = edit::blend(&refs, &o)?;
         // With foot locking the blend has found the common floor already.
@@ -656,7 +670,8 @@ impl BlendRequest {
         };
         let at = Ground::on(floor.as_ref());
         let (out, ground, on_target) =
-            self.target.deliver(target.as_ref(), out, None, &plan, at)?;
+            self.target
+                .deliver(target.as_ref(), out, rest.as_ref(), &plan, at)?;
         let report = BlendReport {
             frames: r.frames,
             weights: r.weights,

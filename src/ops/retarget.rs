@@ -396,6 +396,27 @@ pub struct TargetParams {
     pub target_rest: Option<RestPoseParam>,
 }
 
+/// The input skeleton's rest pose for loop, connect and blend delivered on
+/// `target` (emphasize has its own `bvh_rest`: its input may be on yet
+/// another skeleton).
+#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+pub struct SourceRestParam {
+    /// With `target`: any clip on the input's skeleton whose first frame is
+    /// that skeleton's rest pose (default: the result's own first frame).
+    /// Bone rolls are matched between the two rest poses, as with
+    /// `bvh_rest` of `POST /v1/retarget`.
+    #[serde(default)]
+    pub bvh_rest: Option<String>,
+}
+
+impl SourceRestParam {
+    /// The rest clip, checked to be on `clip`'s skeleton (field
+    /// `bvh_rest`), or `None` without one.
+    pub fn parse(&self, clip: &Bvh, limits: &BvhLimits) -> Result<Option<Bvh>, Problem> {
+        parse_rest_of(self.bvh_rest.as_deref(), clip, "bvh_rest", limits)
+    }
+}
+
 /// How an edit's result was delivered on the `target` skeleton.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct RetargetedOnto {

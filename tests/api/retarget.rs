@@ -191,3 +191,64 @@ async fn score_retargets_a_clip_on_another_skeleton_into_the_models_and_says_so(
         same["scores"].as_array().unwrap().len()
     );
 }
+
+/// `base` with the fields of `extra` set on it.
+fn merged(base: &Value, extra: Value) -> Value {
+    let mut out = base.clone();
+    for (k, v) in extra.as_object().unwrap() {
+        out[k] = v.clone();
+    }
+    out
+}
+
+/// Loop, connect and blend delivered on `target` take the input skeleton's
+/// rest pose as `bvh_rest`: the answer is the edit on the input's skeleton
+/// retargeted with that rest. Without it the result's own first frame is
+/// the rest, and the bones come out turned by that frame's pose.
+#[tokio::test]
+async fn edits_on_a_target_take_the_input_skeletons_rest_pose_as_bvh_rest() {
+    let target = text(&synth::mixamo_like());
+    let clip = walker(&WalkerParams {
+        frames: 64,
+        ..WalkerParams::default()
+    })
+    .unwrap();
+    // A rest pose other than the clip's first frame: a frame mid-stride.
+    let rest = text(&clip.slice_frames(20, 21));
+    let walk = text(&clip);
+    let blend_motions = json!([{"bvh": walk, "weight": 1.0}, {"bvh": walk, "weight": 1.0}]);
+    let edits = [
+        ("/v1/loop", json!({"bvh": walk, "cycles": 2})),
+        ("/v1/connect", json!({"first": walk, "second": walk})),
+        ("/v1/blend", json!({"motions": blend_motions})),
+    ];
+    for (uri, body) in edits {
+        let body = merged(&body, json!({"foot_lock": false}));
+        let with = |extra: Value| merged(&body, extra);
+        let edited = post_json(&app(), uri, &with(json!({}))).await;
+        assert_eq!(edited.status, StatusCode::OK, "{uri}: {}", edited.text());
+        let edited: Value = edited.json();
+        let retargeted: Value = post_json(
+            &app(),
+            "/v1/retarget",
+            &json!({"bvh": edited["bvh"], "target": target, "bvh_rest": rest, "foot_lock": false}),
+        )
+        .await
+        .json();
+        let on_target = |extra: Value| with(merged(&json!({"target": target}), extra));
+        let rested = post_json(&app(), uri, &on_target(json!({"bvh_rest": rest}))).await;
+        assert_eq!(rested.status, StatusCode::OK, "{uri}: {}", rested.text());
+        let rested: Value = rested.json();
+        assert_eq!(rested["bvh"], retargeted["bvh"], "{uri}");
+        assert!(rested["report"]["on_target"].is_object(), "{uri}");
+        let unrested: Value = post_json(&app(), uri, &on_target(json!({}))).await.json();
+        assert_ne!(
+            unrested["bvh"], rested["bvh"],
+            "{uri}: the rest pose matters"
+        );
+        // A rest pose on another skeleton is a 422 in its field.
+        let wrong = post_json(&app(), uri, &on_target(json!({"bvh_rest": target}))).await;
+        assert_eq!(wrong.status, StatusCode::UNPROCESSABLE_ENTITY, "{uri}");
+        assert_eq!(wrong.problem().field.as_deref(), Some("bvh_rest"), "{uri}");
+    }
+}
