@@ -15,7 +15,7 @@ use crate::domain::bvh::Bvh;
 use crate::domain::motion::rotation::{
     EulerOrder, euler_to_quat, joint_rotation_order, quat_to_euler,
 };
-use crate::domain::motion::{unwrap_degrees, unwrap_removing_twins};
+use crate::domain::motion::{resample_cycle_linear_from, unwrap_degrees, unwrap_removing_twins};
 
 use super::model::{GaitModel, JointBasis, Representation, TrainingError};
 
@@ -128,27 +128,6 @@ pub(super) fn variable_series(coords: &[Vec<[f64; 3]>]) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// Samples one period of a circular series at `frames` evenly spaced
-/// phases from `start` (frames of the series): output frame `i` is the
-/// series at `start + i * len / frames`, linear between neighbouring
-/// frames, the frame after the last being the first.
-fn sample_cycle(series: &[f64], frames: usize, start: f64) -> Vec<f64> {
-    let len = series.len();
-    let period = len as f64;
-    let start = start.rem_euclid(period);
-    (0..frames)
-        .map(|i| {
-            let mut t = start + i as f64 * period / frames as f64;
-            if t >= period {
-                t -= period;
-            }
-            let i0 = (t.floor() as usize).min(len - 1);
-            let w = t - i0 as f64;
-            series[i0] * (1.0 - w) + series[(i0 + 1) % len] * w
-        })
-        .collect()
-}
-
 /// The model-layout vector of a cycle's variable series, time-normalised to
 /// `frames` samples and read from `phase` (frames of `frames`, any real
 /// number) on: sample `f` is the cycle at `(f + phase) / frames` of its
@@ -158,7 +137,7 @@ pub(super) fn phased<S: AsRef<[f64]>>(series: &[S], frames: usize, phase: f64) -
         .iter()
         .flat_map(|s| {
             let s = s.as_ref();
-            sample_cycle(s, frames, phase * s.len() as f64 / frames as f64)
+            resample_cycle_linear_from(s, frames, phase * s.len() as f64 / frames as f64, 0.0)
         })
         .collect()
 }

@@ -12,7 +12,8 @@
 //! - a whole clip: [`unwrapped_columns`] (plain unwrap, twin flips stay) and
 //!   [`continuous_euler`] (through quaternions, no twin flips);
 //! - resampling: [`resample_linear`] (open stretch) and
-//!   [`resample_cycle_linear`] (one period with its drift).
+//!   [`resample_cycle_linear`] (one period with its drift; from any phase:
+//!   [`resample_cycle_linear_from`]).
 //!
 //! All angles are degrees; time is measured in frames unless a name says
 //! seconds.
@@ -50,4 +51,4 @@ pub use channels::{
     root_rotation_channels, rotation_channels, unwrapped_columns,
 };
 pub use fk::{end_site_positions, frame_pose, local_translation, world_positions};
-pub use resample::{resample_cycle_linear, resample_linear};
+pub use resample::{resample_cycle_linear, resample_cycle_linear_from, resample_linear};

@@ -43,10 +43,28 @@ pub fn resample_linear(series: &[f64], frames: usize) -> Vec<f64> {
 /// phases, linearly, treating frame `len` as `series[0] + drift` (`drift`
 /// in the series' units per cycle).
 pub fn resample_cycle_linear(series: &[f64], frames: usize, drift: f64) -> Vec<f64> {
+    resample_cycle_linear_from(series, frames, 0.0, drift)
+}
+
+/// [`resample_cycle_linear`] read from phase `start` (frames of the series,
+/// any real number) on: output frame `i` is the cycle at
+/// `start + i * len / frames`, one cycle later being `drift` higher.
+pub fn resample_cycle_linear_from(
+    series: &[f64],
+    frames: usize,
+    start: f64,
+    drift: f64,
+) -> Vec<f64> {
     let t_len = series.len();
+    let period = t_len as f64;
+    let start = start.rem_euclid(period);
     (0..frames)
         .map(|i| {
-            let t = i as f64 * t_len as f64 / frames as f64;
+            let mut t = start + i as f64 * period / frames as f64;
+            let wrapped = t >= period;
+            if wrapped {
+                t -= period;
+            }
             let i0 = (t.floor() as usize).min(t_len - 1);
             let w = t - i0 as f64;
             let next = if i0 + 1 < t_len {
@@ -54,7 +72,12 @@ pub fn resample_cycle_linear(series: &[f64], frames: usize, drift: f64) -> Vec<f
             } else {
                 series[0] + drift
             };
-            series[i0] * (1.0 - w) + next * w
+            let v = series[i0] * (1.0 - w) + next * w;
+            if wrapped && drift != 0.0 {
+                v + drift
+            } else {
+                v
+            }
         })
         .collect()
 }
