@@ -47,8 +47,9 @@ pub fn resample_cycle_linear(series: &[f64], frames: usize, drift: f64) -> Vec<f
 }
 
 /// [`resample_cycle_linear`] read from phase `start` (frames of the series,
-/// any real number) on: output frame `i` is the cycle at
-/// `start + i * len / frames`, one cycle later being `drift` higher.
+/// taken modulo the cycle's length) on: output frame `i` is the cycle at
+/// `start + i * len / frames`, frames read past the cycle's end being
+/// `drift` higher.
 pub fn resample_cycle_linear_from(
     series: &[f64],
     frames: usize,
@@ -80,4 +81,36 @@ pub fn resample_cycle_linear_from(
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_cycle_read_from_a_whole_frame_is_the_cycle_rotated_and_drift_carries_over_the_wrap() {
+        let series = [0.0, 10.0, 30.0, 60.0];
+        assert_eq!(
+            resample_cycle_linear_from(&series, 4, 1.0, 0.0),
+            vec![10.0, 30.0, 60.0, 0.0]
+        );
+        // One cycle later is `drift` higher: the frames read after the wrap.
+        assert_eq!(
+            resample_cycle_linear_from(&series, 4, 2.0, 100.0),
+            vec![30.0, 60.0, 100.0, 110.0]
+        );
+        // Half a frame on, between neighbours; negative starts wrap.
+        assert_eq!(
+            resample_cycle_linear_from(&series, 4, 0.5, 0.0),
+            vec![5.0, 20.0, 45.0, 30.0]
+        );
+        assert_eq!(
+            resample_cycle_linear_from(&series, 4, -1.0, 0.0),
+            resample_cycle_linear_from(&series, 4, 3.0, 0.0)
+        );
+        assert_eq!(
+            resample_cycle_linear(&series, 8, 4.0),
+            resample_cycle_linear_from(&series, 8, 0.0, 4.0)
+        );
+    }
 }
