@@ -169,7 +169,6 @@ enum Rule {
 /// release.
 struct PointState {
     rule: Rule,
-    rule_before: Rule,
     pin: Vector3<f64>,
     offset: Vector3<f64>,
     offset_velocity: Vector3<f64>,
@@ -268,7 +267,6 @@ fn corrections(
     let mut c: [Vec<Vector3<f64>>; 2] = [Vec::with_capacity(n), Vec::with_capacity(n)];
     let mut state = [0, 1].map(|_| PointState {
         rule: Rule::Free,
-        rule_before: Rule::Free,
         pin: Vector3::zeros(),
         offset: Vector3::zeros(),
         offset_velocity: Vector3::zeros(),
@@ -328,12 +326,11 @@ fn corrections(
                 };
                 let heading = last + velocity;
                 let s = &mut state[p];
-                s.rule_before = s.rule;
-                s.rule = rule;
+                let previous = std::mem::replace(&mut s.rule, rule);
                 s.since = f;
                 if rule == Rule::Pinned {
                     s.pin = orig(p, f) + heading;
-                    if guide.is_none() && s.rule_before == Rule::Follow {
+                    if guide.is_none() && previous == Rule::Follow {
                         // The foot already stands on its other point: this
                         // one strikes where the foot put it, not where the
                         // clip's own turn of the foot about that point would
@@ -445,10 +442,9 @@ pub type FootPaths = [[Vec<[f64; 3]>; 2]; 2];
 
 /// [`foot_lock`] with pins that follow `paths` instead of standing still:
 /// where each foot point should go over the ground, up to a constant (one
-/// entry per frame). A point in contact moves
-/// horizontally as its path moves from the contact's first frame and keeps
-/// its own height (over the floor); release and everything else is as in
-/// [`foot_lock`]. Paths that stand still during contacts pin as
+/// entry per frame). A point in contact moves horizontally as its path
+/// moves from the contact's first frame and keeps its own height (over the
+/// floor); release and everything else is as in [`foot_lock`]. Paths that stand still during contacts pin as
 /// [`foot_lock`] does, bar the heights. Retargeting passes the source's
 /// feet scaled onto the target, so the target's feet move where the
 /// source's did instead of the legs bending to hold what the target's
