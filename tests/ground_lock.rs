@@ -191,7 +191,7 @@ fn locked_loops_add_few_rotation_velocity_jumps() {
         "new velocity jumps: median {median:.2}, max {:.2}",
         jumps[jumps.len() - 1]
     );
-    // Measured 1.16: most loops' legs move as smoothly as the capture's.
+    // Measured 1.22: most loops' legs move as smoothly as the capture's.
     if median > 1.5 {
         failures.push(format!(
             "median new velocity jump {median:.2} degrees/frame^2"

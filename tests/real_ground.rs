@@ -80,6 +80,7 @@ struct Tally {
     plants: Vec<f64>,
     sinks: Vec<f64>,
     floats: Vec<f64>,
+    floats_before: Vec<f64>,
     failures: Vec<String>,
 }
 
@@ -92,6 +93,7 @@ impl Tally {
         self.plants.push(after.slowest_toe_speed_worst_cycle);
         self.sinks.push(after.deepest_toe_below_floor);
         self.floats.push(after.stance_float);
+        self.floats_before.push(before.stance_float);
         if after.slide_per_contact_frame > SLIDE_CAP_CM || ratio > SLIDE_RATIO {
             self.failures.push(format!(
                 "{what}: slide {:.3} cm per contact frame ({ratio:.2}x the input's {input:.3})",
@@ -134,7 +136,7 @@ impl Tally {
         eprintln!(
             "[{name}] {} answers; min / median / max: slide {} cm/contact frame (before locking {}), \
              slide over input {}, worst-cycle slowest toe {} cm/s, deepest toe {} cm, \
-             stance float {} cm",
+             stance float {} cm (before locking {})",
             self.slides.len(),
             spread(&self.slides),
             spread(&self.before),
@@ -142,6 +144,7 @@ impl Tally {
             spread(&self.plants),
             spread(&self.sinks),
             spread(&self.floats),
+            spread(&self.floats_before),
         );
         for failure in &self.failures {
             eprintln!("[{name}] open: {failure}");
@@ -179,14 +182,7 @@ fn emphasised_walks_keep_their_feet_on_the_ground() {
             tally.add(&what, input, &after, &before);
         }
     }
-    // 2 of 1050, since training and scoring align phases to a fraction of
-    // a frame (the +3 SD directions moved): exhausted_019 toward female
-    // (1.86x its input's 0.085 cm per contact frame) and masculine_023
-    // toward male (1.78x its 0.056). In both the output's contact runs
-    // reach frames the lock leaves as captured: a toe that scuffs along the
-    // floor for 4 frames after lift-off, and a heel that slows for a frame
-    // before it strikes.
-    tally.report("emphasize", 2);
+    tally.report("emphasize", 0);
 }
 
 #[test]

@@ -35,24 +35,29 @@ impl FootTracks {
     /// frame before it lifts (still before) both count as still; horizontal
     /// only (X and Z) when `horizontal`.
     pub fn speeds(&self, side: usize, point: usize, horizontal: bool) -> Vec<f64> {
-        let p = &self.points[side][point];
-        let n = p.len();
-        let step = |a: &[f64; 3], b: &[f64; 3]| {
-            let dy = if horizontal { 0.0 } else { a[1] - b[1] };
-            ((a[0] - b[0]).powi(2) + dy * dy + (a[2] - b[2]).powi(2)).sqrt() / self.frame_time
-        };
-        (0..n)
-            .map(|f| {
-                let back = (f > 0).then(|| step(&p[f], &p[f - 1]));
-                let ahead = (f + 1 < n).then(|| step(&p[f + 1], &p[f]));
-                match (back, ahead) {
-                    (Some(b), Some(a)) => b.min(a),
-                    (Some(v), None) | (None, Some(v)) => v,
-                    (None, None) => 0.0,
-                }
-            })
-            .collect()
+        point_speeds(&self.points[side][point], self.frame_time, horizontal)
     }
+}
+
+/// [`FootTracks::speeds`] of one point's positions `p` (clip units),
+/// `frame_time` seconds apart.
+fn point_speeds(p: &[[f64; 3]], frame_time: f64, horizontal: bool) -> Vec<f64> {
+    let n = p.len();
+    let step = |a: &[f64; 3], b: &[f64; 3]| {
+        let dy = if horizontal { 0.0 } else { a[1] - b[1] };
+        ((a[0] - b[0]).powi(2) + dy * dy + (a[2] - b[2]).powi(2)).sqrt() / frame_time
+    };
+    (0..n)
+        .map(|f| {
+            let back = (f > 0).then(|| step(&p[f], &p[f - 1]));
+            let ahead = (f + 1 < n).then(|| step(&p[f + 1], &p[f]));
+            match (back, ahead) {
+                (Some(b), Some(a)) => b.min(a),
+                (Some(v), None) | (None, Some(v)) => v,
+                (None, None) => 0.0,
+            }
+        })
+        .collect()
 }
 
 fn length(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -127,6 +132,16 @@ impl PointContacts {
             .collect()
     }
 
+    /// Per frame and point: in contact in `self` or in `other` (of as
+    /// many frames).
+    pub fn or(&self, other: &PointContacts) -> PointContacts {
+        let either = |a: &[bool], b: &[bool]| a.iter().zip(b).map(|(&x, &y)| x || y).collect();
+        PointContacts {
+            ankle: either(&self.ankle, &other.ankle),
+            toe: either(&self.toe, &other.toe),
+        }
+    }
+
     /// Point `point`'s frames (0 ankle, 1 toe).
     pub fn point(&self, point: usize) -> &[bool] {
         if point == 0 { &self.ankle } else { &self.toe }
@@ -156,19 +171,26 @@ pub fn runs(flags: &[bool]) -> Vec<Range<usize>> {
     out
 }
 
-/// One point's contact frames: entry below both thresholds, exit above the
-/// height times the hysteresis or above the speed, then gaps of up to `min_frames` filled (a
-/// jolt inside a stance: a swing lasts longer) and runs shorter than
-/// `min_frames` dropped (unless the clip's first or last frame cuts them).
+/// One point's contact frames, as detected before and after joining:
+/// `raw` has entry below both thresholds and exit above the height times
+/// the hysteresis or above the speed; `settled` has then gaps of up to
+/// `min_frames` filled (a jolt inside a stance: a swing lasts longer) and
+/// runs shorter than `min_frames` dropped (unless the clip's first or last
+/// frame cuts them).
+struct Detected {
+    raw: Vec<bool>,
+    settled: Vec<bool>,
+}
+
 fn point_contacts(
     heights: impl Iterator<Item = f64>,
     speeds: &[f64],
     t: &Thresholds,
     hysteresis: f64,
     min_frames: usize,
-) -> Vec<bool> {
+) -> Detected {
     let mut on = false;
-    let mut flags: Vec<bool> = heights
+    let raw: Vec<bool> = heights
         .zip(speeds)
         .map(|(h, &v)| {
             // Hysteresis on the height only: a heel peeling off is slow at
@@ -182,6 +204,7 @@ fn point_contacts(
             on
         })
         .collect();
+    let mut flags = raw.clone();
     let found = runs(&flags);
     for w in found.windows(2) {
         if w[1].start - w[0].end <= min_frames {
@@ -199,7 +222,10 @@ fn point_contacts(
             flags[r].iter_mut().for_each(|x| *x = false);
         }
     }
-    flags
+    Detected {
+        raw,
+        settled: flags,
+    }
 }
 
 /// The contacts of every foot point against `floors` with thresholds `t`.
@@ -209,22 +235,67 @@ pub fn detect(
     t: &Thresholds,
     o: &ContactOptions,
 ) -> Contacts {
-    let min_frames = ((o.min_duration_s / tracks.frame_time).round() as usize).max(1);
     let feet = [0, 1].map(|s| {
-        let [ankle, toe] = [0, 1].map(|p| {
-            let floor = floors.point(s, p);
-            let heights = tracks.points[s][p].iter().map(|q| q[1] - floor);
-            point_contacts(
-                heights,
-                &tracks.speeds(s, p, false),
-                t,
-                o.hysteresis,
-                min_frames,
-            )
-        });
-        PointContacts { ankle, toe }
+        let floor = [floors.point(s, 0), floors.point(s, 1)];
+        detect_foot(&tracks.points[s], floor, tracks.frame_time, t, o)
     });
     Contacts { feet }
+}
+
+/// The contacts of one foot's ankle and toe (`points[0]`, `points[1]`,
+/// world, clip units, `frame_time` seconds apart) over their floors
+/// (`floor`, ankle's then toe's).
+pub(crate) fn detect_foot(
+    points: &[Vec<[f64; 3]>; 2],
+    floor: [f64; 2],
+    frame_time: f64,
+    t: &Thresholds,
+    o: &ContactOptions,
+) -> PointContacts {
+    let [ankle, toe] = detect_points(points, floor, frame_time, t, o).map(|d| d.settled);
+    PointContacts { ankle, toe }
+}
+
+/// Of [`detect_foot`]'s contacts, the runs joined across a gap: a stance
+/// the detector made whole over frames that move too fast to be contacts
+/// of their own (those frames count in the slide).
+pub(crate) fn joined_contacts(
+    points: &[Vec<[f64; 3]>; 2],
+    floor: [f64; 2],
+    frame_time: f64,
+    t: &Thresholds,
+    o: &ContactOptions,
+) -> PointContacts {
+    let [ankle, toe] = detect_points(points, floor, frame_time, t, o).map(|d| {
+        let mut joined = vec![false; d.settled.len()];
+        for r in runs(&d.settled) {
+            if r.clone().any(|f| !d.raw[f]) {
+                joined[r].iter_mut().for_each(|x| *x = true);
+            }
+        }
+        joined
+    });
+    PointContacts { ankle, toe }
+}
+
+fn detect_points(
+    points: &[Vec<[f64; 3]>; 2],
+    floor: [f64; 2],
+    frame_time: f64,
+    t: &Thresholds,
+    o: &ContactOptions,
+) -> [Detected; 2] {
+    let min_frames = ((o.min_duration_s / frame_time).round() as usize).max(1);
+    [0, 1].map(|p| {
+        let heights = points[p].iter().map(|q| q[1] - floor[p]);
+        point_contacts(
+            heights,
+            &point_speeds(&points[p], frame_time, false),
+            t,
+            o.hysteresis,
+            min_frames,
+        )
+    })
 }
 
 /// The stance phase of one foot.

@@ -27,6 +27,12 @@
 //! into their own Euler channels, nearest the clip's own angles. Frames
 //! whose corrections are zero keep every value bit for bit.
 //!
+//! The output is then read as the measures read it: where its own contact
+//! detector joins a stance across frames the lock left as captured (a toe
+//! scuffing along the floor after lift-off until the release slows it, a
+//! heel touching down a frame before the clip's contact and rolling onto
+//! it), those stances are pinned whole and the foot is locked again.
+//!
 //! One forward-kinematics pass gives the tracks and the leg orientations;
 //! the output's foot points follow from the IK without a second pass.
 
@@ -38,10 +44,10 @@ use crate::domain::motion::fk::Pose;
 use crate::domain::motion::ik::{SOFT_REACH, TwoBoneSolution, two_bone_ik};
 use crate::domain::motion::rotation::{EulerOrder, joint_rotation_order, quat_to_euler};
 
-use super::detect::{FootTracks, PointContacts, foot_tracks_visiting};
+use super::detect::{FootTracks, PointContacts, foot_tracks_visiting, joined_contacts};
 use super::feet::Leg;
 use super::measure::GroundMeasures;
-use super::{ContactError, ContactOptions, FeetSpec, Floors, ground_report_of};
+use super::{ContactError, ContactOptions, FeetSpec, Floors, Thresholds, ground_report_of};
 
 /// How to lock the feet.
 #[derive(Debug, Clone, PartialEq)]
@@ -88,6 +94,10 @@ pub struct FootLockReport {
     pub after: GroundMeasures,
     /// Point-frames pinned (ankle and toe, both feet).
     pub pinned_frames: usize,
+    /// The frames pinned, per foot (left then right) and point: the
+    /// input's contacts, a toe flat on the floor under a heel in contact,
+    /// and frames the output would otherwise show as contacts of its own.
+    pub pinned: [PointContacts; 2],
     /// Leg-frames where the ankle's target was out of the leg's reach (the
     /// leg is stretched toward it instead).
     pub unreachable_frames: usize,
@@ -239,10 +249,18 @@ fn toe_down_on_pinned_heel(toe: &[[f64; 3]], on: &PointContacts, toe_top: f64) -
     out
 }
 
+/// Locking passes at most: each also pins the stances the previous pass's
+/// output joined across fast frames.
+const CONTACT_PASSES: usize = 3;
+
 /// Where one frame's foot really goes: `realize(f, ankle, toe)` takes
 /// the frame's wanted ankle and toe (world, clip units) and gives the
 /// positions the leg reaches (floors, foot rigidity, the leg's reach).
 type Realize<'a> = dyn FnMut(usize, Vector3<f64>, Vector3<f64>) -> [Vector3<f64>; 2] + 'a;
+
+/// [`Realize`] that also says something of the frame (`S`: the leg's IK).
+type RealizeSaying<'a, S> =
+    dyn FnMut(usize, Vector3<f64>, Vector3<f64>) -> ([Vector3<f64>; 2], S) + 'a;
 
 /// The corrections (clip units, per frame) of one foot's ankle and toe
 /// (`points[0]`, `points[1]`) with contacts `on`, pins raised to `floor`
@@ -375,6 +393,98 @@ fn corrections(
     (c, pinned)
 }
 
+/// One foot as the lock reads it: its ankle and toe (`points[0]`,
+/// `points[1]`, world, clip units, per frame), their contacts in the clip,
+/// floors (ankle's, toe's) and, for pins that follow, their guides.
+struct Foot<'a> {
+    points: &'a [Vec<[f64; 3]>; 2],
+    contacts: &'a PointContacts,
+    floor: [f64; 2],
+    guide: Option<&'a [Vec<[f64; 3]>; 2]>,
+}
+
+/// How the output's contacts are detected (as the measures detect them).
+struct OutputDetection<'a> {
+    frame_time: f64,
+    thresholds: &'a Thresholds,
+    options: &'a ContactOptions,
+}
+
+/// What [`settled_corrections`] gives: the foot's points as realized
+/// (world, clip units), the frames pinned and their count, and what
+/// `realize` said of each frame in the last pass.
+struct Settled<S> {
+    points: [Vec<[f64; 3]>; 2],
+    pinned: PointContacts,
+    pinned_frames: usize,
+    solved: Vec<S>,
+}
+
+/// [`corrections`] on the clip's contacts (and a toe down under a heel in
+/// contact), then again on the stances the output's own detector joins
+/// across frames left as captured, until it joins none
+/// (`CONTACT_PASSES` at most). `realize` is as in [`corrections`] and says
+/// something of each frame (`S`: the leg's IK) that the last pass keeps.
+fn settled_corrections<S>(
+    foot: &Foot<'_>,
+    detection: &OutputDetection<'_>,
+    release_frames: f64,
+    realize: &mut RealizeSaying<'_, S>,
+) -> Settled<S> {
+    let toe_top = foot.floor[1] + TOE_DOWN * detection.thresholds.height;
+    let mut on = toe_down_on_pinned_heel(&foot.points[1], foot.contacts, toe_top);
+    let mut pass = 1;
+    loop {
+        let mut solved = Vec::with_capacity(foot.points[0].len());
+        let mut realize_pass = |f: usize, ankle: Vector3<f64>, toe: Vector3<f64>| {
+            let (reached, said) = realize(f, ankle, toe);
+            solved.push(said);
+            reached
+        };
+        let (c, pinned_frames) = corrections(
+            foot.points,
+            &on,
+            foot.floor,
+            release_frames,
+            foot.guide,
+            &mut realize_pass,
+        );
+        let points = [0, 1].map(|p| {
+            foot.points[p]
+                .iter()
+                .zip(&c[p])
+                .map(|(q, d)| [q[0] + d.x, q[1] + d.y, q[2] + d.z])
+                .collect::<Vec<_>>()
+        });
+        // The output is measured by its own contacts. Where its detector
+        // joins a stance across frames moving too fast to be contacts (a
+        // released toe scuffing along the floor until it slows, a heel
+        // striking a hair slower than in the clip and rolling forward
+        // onto its pinned stance), those frames would slide as captured:
+        // the joined stance is pinned whole. A released point starting
+        // from rest (its next frames slow, but contacts of their own) is
+        // not held longer.
+        let joined = joined_contacts(
+            &points,
+            foot.floor,
+            detection.frame_time,
+            detection.thresholds,
+            detection.options,
+        );
+        let grown = toe_down_on_pinned_heel(&points[1], &on.or(&joined), toe_top);
+        if grown == on || pass == CONTACT_PASSES {
+            return Settled {
+                points,
+                pinned: on,
+                pinned_frames,
+                solved,
+            };
+        }
+        on = grown;
+        pass += 1;
+    }
+}
+
 /// What the IK makes of one leg-frame: the leg's rotations and the foot's
 /// turn about the ankle.
 struct LegSolution {
@@ -501,6 +611,10 @@ fn lock_feet(
     let mut out = bvh.clone();
     let mut after: FootTracks = tracks.clone();
     let mut pinned_frames = 0;
+    let mut pinned_flags = [0, 1].map(|_| PointContacts {
+        ankle: Vec::new(),
+        toe: Vec::new(),
+    });
     let mut unreachable_frames = 0;
     let mut largest_correction: f64 = 0.0;
     for (s, leg) in tracks.legs.iter().enumerate() {
@@ -508,35 +622,37 @@ fn lock_feet(
             [leg.hip, leg.knee, leg.ankle].map(|j| euler_slot(bvh, &offsets, j));
         let (hip_slot, knee_slot, ankle_slot) = (hip_slot?, knee_slot?, ankle_slot?);
         let floor = [floors.ankle[s], floors.toe[s]];
-        let mut solved: Vec<Option<LegSolution>> = Vec::with_capacity(poses[s].len());
         let mut realize = |f: usize, ankle: Vector3<f64>, toe: Vector3<f64>| {
             let ankle0 = Vector3::from(tracks.points[s][0][f]);
             let toe0 = Vector3::from(tracks.points[s][1][f]);
             match solve_leg(&poses[s][f], ankle0, toe0, ankle, toe, floor) {
-                Some((solution, reached)) => {
-                    solved.push(Some(solution));
-                    reached
-                }
-                None => {
-                    solved.push(None);
-                    [ankle0, toe0]
-                }
+                Some((solution, reached)) => (reached, Some(solution)),
+                None => ([ankle0, toe0], None),
             }
         };
-        let on = toe_down_on_pinned_heel(
-            &tracks.points[s][1],
-            &before.contacts.feet[s],
-            floor[1] + TOE_DOWN * before.thresholds.height,
-        );
-        let (c, pinned) = corrections(
-            &tracks.points[s],
-            &on,
-            floor,
+        let Settled {
+            points,
+            pinned: pinned_at,
+            pinned_frames: pinned,
+            solved,
+        } = settled_corrections(
+            &Foot {
+                points: &tracks.points[s],
+                contacts: &before.contacts.feet[s],
+                floor,
+                guide: paths.map(|g| &g[s]),
+            },
+            &OutputDetection {
+                frame_time: bvh.frame_time,
+                thresholds: &before.thresholds,
+                options: &o.contact,
+            },
             release_frames,
-            paths.map(|g| &g[s]),
             &mut realize,
         );
         pinned_frames += pinned;
+        pinned_flags[s] = pinned_at;
+        after.points[s] = points;
         for (f, (lp, solution)) in poses[s].iter().zip(&solved).enumerate() {
             let Some(LegSolution { ik, foot_turn }) = solution else {
                 continue;
@@ -555,10 +671,6 @@ fn lock_feet(
             write_rotation(row, knee_slot, hip_w.transpose() * knee_w);
             write_rotation(row, ankle_slot, knee_w.transpose() * ankle_w);
             let ankle0 = Vector3::from(tracks.points[s][0][f]);
-            for (p, point) in after.points[s].iter_mut().enumerate() {
-                let at = Vector3::from(tracks.points[s][p][f]) + c[p][f];
-                point[f] = [at.x, at.y, at.z];
-            }
             largest_correction = largest_correction.max((ik.ankle - ankle0).norm());
         }
     }
@@ -576,6 +688,7 @@ fn lock_feet(
             before: before.measures,
             after: after.measures,
             pinned_frames,
+            pinned: pinned_flags,
             unreachable_frames,
             largest_correction,
         },

@@ -125,7 +125,48 @@ fn a_sliding_walk_is_pinned_where_each_foot_struck() {
                 .count()
         })
         .sum();
-    assert_eq!(r.pinned_frames, r.before.contact_frames + toe_down_on_heel);
+    let pinned_count: usize = r
+        .pinned
+        .iter()
+        .map(|c| c.ankle.iter().chain(&c.toe).filter(|&&x| x).count())
+        .sum();
+    assert_eq!(r.pinned_frames, pinned_count);
+    let output = foot_tracks(&out, &FeetSpec::default()).unwrap();
+    let t = Thresholds::scaled(&o.contact, input.leg_length);
+    let joined = [0, 1].map(|s| {
+        let floor = [r.floors.ankle[s], r.floors.toe[s]];
+        super::super::detect::joined_contacts(
+            &output.points[s],
+            floor,
+            b.frame_time,
+            &t,
+            &o.contact,
+        )
+    });
+    // Frames pinned beyond `by`; panics where `by` has one `pinned` lacks.
+    let beyond = |pinned: &[bool], by: &[bool], what: &str| {
+        for (f, (&p, &b)) in pinned.iter().zip(by).enumerate() {
+            assert!(p || !b, "frame {f}: {what} not pinned");
+        }
+        pinned.iter().zip(by).filter(|&(&p, &b)| p && !b).count()
+    };
+    let mut grown = 0;
+    for s in 0..2 {
+        let pin = &r.pinned[s];
+        grown += beyond(&pin.ankle, &contacts.feet[s].ankle, "an input heel contact");
+        grown += beyond(
+            &pin.toe,
+            &toe_pinned[s],
+            "an input toe contact or a toe down",
+        );
+        // No stance of the output is joined across frames left as captured.
+        beyond(&pin.ankle, &joined[s].ankle, "a joined heel stance");
+        beyond(&pin.toe, &joined[s].toe, "a joined toe stance");
+    }
+    assert_eq!(
+        r.pinned_frames,
+        r.before.contact_frames + toe_down_on_heel + grown
+    );
     // Pinned but for the heel rolling off about the toe (see below).
     let pinned = slide_where_pinned(&b, &out, &r.floors, &o, CYCLE);
     assert!(pinned < ROLLING_SLIDE, "{pinned}");
@@ -208,12 +249,12 @@ fn frames_away_from_any_contact_and_channels_off_the_legs_keep_every_bit() {
     let b = walker(&sliding_walker()).unwrap();
     let o = loose();
     let (out, r) = lock(&b, None, &o);
-    let (tracks, contacts) = input_contacts(&b, &r.floors, &o);
+    let (tracks, _) = input_contacts(&b, &r.floors, &o);
     let release = (o.release_s / b.frame_time).ceil() as usize;
     let busy: Vec<bool> = (0..b.frames)
         .map(|f| {
             (0..2).any(|s| {
-                let foot = contacts.feet[s].foot();
+                let foot = r.pinned[s].foot();
                 (f.saturating_sub(release)..=f).any(|g| foot[g])
             })
         })
@@ -423,4 +464,72 @@ fn a_heel_striking_after_its_toe_is_pinned_where_the_foot_stood() {
     for f in 4..n {
         assert!((Vector3::from(points[1][f]) + c[1][f] - Vector3::from(toe)).norm() < 1e-9);
     }
+}
+
+/// A heel that touches down (frame 7), rolls forward 2.9 and 2.4 cm in
+/// two frames and only then stands still (frame 10 on), as an emphasised
+/// walk's heel does. The clip's detector (given here) sees the stance from
+/// frame 10; the output's would join frames 7 and 8 to it across the roll:
+/// the lock pins that whole stance, from the touch down.
+#[test]
+fn a_stance_the_output_joins_across_a_roll_is_pinned_whole() {
+    let n = 24;
+    let frame_time = 1.0 / 30.0;
+    let ankle: Vec<[f64; 3]> = (0..n)
+        .map(|f| match f {
+            0..=6 => [6.0 * f as f64 - 36.0, 10.0, 0.0],
+            7 => [0.0, 0.0, 0.0],
+            8 => [0.1, 0.5, 0.0],
+            9 => [3.0, 1.0, 0.0],
+            _ => [5.4, 1.0, 0.0],
+        })
+        .collect();
+    let toe: Vec<[f64; 3]> = ankle
+        .iter()
+        .map(|a| [a[0] + 15.0, a[1] + 20.0, a[2]])
+        .collect();
+    let points = [ankle, toe];
+    let contacts = PointContacts {
+        ankle: (0..n).map(|f| f >= 10).collect(),
+        toe: vec![false; n],
+    };
+    let options = ContactOptions::default();
+    let thresholds = Thresholds::scaled(&options, super::super::REFERENCE_LEG_CM);
+    let detection = OutputDetection {
+        frame_time,
+        thresholds: &thresholds,
+        options: &options,
+    };
+    let foot = Foot {
+        points: &points,
+        contacts: &contacts,
+        floor: [0.0, 10.0],
+        guide: None,
+    };
+    let mut as_wanted = |_: usize, a: Vector3<f64>, t: Vector3<f64>| ([a, t], ());
+    // The clip's heel as it is: the detector joins 7..10 to the stance.
+    let joined = super::super::detect::joined_contacts(
+        &points,
+        foot.floor,
+        frame_time,
+        &thresholds,
+        &options,
+    );
+    assert_eq!(joined.ankle, (0..n).map(|f| f >= 7).collect::<Vec<_>>());
+    let settled = settled_corrections(&foot, &detection, 6.0, &mut as_wanted);
+    assert_eq!(
+        settled.pinned.ankle,
+        (0..n).map(|f| f >= 7).collect::<Vec<_>>()
+    );
+    assert_eq!(settled.pinned_frames, n - 7);
+    // Held where it touched down, lifted to its floor.
+    for f in 7..n {
+        let at = settled.points[0][f];
+        assert!(
+            at[0].abs() < 1e-9 && at[2].abs() < 1e-9,
+            "frame {f}: {at:?}"
+        );
+    }
+    // Before the touch down the clip's own path.
+    assert_eq!(settled.points[0][..7], points[0][..7]);
 }
