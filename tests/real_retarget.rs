@@ -35,12 +35,14 @@ use common::ground::{root_xz, summary};
 const KEPT: f64 = 0.05;
 const SLIDE_RATIO: f64 = 1.5;
 /// The most foot locking may turn a bone from the source's direction on a
-/// real walk. Issue 14 asks 5 degrees; reached: 6.89 on the CMU-like (35
-/// of the 175 walks above 5, a median per walk of 3.87) and 5.57 on the
-/// Mixamo-like (3 above 5, median 2.64). The rest is what the CMU-like
-/// thigh-to-shin ratio makes of a stance leg (its ankle drifts 5% of a leg
-/// length from the source's over a stance) and the lock's release.
-const LOCKED_MAX_DEG: f64 = 7.0;
+/// real walk. Issue 14 asks 5 degrees; reached (the root's height sharing
+/// the correction, legs turned as one piece): 5.89 on the CMU-like (one
+/// walk of 175 above 5, its left foot bone in the first frames after the
+/// toe leaves the floor, a median per walk of 3.00) and 3.77 on the
+/// Mixamo-like (median 2.23).
+const LOCKED_MAX_DEG: f64 = 6.0;
+/// Walks (of 175, per target) whose worst turn may be above 5 degrees.
+const OVER_FIVE_DEG: usize = 1;
 
 fn feet_of(clip: &Bvh) -> FeetSpec {
     let map = humanoid::find(clip);
@@ -161,6 +163,12 @@ fn real_walks_keep_cadence_stride_and_feet_on_other_skeletons() {
         eprintln!("{name}: cadence change {}", summary(cadences, 4));
         eprintln!("{name}: stride over leg change {}", summary(strides, 4));
         eprintln!("{name}: slide over source {}", summary(slides, 3));
+        let over_five = turns.iter().filter(|t| **t > 5.0).count();
+        if over_five > OVER_FIVE_DEG {
+            failures.push(format!(
+                "{name}: {over_five} walks turn a bone over 5 degrees"
+            ));
+        }
         eprintln!("{name}: largest bone turn (degrees) {}", summary(turns, 2));
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));

@@ -248,8 +248,8 @@ type Realize<'a> = dyn FnMut(usize, Vector3<f64>, Vector3<f64>) -> [Vector3<f64>
 /// (`points[0]`, `points[1]`) with contacts `on`, pins raised to `floor`
 /// (ankle's, toe's), released over `release_frames`; and the point-frames
 /// pinned. With `guide` (per point, per frame) a pin moves over the ground
-/// as its guide moves from the contact's first frame, and the point keeps
-/// its own height (see [`foot_lock_following`]). Each frame's corrections
+/// as its guide moves from the contact's first frame, and its height
+/// moves as its guide's (see [`super::foot_lock_following`]). Each frame's corrections
 /// are those of the positions `realize` gives, so a rule change fades from
 /// where the foot really was (a stretched leg's ankle short of its pin),
 /// not from where it was wanted.
@@ -299,7 +299,7 @@ fn corrections(
                     let mut w = pin + Vector3::from(path[p][g])
                         - Vector3::from(path[p][since])
                         - orig(p, g);
-                    w.y = pin.y - orig(p, since).y;
+                    w.y = pin.y + path[p][g][1] - path[p][since][1] - orig(p, g).y;
                     w
                 }
                 // The pin holds the point's ground position and keeps it
@@ -395,6 +395,7 @@ fn solve_leg(
     mut ankle: Vector3<f64>,
     mut toe: Vector3<f64>,
     floor: [f64; 2],
+    shortest_turn: bool,
 ) -> Option<(LegSolution, [Vector3<f64>; 2])> {
     ankle.y = ankle.y.max(floor[0]);
     toe.y = toe.y.max(floor[1]);
@@ -410,7 +411,12 @@ fn solve_leg(
     if toe_end.y < floor[1] {
         ankle.y += floor[1] - toe_end.y;
     }
-    let ik = two_bone_ik(
+    let solve = if shortest_turn {
+        super::follow::two_bone_ik_shortest_turn
+    } else {
+        two_bone_ik
+    };
+    let ik = solve(
         lp.hip_at,
         lp.knee_at,
         lp.ankle_at,
@@ -440,38 +446,7 @@ pub fn foot_lock(
 /// left, 1 right; point 0 ankle, 1 toe; world, clip units).
 pub type FootPaths = [[Vec<[f64; 3]>; 2]; 2];
 
-/// [`foot_lock`] with pins that follow `paths` instead of standing still:
-/// where each foot point should go over the ground, up to a constant (one
-/// entry per frame). A point in contact moves horizontally as its path
-/// moves from the contact's first frame and keeps its own height (over the
-/// floor); release and everything else is as in [`foot_lock`]. Paths that stand still during contacts pin as
-/// [`foot_lock`] does, bar the heights. Retargeting passes the source's
-/// feet scaled onto the target, so the target's feet move where the
-/// source's did instead of the legs bending to hold what the target's
-/// other proportions would make of them.
-pub fn foot_lock_following(
-    bvh: &Bvh,
-    spec: &FeetSpec,
-    floors: Option<&Floors>,
-    cycle_frames: Option<f64>,
-    o: &FootLockOptions,
-    paths: &FootPaths,
-) -> Result<(Bvh, FootLockReport), ContactError> {
-    if let Some(found) = paths
-        .iter()
-        .flatten()
-        .map(Vec::len)
-        .find(|&n| n != bvh.frames)
-    {
-        return Err(ContactError::InvalidOption {
-            name: "paths",
-            reason: format!("{found} frames of foot path for a clip of {}", bvh.frames),
-        });
-    }
-    lock_feet(bvh, spec, floors, cycle_frames, o, Some(paths))
-}
-
-fn lock_feet(
+pub(super) fn lock_feet(
     bvh: &Bvh,
     spec: &FeetSpec,
     floors: Option<&Floors>,
@@ -512,7 +487,15 @@ fn lock_feet(
         let mut realize = |f: usize, ankle: Vector3<f64>, toe: Vector3<f64>| {
             let ankle0 = Vector3::from(tracks.points[s][0][f]);
             let toe0 = Vector3::from(tracks.points[s][1][f]);
-            match solve_leg(&poses[s][f], ankle0, toe0, ankle, toe, floor) {
+            match solve_leg(
+                &poses[s][f],
+                ankle0,
+                toe0,
+                ankle,
+                toe,
+                floor,
+                paths.is_some(),
+            ) {
                 Some((solution, reached)) => {
                     solved.push(Some(solution));
                     reached

@@ -27,13 +27,15 @@
 
 mod detect;
 mod feet;
+mod follow;
 mod lock;
 mod measure;
 mod root;
 
 pub use detect::{Contacts, FootTracks, PointContacts, Stance, detect, foot_tracks, runs, stance};
 pub use feet::{FeetSpec, Leg, Side, ToePoint, find_legs};
-pub use lock::{FootLockOptions, FootLockReport, FootPaths, foot_lock, foot_lock_following};
+pub use follow::foot_lock_following;
+pub use lock::{FootLockOptions, FootLockReport, FootPaths, foot_lock};
 pub use measure::{GroundMeasures, measure};
 pub use root::{RootMotion, RootVelocity, in_place};
 
