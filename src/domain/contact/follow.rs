@@ -11,13 +11,13 @@
 //! second run pins the feet of that clip on the same paths, at the clip's
 //! own heights. The legs then turn about their hips by the horizontal
 //! correction and hardly bend; they turn as one piece
-//! ([`two_bone_ik_shortest_turn`]), not the shin alone. A swinging foot
+//! ([`turned_as_one_piece`]), not the shin alone. A swinging foot
 //! moves with the root (under 1% of a leg length).
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 use crate::domain::bvh::Bvh;
-use crate::domain::motion::ik::{TwoBoneSolution, two_bone_ik};
+use crate::domain::motion::ik::TwoBoneSolution;
 use crate::domain::motion::{motion_root, root_position_channels};
 
 use super::detect::foot_tracks_visiting;
@@ -132,20 +132,18 @@ pub fn foot_lock_following(
     ))
 }
 
-/// [`two_bone_ik`] with the bent leg turned about the hip by the shortest
-/// arc onto the target instead of into the plane of hip, target and knee:
-/// a nearly straight leg whose ankle moves sideways then turns as one
-/// piece, where keeping the knee in that plane would swing the shin alone
-/// (about twice the turn). Same bend, reach and arguments.
-pub(super) fn two_bone_ik_shortest_turn(
+/// `planar` (a [`crate::domain::motion::ik::two_bone_ik`] solution for the chain `hip` - `knee` -
+/// `ankle`, world) with the bent leg turned about the hip by the shortest
+/// arc onto the same ankle instead of into the plane of hip, target and
+/// knee: a nearly straight leg whose ankle moves sideways then turns as
+/// one piece, where keeping the knee in that plane would swing the shin
+/// alone (about twice the turn). Same bend and reach.
+pub(super) fn turned_as_one_piece(
     hip: Vector3<f64>,
     knee: Vector3<f64>,
     ankle: Vector3<f64>,
-    target: Vector3<f64>,
-    hinge_fallback: Vector3<f64>,
-    soft_reach: f64,
+    planar: TwoBoneSolution,
 ) -> TwoBoneSolution {
-    let planar = two_bone_ik(hip, knee, ankle, target, hinge_fallback, soft_reach);
     let bent_ankle = knee + planar.knee_bend * (ankle - knee);
     let hip_turn = UnitQuaternion::rotation_between(&(bent_ankle - hip), &(planar.ankle - hip))
         .unwrap_or(planar.hip_turn);
@@ -215,6 +213,7 @@ fn root_lift(legs: &[LegFrames<'_>; 2], leg_length: f64) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::domain::motion::ik::two_bone_ik;
 
     fn angle_deg(a: Vector3<f64>, b: Vector3<f64>) -> f64 {
         a.angle(&b).to_degrees()
@@ -229,18 +228,25 @@ mod tests {
         let reach: f64 = (ankle - hip).norm();
         let target = hip + Vector3::new(2.0, -(reach * reach - 4.0).sqrt(), 0.0);
         let fallback = Vector3::x();
-        let one = two_bone_ik_shortest_turn(hip, knee, ankle, target, fallback, 0.0);
+        let planar = two_bone_ik(hip, knee, ankle, target, fallback, 0.0);
+        let one = turned_as_one_piece(hip, knee, ankle, planar.clone());
         assert!((one.ankle - target).norm() < 1e-9);
         assert!(((one.knee - hip).norm() - (knee - hip).norm()).abs() < 1e-9);
         let thigh = angle_deg(knee - hip, one.knee - hip);
         let shin = angle_deg(ankle - knee, one.ankle - one.knee);
         // The leg turns by the angle the ankle moves about the hip.
         let about_hip = angle_deg(ankle - hip, target - hip);
-        assert!((thigh - about_hip).abs() < 1e-6, "{thigh} {about_hip}");
-        assert!((shin - about_hip).abs() < 1e-6, "{shin} {about_hip}");
+        // (within 1%: the bones lean 3 degrees off the plane of the turn)
+        assert!(
+            (thigh - about_hip).abs() < 0.01 * about_hip,
+            "{thigh} {about_hip}"
+        );
+        assert!(
+            (shin - about_hip).abs() < 0.01 * about_hip,
+            "{shin} {about_hip}"
+        );
         // Keeping the knee in the plane of hip, target and knee swings the
         // shin alone, by more.
-        let planar = two_bone_ik(hip, knee, ankle, target, fallback, 0.0);
         let planar_shin = angle_deg(ankle - knee, planar.ankle - planar.knee);
         assert!(planar_shin > 1.5 * shin, "{planar_shin} {shin}");
     }
@@ -261,21 +267,20 @@ mod tests {
     #[test]
     fn the_root_lifts_by_what_keeps_a_moved_legs_length_drawn_back_by_the_pull() {
         let hips = [Vector3::new(0.0, 90.0, 0.0); 2];
-        // Frame 0 unmoved; frame 1 the ankle pulled 3 under the hip's
-        // forward line: the leg would have to shorten.
+        // Frame 0 unmoved; frame 1 the ankle pulled 3 toward the hip's
+        // vertical: the leg would have to shorten.
         let own = [[0.0, 10.0, -20.0]; 2];
         let placed = [[0.0, 10.0, -20.0], [0.0, 10.0, -17.0]];
         let still = [[0.0, 10.0, 0.0]; 2];
         let legs = [leg(&hips, &own, &placed), leg(&hips, &still, &still)];
-        let lift = root_lift(&legs, 81.0);
+        let lift = root_lift(&legs, 85.0);
         assert_eq!(lift[0], 0.0);
         let reach = (80.0f64 * 80.0 + 20.0 * 20.0).sqrt();
         let wanted = -80.0 + (reach * reach - 17.0 * 17.0).sqrt();
-        let w = 3.0 / 81.0 / (1.0 - reach / 81.0).max(STRAIGHT).sqrt();
+        let w = 3.0 / 85.0 / (1.0 - reach / 85.0).max(STRAIGHT).sqrt();
         let expected = w * wanted / (w + ROOT_PULL);
         assert!((lift[1] - expected).abs() < 1e-12, "{} {expected}", lift[1]);
-        // It lowers the hip: the leg's distance to the pulled ankle grows
-        // back toward its own.
-        assert!(wanted < 0.0 && lift[1] < 0.0 && lift[1] > wanted);
+        // It raises the hip, short of the whole lift (the pull).
+        assert!(wanted > 0.0 && lift[1] > 0.0 && lift[1] < wanted);
     }
 }

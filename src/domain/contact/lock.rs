@@ -411,12 +411,7 @@ fn solve_leg(
     if toe_end.y < floor[1] {
         ankle.y += floor[1] - toe_end.y;
     }
-    let solve = if shortest_turn {
-        super::follow::two_bone_ik_shortest_turn
-    } else {
-        two_bone_ik
-    };
-    let ik = solve(
+    let mut ik = two_bone_ik(
         lp.hip_at,
         lp.knee_at,
         lp.ankle_at,
@@ -424,6 +419,9 @@ fn solve_leg(
         lp.knee * Vector3::x(),
         SOFT_REACH,
     );
+    if shortest_turn {
+        ik = super::follow::turned_as_one_piece(lp.hip_at, lp.knee_at, lp.ankle_at, ik);
+    }
     let reached = [ik.ankle, ik.ankle + foot_turn * foot];
     Some((LegSolution { ik, foot_turn }, reached))
 }
