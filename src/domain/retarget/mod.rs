@@ -15,8 +15,10 @@
 //! ([`crate::domain::contact::foot_lock_following`]) makes the target's
 //! stance feet, whose different proportions would otherwise drift over
 //! the ground, move as the source's feet scaled by the same ratio move: a
-//! planted source foot stays planted, and the legs bend only by what the
-//! proportions need (a few degrees), not to undo the source's own slide.
+//! planted source foot stays planted, and the legs turn only by what the
+//! proportions need (a few degrees), not to undo the source's own slide;
+//! the root's height shares that correction, so a stance leg near full
+//! extension turns about its hip instead of bending its knee.
 //! Frame time and frame count are the source's; lengths the
 //! target's unit; angles degrees.
 //!
