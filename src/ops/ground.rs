@@ -115,12 +115,24 @@ pub struct GroundPlan {
     /// Contacts or foot locking were asked for explicitly.
     pub explicit: bool,
     pub feet: FeetSpec,
+    /// Seconds a released foot takes back to the clip's own motion (the
+    /// foot lock's `release_s`; the lock's default unless an operation
+    /// sets its own).
+    pub release_s: f64,
 }
 
 impl GroundPlan {
     /// Whether the plan looks at the feet (contacts or locking).
     pub fn wants_feet(&self) -> bool {
         self.contacts || self.foot_lock
+    }
+
+    /// The foot lock options of the plan (default contacts).
+    pub fn lock_options(&self) -> FootLockOptions {
+        FootLockOptions {
+            contact: ContactOptions::default(),
+            release_s: self.release_s,
+        }
     }
 }
 
@@ -136,6 +148,7 @@ impl ContactParams {
                 left: self.left_foot.clone(),
                 right: self.right_foot.clone(),
             },
+            release_s: FootLockOptions::default().release_s,
         }
     }
 }
@@ -435,12 +448,9 @@ fn feet(
     at: Ground<'_>,
     paths: Option<&FootPaths>,
 ) -> Result<FeetWork, ContactError> {
-    let options = ContactOptions::default();
+    let o = plan.lock_options();
+    let options = o.contact.clone();
     let (locked, lock) = if plan.foot_lock {
-        let o = FootLockOptions {
-            contact: options.clone(),
-            ..FootLockOptions::default()
-        };
         let (locked, r) = match paths {
             Some(p) => {
                 contact::foot_lock_following(clip, &plan.feet, at.floors, at.cycle_frames, &o, p)?

@@ -18,7 +18,7 @@ use super::problem::Problem;
 use crate::domain::contact;
 use crate::domain::gait::{
     self, FeatureCondition, FeatureScore, GaitModel, MAX_COUNT, MAX_WALK_CYCLES, Pace,
-    SampleRequest, SpeedCondition, WalkBase,
+    SampleRequest, SpeedCondition, WALK_RELEASE_S, WalkBase, WalkLock,
 };
 use crate::domain::interrupt::{self, Interrupt};
 
@@ -224,15 +224,21 @@ impl VariationsBody {
             .with_type("variations/invalid")
             .in_field("count"));
         }
-        let plan = self.ground.plan();
+        let mut plan = self.ground.plan();
+        plan.release_s = WALK_RELEASE_S;
         let floor = plan
             .wants_feet()
             .then(|| contact::common_floor(&[base.reference_cycle()], &plan.feet))
             .flatten();
+        let lock_options = plan.lock_options();
+        let lock = plan.foot_lock.then_some(WalkLock {
+            floors: floor.as_ref(),
+            options: &lock_options,
+        });
         let mut variations = Vec::with_capacity(individuals.len());
         for (index, individual) in individuals.iter().enumerate() {
             interrupt::check(interrupt)?;
-            let walk = base.walk(individual, cycles, &plan.feet)?;
+            let walk = base.walk(individual, cycles, &plan.feet, lock)?;
             let at = Ground {
                 floors: floor.as_ref(),
                 cycle_frames: Some(walk.cycle_frames as f64),

@@ -74,7 +74,7 @@ pub use sample::{
 };
 pub use score::{ClipScore, EmphasisError, FeatureScore, feature_scores, score};
 pub use train::{default_joints, train};
-pub use variations::{MAX_WALK_CYCLES, Walk, WalkBase};
+pub use variations::{MAX_WALK_CYCLES, PROBE_CYCLES, WALK_RELEASE_S, Walk, WalkBase, WalkLock};
 pub use vectorise::{best_phase, roll};
 
 #[cfg(test)]

@@ -18,6 +18,17 @@
 //! hypercube's own batch of 50 still varies by up to +-60% on a component
 //! of 16, from its tail strata).
 //!
+//! A draw is a walk only on the model's phase: its vector must be read
+//! from its own start by the alignment that scoring uses
+//! ([`super::vectorise::series_phase`]), as every training row is. Draws
+//! far out on components 1, 2 and 3 together (about 1 in 1500 on the 175
+//! shared walks: seed 3's draw 43 at +2.3, +1.7 and +1.6 standard
+//! deviations) correlate with the mean walk as well about a third of a
+//! cycle later as at their start, so scoring reads them from there, as
+//! another walk. Such draws are redrawn (new standard normals from the
+//! same generator, the batch moment-matched again) until none is left, at
+//! most `MAX_REDRAWS` (8) rounds.
+//!
 //! Conditioning on features fixes linear functions of the draw (the
 //! position on an attribute axis, in standard deviations; the speed): each
 //! draw `y` is moved to `y + S W (W' S W)^-1 (t - W' y - b)`, which turns a
@@ -29,11 +40,52 @@ use serde::{Deserialize, Serialize};
 use crate::domain::rng::SplitMix64;
 
 use super::emphasize::{MAX_AMOUNT, SPEED_RANGE, feature_axis};
-use super::model::GaitModel;
+use super::model::{GaitModel, TrainingError};
 use super::score::EmphasisError;
+use super::vectorise::best_phase;
 
 /// Most individuals in one request.
 pub const MAX_COUNT: usize = 100;
+
+/// Rounds of redrawing the draws off the model's phase (see [`sample`]).
+const MAX_REDRAWS: usize = 8;
+/// A draw is on the model's phase when the model's alignment reads it
+/// within this many frames (of F) of its own start.
+const ON_PHASE_FRAMES: f64 = 0.5;
+
+/// Whether a draw's walk is on the model's phase: read from its own start
+/// by the alignment score uses ([`best_phase`]).
+struct PhaseCheck<'m> {
+    model: &'m GaitModel,
+    /// The mean walk's part outside the kept components (see
+    /// `WalkBase::residual`).
+    residual: Vec<f64>,
+}
+
+impl<'m> PhaseCheck<'m> {
+    fn new(model: &'m GaitModel) -> Result<Self, EmphasisError> {
+        let (_, residual) = model
+            .pca
+            .decompose(&model.mean_vector)
+            .map_err(TrainingError::from)?;
+        Ok(PhaseCheck { model, residual })
+    }
+
+    fn holds(&self, scores: &[f64]) -> bool {
+        let Ok(fit) = self.model.pca.reconstruct(scores) else {
+            return true;
+        };
+        let x: Vec<f64> = fit.iter().zip(&self.residual).map(|(a, b)| a + b).collect();
+        let f = self.model.frames;
+        let phase = best_phase(&x, &self.model.mean_vector, f);
+        phase.min(f as f64 - phase) <= ON_PHASE_FRAMES
+    }
+}
+
+/// One standard normal draw, not stratified (a redraw).
+fn fresh_normal(rng: &mut SplitMix64) -> f64 {
+    normal_quantile(rng.next_f64().clamp(1e-12, 1.0 - 1e-12))
+}
 
 /// A condition on one attribute: its position on the axis toward `toward`
 /// has mean `amount` and standard deviation `spread` (both in standard
@@ -363,7 +415,8 @@ fn conditions(model: &GaitModel, req: &SampleRequest) -> Result<Vec<Condition>, 
 }
 
 /// Draws `req.count` individuals from `model`, deterministic from
-/// `req.seed` (the same seed and request give the same individuals).
+/// `req.seed` (the same seed and request give the same individuals), each
+/// on the model's phase (see the module docs).
 pub fn sample(model: &GaitModel, req: &SampleRequest) -> Result<Vec<Individual>, EmphasisError> {
     if req.count == 0 || req.count > MAX_COUNT {
         return Err(EmphasisError::OutOfRange {
@@ -392,13 +445,14 @@ pub fn sample(model: &GaitModel, req: &SampleRequest) -> Result<Vec<Individual>,
         });
     }
     let mut rng = SplitMix64::new(req.seed);
-    let z = moment_matched(stratified_normals(&mut rng, req.count, m + conds.len()));
+    let dims = m + conds.len();
+    let mut z = stratified_normals(&mut rng, req.count, dims);
     let (low, high) = (
         model.speed.mean_s / SPEED_RANGE.1,
         model.speed.mean_s / SPEED_RANGE.0,
     );
-    let mut out = Vec::with_capacity(req.count);
-    for zi in &z {
+    // One draw's scores and cycle duration from its standard normals.
+    let draw = |zi: &[f64]| -> (Vec<f64>, f64) {
         let mut y: Vec<f64> = (0..m)
             .map(|a| mean[a] + (0..=a).map(|b| l[a][b] * zi[b]).sum::<f64>())
             .collect();
@@ -417,12 +471,35 @@ pub fn sample(model: &GaitModel, req: &SampleRequest) -> Result<Vec<Individual>,
         }
         let duration_s = y[k].clamp(low, high);
         y.truncate(k);
-        out.push(Individual {
-            scores: y,
+        (y, duration_s)
+    };
+    let on_phase = PhaseCheck::new(model)?;
+    let mut draws: Vec<(Vec<f64>, f64)>;
+    let mut redraws = 0;
+    loop {
+        draws = moment_matched(z.clone())
+            .iter()
+            .map(|zi| draw(zi))
+            .collect();
+        let off: Vec<usize> = (0..draws.len())
+            .filter(|&i| !on_phase.holds(&draws[i].0))
+            .collect();
+        if off.is_empty() || redraws == MAX_REDRAWS {
+            break;
+        }
+        redraws += 1;
+        for i in off {
+            z[i] = (0..dims).map(|_| fresh_normal(&mut rng)).collect();
+        }
+    }
+    let out = draws
+        .into_iter()
+        .map(|(scores, duration_s)| Individual {
+            scores,
             duration_s,
             phase: rng.next_f64(),
-        });
-    }
+        })
+        .collect();
     Ok(out)
 }
 
@@ -633,7 +710,7 @@ mod tests {
         let (base, people) = base_and_people(3, 2);
         let feet = crate::domain::contact::FeetSpec::default();
         for p in &people {
-            let walk = base.walk(p, 3, &feet).expect("walk");
+            let walk = base.walk(p, 3, &feet, None).expect("walk");
             assert_eq!(walk.bvh.frames, 3 * walk.cycle_frames);
             assert!(walk.phase_offset_frames < walk.cycle_frames);
             assert_eq!(walk.score.scores.len(), p.scores.len());
@@ -645,7 +722,7 @@ mod tests {
                 assert!(d.abs() < 1e-6, "channel {c}: {d}");
             }
         }
-        assert!(base.walk(&people[0], 0, &feet).is_err());
+        assert!(base.walk(&people[0], 0, &feet, None).is_err());
     }
 
     #[test]
@@ -663,7 +740,7 @@ mod tests {
                 phase: 0.0,
                 ..p.clone()
             };
-            let walk = base.walk(&one, 1, &feet).expect("walk");
+            let walk = base.walk(&one, 1, &feet, None).expect("walk");
             assert_eq!(walk.cycle_frames, f);
             let read = super::super::score(
                 model,
