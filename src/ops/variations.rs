@@ -106,7 +106,9 @@ pub struct VariationReport {
     /// Its place in the batch, from 0.
     pub index: usize,
     /// Its scores on each component (numbered from 1): the drawn ones on
-    /// the model's phase, as `POST /v1/score` reads its walk back.
+    /// the model's phase, as `POST /v1/score` reads its walk back (the
+    /// walk is drawn so that, foot-locked, it scores back these, to about
+    /// 0.3 standard deviations of a component).
     pub scores: Vec<f64>,
     /// Where it sits on each attribute axis (scored on the model).
     pub features: BTreeMap<String, FeatureValue>,

@@ -11,13 +11,17 @@
 //! lock it will run ([`WalkLock`]), a walk is drawn so that its locked
 //! walk scores back its draw. Pinning the stance feet changes the legs'
 //! rotations, which the model reads as style: on the 175 shared walks the
-//! default lock moves component 10 of every walker by about -1.0 standard
-//! deviations, spread over walkers by 0.6-0.8, and so inflates the
-//! variance of the written walks by up to 46%. The walk is therefore made
-//! twice: a probe of [`PROBE_CYCLES`] cycles is locked and scored, and the
-//! walk is drawn again with its scores moved by the draw minus the probe's
-//! (one fixed-point step); the lock then takes the style back to the draw,
-//! up to the lock's own variation between the two draws.
+//! lock of edits (0.2 s release) moves component 10 of every walker by
+//! about -1.0 standard deviations, spread over walkers by 0.6-0.8, which
+//! took the written walks' variance to 1.23-1.46 of the model's on seeds
+//! 1..=9. Walkers are released over [`WALK_RELEASE_S`] instead, and each
+//! walk is made twice: a probe of [`PROBE_CYCLES`] cycles is locked and
+//! scored, and the walk is drawn again with its scores moved by the draw
+//! minus the probe's (one fixed-point step); the lock then takes the style
+//! back to the draw, up to how differently it treats the two draws (RMS
+//! 0.23-0.36 standard deviations on the worst component, variance
+//! 0.84-1.26 of the model's on seeds 1..=9). A second step would halve
+//! that again for another synthesis and lock per walker.
 
 use crate::domain::bvh::Bvh;
 use crate::domain::contact::{self, FeetSpec, Floors, FootLockOptions};
@@ -116,7 +120,7 @@ impl<'m> WalkBase<'m> {
         &self.cycle
     }
 
-    /// The model vector of `scores` on the model's phase.
+    /// The model vector of a draw's scores (the mean walk's residual added).
     fn vector(&self, scores: &[f64]) -> Result<Vec<f64>, EmphasisError> {
         let fit = self
             .model
