@@ -726,6 +726,56 @@ mod tests {
     }
 
     #[test]
+    fn a_walk_drawn_for_its_lock_scores_back_its_report_once_locked() {
+        use crate::domain::contact::{self, FeetSpec, FootLockOptions};
+        let model = model();
+        let (base, people) = base_and_people(12, 3);
+        let feet = FeetSpec::default();
+        let floors = contact::common_floor(&[base.reference_cycle()], &feet);
+        let options = FootLockOptions {
+            release_s: super::super::WALK_RELEASE_S,
+            ..FootLockOptions::default()
+        };
+        let lock = super::super::WalkLock {
+            floors: floors.as_ref(),
+            options: &options,
+        };
+        // RMS over the walkers and components (standard deviations of each
+        // component) of the locked walk's scores minus the report.
+        let error = |lock_aware: bool| {
+            let mut sum = 0.0;
+            for p in &people {
+                let walk = base
+                    .walk(p, 3, &feet, lock_aware.then_some(lock))
+                    .expect("walk");
+                let n = walk.cycle_frames as f64;
+                let (locked, _) =
+                    contact::foot_lock(&walk.bvh, &feet, lock.floors, Some(n), &options)
+                        .expect("lock");
+                let read =
+                    super::super::score(model, &locked, None, &crate::domain::interrupt::Never)
+                        .expect("score");
+                for ((a, b), v) in walk
+                    .score
+                    .scores
+                    .iter()
+                    .zip(&read.scores)
+                    .zip(&model.pca.explained_variance)
+                {
+                    sum += (a - b).powi(2) / v;
+                }
+            }
+            (sum / (people.len() * model.pca.components.len()) as f64).sqrt()
+        };
+        let (plain, drawn_for_lock) = (error(false), error(true));
+        eprintln!(
+            "locked walk to report RMS: {plain:.4} sd drawn plainly, {drawn_for_lock:.4} sd drawn for the lock"
+        );
+        // Measured: 1.31 sd drawn plainly, 0.40 drawn for the lock.
+        assert!(drawn_for_lock <= 0.5 * plain, "{drawn_for_lock} vs {plain}");
+    }
+
+    #[test]
     fn a_walk_reports_the_scores_that_score_reads_back() {
         let model = model();
         let (base, people) = base_and_people(40, 5);
