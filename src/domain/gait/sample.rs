@@ -42,19 +42,17 @@ use crate::domain::rng::SplitMix64;
 use super::emphasize::{MAX_AMOUNT, SPEED_RANGE, feature_axis};
 use super::model::{GaitModel, TrainingError};
 use super::score::EmphasisError;
-use super::vectorise::best_phase;
+use super::vectorise::whole_frame_phase;
 
 /// Most individuals in one request.
 pub const MAX_COUNT: usize = 100;
 
 /// Rounds of redrawing the draws off the model's phase (see [`sample`]).
 const MAX_REDRAWS: usize = 8;
-/// A draw is on the model's phase when the model's alignment reads it
-/// within this many frames (of F) of its own start.
-const ON_PHASE_FRAMES: f64 = 0.5;
-
-/// Whether a draw's walk is on the model's phase: read from its own start
-/// by the alignment score uses ([`best_phase`]).
+/// Whether a draw's walk is on the model's phase: read from its own start,
+/// to the nearest frame, by the alignment score uses ([`super::best_phase`]; its
+/// whole-frame step, which is all the check needs: a draw on the phase is
+/// found within 1e-4 frames of it, the one seen off it 11 frames away).
 struct PhaseCheck<'m> {
     model: &'m GaitModel,
     /// The mean walk's part outside the kept components (see
@@ -76,9 +74,7 @@ impl<'m> PhaseCheck<'m> {
             return true;
         };
         let x: Vec<f64> = fit.iter().zip(&self.residual).map(|(a, b)| a + b).collect();
-        let f = self.model.frames;
-        let phase = best_phase(&x, &self.model.mean_vector, f);
-        phase.min(f as f64 - phase) <= ON_PHASE_FRAMES
+        whole_frame_phase(&x, &self.model.mean_vector, self.model.frames) == 0
     }
 }
 

@@ -164,6 +164,41 @@ const PHASE_STEPS: usize = 60;
 /// The sub-frame phase search stops within this many frames.
 const PHASE_TOLERANCE: f64 = 1e-10;
 
+/// Every variable block of `reference` less its own mean.
+fn centred_blocks(reference: &[f64], frames: usize) -> Vec<f64> {
+    reference
+        .chunks(frames)
+        .flat_map(|b| {
+            let m = b.iter().sum::<f64>() / frames as f64;
+            b.iter().map(move |v| v - m)
+        })
+        .collect()
+}
+
+/// The whole-frame shift `s` (in `0..frames`, the smallest of equals) at
+/// which `x` read from frame `s` on correlates most with `centred`.
+fn whole_frame_peak(x: &[f64], centred: &[f64], frames: usize) -> usize {
+    let score = |s: usize| -> f64 {
+        x.chunks(frames)
+            .zip(centred.chunks(frames))
+            .map(|(xb, rb)| {
+                let rolled = xb[s..].iter().chain(&xb[..s]);
+                rolled.zip(rb).map(|(a, b)| a * b).sum::<f64>()
+            })
+            .sum()
+    };
+    (0..frames)
+        .max_by(|&a, &b| score(a).total_cmp(&score(b)).then(b.cmp(&a)))
+        .unwrap_or(0)
+}
+
+/// The whole-frame part of [`best_phase`]: the shift (in `0..frames`)
+/// from which `x` best lines up with `reference`, to the nearest frame,
+/// without the sub-frame search.
+pub fn whole_frame_phase(x: &[f64], reference: &[f64], frames: usize) -> usize {
+    whole_frame_peak(x, &centred_blocks(reference, frames), frames)
+}
+
 /// The phase (frames of `frames`, in `[0, frames)`) from which a cycle's
 /// variable series (each over its own frames) best line up with
 /// `reference` (a vector of `frames` samples per variable).
@@ -177,27 +212,8 @@ const PHASE_TOLERANCE: f64 = 1e-10;
 /// any draw from their principal components, are on the model's phase.
 /// The cycle is read from its own frames at the phase (one interpolation).
 pub fn series_phase<S: AsRef<[f64]>>(series: &[S], reference: &[f64], frames: usize) -> f64 {
-    let centred: Vec<f64> = reference
-        .chunks(frames)
-        .flat_map(|b| {
-            let m = b.iter().sum::<f64>() / frames as f64;
-            b.iter().map(move |v| v - m)
-        })
-        .collect();
-    let at_zero = phased(series, frames, 0.0);
-    let score = |s: usize| -> f64 {
-        at_zero
-            .chunks(frames)
-            .zip(centred.chunks(frames))
-            .map(|(xb, rb)| {
-                let rolled = xb[s..].iter().chain(&xb[..s]);
-                rolled.zip(rb).map(|(a, b)| a * b).sum::<f64>()
-            })
-            .sum()
-    };
-    let whole = (0..frames)
-        .max_by(|&a, &b| score(a).total_cmp(&score(b)).then(b.cmp(&a)))
-        .unwrap_or(0);
+    let centred = centred_blocks(reference, frames);
+    let whole = whole_frame_peak(&phased(series, frames, 0.0), &centred, frames);
     // The correlation's central difference is the vector against the
     // reference's: d[f] = r[f - 1] - r[f + 1].
     let difference: Vec<f64> = centred
