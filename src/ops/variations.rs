@@ -18,7 +18,7 @@ use super::problem::Problem;
 use crate::domain::contact;
 use crate::domain::gait::{
     self, FeatureCondition, FeatureScore, GaitModel, MAX_COUNT, MAX_WALK_CYCLES, Pace,
-    SampleRequest, SpeedCondition, WalkBase,
+    SampleRequest, SpeedCondition, WALK_RELEASE_S, WalkBase, WalkLock,
 };
 use crate::domain::interrupt::{self, Interrupt};
 
@@ -106,7 +106,9 @@ pub struct VariationReport {
     /// Its place in the batch, from 0.
     pub index: usize,
     /// Its scores on each component (numbered from 1): the drawn ones on
-    /// the model's phase, as `POST /v1/score` reads its walk back.
+    /// the model's phase, as `POST /v1/score` reads its walk back (the
+    /// walk is drawn so that, foot-locked, it scores back these, to about
+    /// 0.3 standard deviations of a component).
     pub scores: Vec<f64>,
     /// Where it sits on each attribute axis (scored on the model).
     pub features: BTreeMap<String, FeatureValue>,
@@ -224,15 +226,21 @@ impl VariationsBody {
             .with_type("variations/invalid")
             .in_field("count"));
         }
-        let plan = self.ground.plan();
+        let mut plan = self.ground.plan();
+        plan.release_s = WALK_RELEASE_S;
         let floor = plan
             .wants_feet()
             .then(|| contact::common_floor(&[base.reference_cycle()], &plan.feet))
             .flatten();
+        let lock_options = plan.lock_options();
+        let lock = plan.foot_lock.then_some(WalkLock {
+            floors: floor.as_ref(),
+            options: &lock_options,
+        });
         let mut variations = Vec::with_capacity(individuals.len());
         for (index, individual) in individuals.iter().enumerate() {
             interrupt::check(interrupt)?;
-            let walk = base.walk(individual, cycles, &plan.feet)?;
+            let walk = base.walk(individual, cycles, &plan.feet, lock)?;
             let at = Ground {
                 floors: floor.as_ref(),
                 cycle_frames: Some(walk.cycle_frames as f64),
