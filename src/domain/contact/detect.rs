@@ -237,26 +237,16 @@ pub fn detect(
 ) -> Contacts {
     let feet = [0, 1].map(|s| {
         let floor = [floors.point(s, 0), floors.point(s, 1)];
-        detect_foot(&tracks.points[s], floor, tracks.frame_time, t, o)
+        let [ankle, toe] =
+            detect_points(&tracks.points[s], floor, tracks.frame_time, t, o).map(|d| d.settled);
+        PointContacts { ankle, toe }
     });
     Contacts { feet }
 }
 
-/// The contacts of one foot's ankle and toe (`points[0]`, `points[1]`,
-/// world, clip units, `frame_time` seconds apart) over their floors
-/// (`floor`, ankle's then toe's).
-pub(crate) fn detect_foot(
-    points: &[Vec<[f64; 3]>; 2],
-    floor: [f64; 2],
-    frame_time: f64,
-    t: &Thresholds,
-    o: &ContactOptions,
-) -> PointContacts {
-    let [ankle, toe] = detect_points(points, floor, frame_time, t, o).map(|d| d.settled);
-    PointContacts { ankle, toe }
-}
-
-/// Of [`detect_foot`]'s contacts, the runs joined across a gap: a stance
+/// Of the contacts [`detect`] finds for one foot (`points[0]` the ankle,
+/// `points[1]` the toe, world, clip units, `frame_time` seconds apart, over
+/// floors `floor`), the runs joined across a gap: a stance
 /// the detector made whole over frames that move too fast to be contacts
 /// of their own (those frames count in the slide).
 pub(crate) fn joined_contacts(
@@ -278,6 +268,8 @@ pub(crate) fn joined_contacts(
     PointContacts { ankle, toe }
 }
 
+/// Both points' contacts of one foot, before and after joining (as
+/// [`joined_contacts`] takes them).
 fn detect_points(
     points: &[Vec<[f64; 3]>; 2],
     floor: [f64; 2],

@@ -471,7 +471,7 @@ fn settled_corrections<S>(
             detection.thresholds,
             detection.options,
         );
-        let grown = toe_down_on_pinned_heel(&points[1], &on.or(&joined), toe_top);
+        let grown = toe_down_on_pinned_heel(&foot.points[1], &on.or(&joined), toe_top);
         if grown == on || pass == CONTACT_PASSES {
             return Settled {
                 points,
