@@ -22,7 +22,7 @@ use crate::domain::motion::{motion_root, root_position_channels};
 
 use super::detect::foot_tracks_visiting;
 use super::lock::{FootLockOptions, FootLockReport, FootPaths, lock_feet};
-use super::{ContactError, FeetSpec, Floors, foot_tracks, ground_report_of};
+use super::{ContactError, FeetSpec, Floors, ground_report_of};
 
 /// Below this share of its reach left to full extension, a leg's weight
 /// stops growing (a straight leg would weigh without bound).
@@ -85,8 +85,7 @@ pub fn foot_lock_following(
             }
         }
     }
-    let (first, report) = lock_feet(bvh, spec, floors, cycle_frames, o, Some(&guided))?;
-    let placed = foot_tracks(&first, spec)?;
+    let (first, report, placed) = lock_feet(bvh, spec, floors, cycle_frames, o, Some(&guided))?;
     let contacts = ground_report_of(
         &own,
         &o.contact,
@@ -114,7 +113,7 @@ pub fn foot_lock_following(
             settled.frame_mut(f)[c] += local[layout[c].1.axis.index()];
         }
     }
-    let (out, second) = lock_feet(
+    let (out, second, _) = lock_feet(
         &settled,
         spec,
         Some(&report.floors),

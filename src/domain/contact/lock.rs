@@ -547,13 +547,16 @@ pub fn foot_lock(
     cycle_frames: Option<f64>,
     o: &FootLockOptions,
 ) -> Result<(Bvh, FootLockReport), ContactError> {
-    lock_feet(bvh, spec, floors, cycle_frames, o, None)
+    let (out, report, _) = lock_feet(bvh, spec, floors, cycle_frames, o, None)?;
+    Ok((out, report))
 }
 
 /// Where each foot point goes, per frame: `[side][point][frame]` (side 0
 /// left, 1 right; point 0 ankle, 1 toe; world, clip units).
 pub type FootPaths = [[Vec<[f64; 3]>; 2]; 2];
 
+/// [`foot_lock`] (pins following `paths` when given), with the locked
+/// clip's foot tracks as the IK placed them (no second kinematics pass).
 pub(super) fn lock_feet(
     bvh: &Bvh,
     spec: &FeetSpec,
@@ -561,7 +564,7 @@ pub(super) fn lock_feet(
     cycle_frames: Option<f64>,
     o: &FootLockOptions,
     paths: Option<&FootPaths>,
-) -> Result<(Bvh, FootLockReport), ContactError> {
+) -> Result<(Bvh, FootLockReport, FootTracks), ContactError> {
     o.validate()?;
     let mut poses: [Vec<LegPose>; 2] = [Vec::new(), Vec::new()];
     let tracks = foot_tracks_visiting(bvh, spec, |_, legs, pose| {
@@ -655,7 +658,7 @@ pub(super) fn lock_feet(
             largest_correction = largest_correction.max((ik.ankle - ankle0).norm());
         }
     }
-    let after = ground_report_of(
+    let measured = ground_report_of(
         &after,
         &o.contact,
         Some(&floors),
@@ -667,12 +670,13 @@ pub(super) fn lock_feet(
         FootLockReport {
             floors,
             before: before.measures,
-            after: after.measures,
+            after: measured.measures,
             pinned_frames,
             pinned: pinned_flags,
             unreachable_frames,
             largest_correction,
         },
+        after,
     ))
 }
 
