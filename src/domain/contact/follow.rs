@@ -21,8 +21,8 @@ use crate::domain::motion::ik::TwoBoneSolution;
 use crate::domain::motion::{motion_root, root_position_channels};
 
 use super::detect::foot_tracks_visiting;
-use super::lock::{FootLockOptions, FootLockReport, FootPaths, lock_feet};
-use super::{ContactError, FeetSpec, Floors, ground_report_of};
+use super::lock::{FootLockOptions, FootLockReport, FootPaths, LockedFeet, lock_feet};
+use super::{ContactError, FeetSpec, Floors};
 
 /// Below this share of its reach left to full extension, a leg's weight
 /// stops growing (a straight leg would weigh without bound).
@@ -85,15 +85,13 @@ pub fn foot_lock_following(
             }
         }
     }
-    let (first, report, placed) = lock_feet(bvh, spec, floors, cycle_frames, o, Some(&guided))?;
-    let contacts = ground_report_of(
-        &own,
-        &o.contact,
-        Some(&report.floors),
-        Some(&report.floors),
-        cycle_frames,
-    )?
-    .contacts;
+    // The first lock's kinematics and contacts are the clip's own.
+    let LockedFeet {
+        bvh: first,
+        report,
+        placed,
+        input_contacts: contacts,
+    } = lock_feet(bvh, spec, floors, cycle_frames, o, Some(&guided))?;
     let legs: [LegFrames; 2] = [0, 1].map(|s| LegFrames {
         hip: &hips[s],
         own: &own.points[s][0],
@@ -113,7 +111,11 @@ pub fn foot_lock_following(
             settled.frame_mut(f)[c] += local[layout[c].1.axis.index()];
         }
     }
-    let (out, second, _) = lock_feet(
+    let LockedFeet {
+        bvh: out,
+        report: second,
+        ..
+    } = lock_feet(
         &settled,
         spec,
         Some(&report.floors),

@@ -44,7 +44,7 @@ use crate::domain::motion::fk::Pose;
 use crate::domain::motion::ik::{SOFT_REACH, TwoBoneSolution, two_bone_ik};
 use crate::domain::motion::rotation::{EulerOrder, joint_rotation_order, quat_to_euler};
 
-use super::detect::{FootTracks, PointContacts, foot_tracks_visiting, joined_contacts};
+use super::detect::{Contacts, FootTracks, PointContacts, foot_tracks_visiting, joined_contacts};
 use super::feet::Leg;
 use super::measure::GroundMeasures;
 use super::{ContactError, ContactOptions, FeetSpec, Floors, Thresholds, ground_report_of};
@@ -547,16 +547,25 @@ pub fn foot_lock(
     cycle_frames: Option<f64>,
     o: &FootLockOptions,
 ) -> Result<(Bvh, FootLockReport), ContactError> {
-    let (out, report, _) = lock_feet(bvh, spec, floors, cycle_frames, o, None)?;
-    Ok((out, report))
+    let locked = lock_feet(bvh, spec, floors, cycle_frames, o, None)?;
+    Ok((locked.bvh, locked.report))
 }
 
 /// Where each foot point goes, per frame: `[side][point][frame]` (side 0
 /// left, 1 right; point 0 ankle, 1 toe; world, clip units).
 pub type FootPaths = [[Vec<[f64; 3]>; 2]; 2];
 
-/// [`foot_lock`] (pins following `paths` when given), with the locked
-/// clip's foot tracks as the IK placed them (no second kinematics pass).
+/// What [`lock_feet`] gives: the locked clip and its report, the locked
+/// clip's foot tracks as the IK placed them (no second kinematics pass) and
+/// the contacts it detected in the clip as it came in.
+pub(super) struct LockedFeet {
+    pub bvh: Bvh,
+    pub report: FootLockReport,
+    pub placed: FootTracks,
+    pub input_contacts: Contacts,
+}
+
+/// [`foot_lock`], pins following `paths` when given.
 pub(super) fn lock_feet(
     bvh: &Bvh,
     spec: &FeetSpec,
@@ -564,7 +573,7 @@ pub(super) fn lock_feet(
     cycle_frames: Option<f64>,
     o: &FootLockOptions,
     paths: Option<&FootPaths>,
-) -> Result<(Bvh, FootLockReport, FootTracks), ContactError> {
+) -> Result<LockedFeet, ContactError> {
     o.validate()?;
     let mut poses: [Vec<LegPose>; 2] = [Vec::new(), Vec::new()];
     let tracks = foot_tracks_visiting(bvh, spec, |_, legs, pose| {
@@ -665,9 +674,9 @@ pub(super) fn lock_feet(
         Some(&floors),
         cycle_frames,
     )?;
-    Ok((
-        out,
-        FootLockReport {
+    Ok(LockedFeet {
+        bvh: out,
+        report: FootLockReport {
             floors,
             before: before.measures,
             after: measured.measures,
@@ -676,8 +685,9 @@ pub(super) fn lock_feet(
             unreachable_frames,
             largest_correction,
         },
-        after,
-    ))
+        placed: after,
+        input_contacts: before.contacts,
+    })
 }
 
 #[cfg(test)]
